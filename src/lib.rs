@@ -1,0 +1,50 @@
+//! shadelab: an explicit, headless Vulkan renderer for the lighting and shading models
+//! of the classic rasterization lecture.
+//!
+//! ```no_run
+//! use shadelab::{Renderer, RendererOptions, Scene};
+//!
+//! let scene = Scene::default_scene()?;
+//! let mut renderer = Renderer::new(&RendererOptions::default())?;
+//! let image = renderer.render(&scene, shadelab::PixelFormat::Srgb8)?;
+//! image.save("render.png")?;
+//! # Ok::<(), shadelab::Error>(())
+//! ```
+//!
+//! The layers, from the bottom: [`vk`] wraps raw Vulkan in RAII types; [`scene`] holds
+//! what is drawn; [`render`] turns a scene into an [`Image`].
+
+pub mod color;
+pub mod error;
+pub mod render;
+pub mod scene;
+pub mod shaders;
+pub mod vk;
+
+pub use error::{Error, Result};
+pub use render::{Image, PixelFormat, Renderer, RendererOptions};
+pub use scene::Scene;
+pub use vk::{AdapterInfo, DeviceSelector, Validation};
+
+/// The Vulkan devices of this machine, and the one a selector picks.
+#[derive(Debug)]
+pub struct DeviceList {
+    /// The loader's Vulkan version.
+    pub loader_version: u32,
+    /// Every device, in the loader's order.
+    pub adapters: Vec<AdapterInfo>,
+    /// The index of the device the selector picks, or why none is picked.
+    pub picked: Result<usize>,
+}
+
+/// Lists every Vulkan device and says which one `selector` picks.
+pub fn list_devices(selector: &DeviceSelector) -> Result<DeviceList> {
+    let instance = vk::Instance::new(Validation::Off)?;
+    let adapters = vk::adapter::enumerate(&instance)?;
+    let picked = vk::adapter::choose(&adapters, selector).map(|a| a.index);
+    Ok(DeviceList {
+        loader_version: instance.loader_version(),
+        adapters,
+        picked,
+    })
+}

@@ -1,0 +1,183 @@
+//! The offscreen frame: a colour attachment (multisampled when MSAA is on, resolved
+//! into a single-sample image), a depth attachment, and a host-visible buffer the
+//! finished picture is copied into and read from.
+
+use std::sync::Arc;
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+use super::image::{Image, PixelFormat, Pixels};
+use crate::error::Result;
+use crate::vk::{ColorTarget, Context, GpuBuffer, GpuImage, ImageState, Recorder};
+
+/// Depth attachment format: 32-bit float, which every Vulkan device supports.
+pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
+/// The colour attachment format for a pixel format.
+pub fn color_format(format: PixelFormat) -> vk::Format {
+    match format {
+        PixelFormat::Srgb8 => vk::Format::R8G8B8A8_SRGB,
+        PixelFormat::LinearF32 => vk::Format::R32G32B32A32_SFLOAT,
+    }
+}
+
+fn texel_size(format: PixelFormat) -> u32 {
+    match format {
+        PixelFormat::Srgb8 => 4,
+        PixelFormat::LinearF32 => 16,
+    }
+}
+
+/// The attachments and readback buffer of one frame size and format.
+pub struct RenderTargets {
+    readback: GpuBuffer,
+    depth: GpuImage,
+    resolve: Option<GpuImage>,
+    color: GpuImage,
+    format: PixelFormat,
+    /// Texels from one row of the readback buffer to the next (≥ width).
+    row_length: u32,
+}
+
+impl RenderTargets {
+    /// Targets of `extent` with `samples` per pixel (1 for no MSAA).
+    pub fn new(
+        ctx: &Arc<Context>,
+        extent: vk::Extent2D,
+        format: PixelFormat,
+        samples: u32,
+    ) -> Result<Self> {
+        let vk_format = color_format(format);
+        let copy_source = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+        let (color, resolve) = if samples > 1 {
+            let color = GpuImage::attachment(
+                ctx,
+                "colour (multisampled)",
+                vk_format,
+                extent,
+                samples,
+                vk::ImageUsageFlags::COLOR_ATTACHMENT,
+            )?;
+            let resolve =
+                GpuImage::attachment(ctx, "colour (resolved)", vk_format, extent, 1, copy_source)?;
+            (color, Some(resolve))
+        } else {
+            (
+                GpuImage::attachment(ctx, "colour", vk_format, extent, 1, copy_source)?,
+                None,
+            )
+        };
+        let depth = GpuImage::attachment(
+            ctx,
+            "depth",
+            DEPTH_FORMAT,
+            extent,
+            samples,
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+        )?;
+
+        // Rows of the readback buffer start at the device's preferred pitch alignment;
+        // the reader below skips the padding rather than assuming rows are packed.
+        let texel = u64::from(texel_size(format));
+        let alignment = lcm(
+            ctx.adapter().limits.optimal_row_pitch_alignment.max(1),
+            texel,
+        );
+        let pitch = (u64::from(extent.width) * texel).div_ceil(alignment) * alignment;
+        let row_length = (pitch / texel) as u32;
+        let readback = GpuBuffer::new(
+            ctx,
+            "readback",
+            pitch * u64::from(extent.height),
+            vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuToCpu,
+        )?;
+        Ok(RenderTargets {
+            readback,
+            depth,
+            resolve,
+            color,
+            format,
+            row_length,
+        })
+    }
+
+    /// Moves the attachments into their rendering layouts and begins rendering,
+    /// cleared to `clear`.
+    pub fn begin(&self, rec: &Recorder<'_>, clear: [f32; 4]) {
+        rec.image_barrier(
+            &self.color,
+            ImageState::UNDEFINED,
+            ImageState::COLOR_ATTACHMENT,
+        );
+        if let Some(resolve) = &self.resolve {
+            rec.image_barrier(resolve, ImageState::UNDEFINED, ImageState::COLOR_ATTACHMENT);
+        }
+        rec.image_barrier(
+            &self.depth,
+            ImageState::UNDEFINED,
+            ImageState::DEPTH_ATTACHMENT,
+        );
+        rec.begin_rendering(
+            &ColorTarget {
+                image: &self.color,
+                resolve: self.resolve.as_ref(),
+                clear,
+            },
+            &self.depth,
+        );
+    }
+
+    /// Ends rendering and copies the (resolved) picture into the readback buffer,
+    /// visible to the host once the submission completes.
+    pub fn end_and_copy(&self, rec: &Recorder<'_>) {
+        rec.end_rendering();
+        let picture = self.resolve.as_ref().unwrap_or(&self.color);
+        rec.image_barrier(
+            picture,
+            ImageState::COLOR_ATTACHMENT,
+            ImageState::TRANSFER_SRC,
+        );
+        rec.copy_image_to_buffer(picture, &self.readback, self.row_length);
+        rec.memory_barrier(
+            (
+                vk::PipelineStageFlags2::COPY,
+                vk::AccessFlags2::TRANSFER_WRITE,
+            ),
+            (vk::PipelineStageFlags2::HOST, vk::AccessFlags2::HOST_READ),
+        );
+    }
+
+    /// The picture from the readback buffer, after the submission completed.
+    pub fn read(&self) -> Result<Image> {
+        let extent = self.color.extent();
+        let (width, height) = (extent.width as usize, extent.height as usize);
+        let bytes = self.readback.mapped()?;
+        let texel = texel_size(self.format) as usize;
+        let pitch = self.row_length as usize * texel;
+        let rows = (0..height).map(|y| &bytes[y * pitch..y * pitch + width * texel]);
+        let pixels = match self.format {
+            PixelFormat::Srgb8 => Pixels::Srgb8(rows.flatten().copied().collect()),
+            PixelFormat::LinearF32 => {
+                let mut floats = Vec::with_capacity(width * height * 4);
+                for row in rows {
+                    // The mapping is 4-byte aligned, but copy bytewise so no alignment is assumed.
+                    floats.extend(
+                        row.chunks_exact(4)
+                            .map(|b| f32::from_ne_bytes([b[0], b[1], b[2], b[3]])),
+                    );
+                }
+                Pixels::LinearF32(floats)
+            }
+        };
+        Image::new(extent.width, extent.height, pixels)
+    }
+}
+
+fn lcm(a: u64, b: u64) -> u64 {
+    fn gcd(a: u64, b: u64) -> u64 {
+        if b == 0 { a } else { gcd(b, a % b) }
+    }
+    a / gcd(a, b) * b
+}

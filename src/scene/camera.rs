@@ -1,0 +1,208 @@
+//! A perspective camera, and the framing of a bounding box when the scene gives none.
+
+use glam::{Mat4, Vec3};
+
+use super::mesh::Aabb;
+
+/// A pinhole camera looking from `position` at `target`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Camera {
+    /// Eye position, world space.
+    pub position: Vec3,
+    /// The point looked at.
+    pub target: Vec3,
+    /// Which way is up (need not be orthogonal to the view direction).
+    pub up: Vec3,
+    /// Vertical field of view in degrees, in (0, 180).
+    pub fov_y_degrees: f32,
+    /// Distance to the near clipping plane, > 0.
+    pub near: f32,
+    /// Distance to the far clipping plane, > near.
+    pub far: f32,
+}
+
+/// Direction, from the target, of the camera that frames a scene: in front (+Z) and a
+/// little above, the usual three-quarter view of a model standing on +Y.
+const FRAMING_DIRECTION: Vec3 = Vec3::new(0.0, 0.25, 1.0);
+
+/// Vertical field of view of a framing camera, in degrees.
+pub const DEFAULT_FOV_Y_DEGREES: f32 = 40.0;
+
+impl Camera {
+    /// The world-to-view matrix (right-handed, looking along -Z).
+    pub fn view(&self) -> Mat4 {
+        glam::camera::rh::view::look_at_mat4(self.position, self.target, self.up)
+    }
+
+    /// The view-to-clip matrix for Vulkan: Y down, depth 0..1.
+    pub fn projection(&self, aspect: f32) -> Mat4 {
+        glam::camera::rh::proj::vulkan::perspective(
+            self.fov_y_degrees.to_radians(),
+            aspect,
+            self.near,
+            self.far,
+        )
+    }
+
+    /// A camera that shows all of `bounds` in an image of `aspect` (width / height),
+    /// from the front and a little above.
+    pub fn framing(bounds: &Aabb, aspect: f32) -> Camera {
+        let radius = bounds.radius().max(1e-6);
+        let half_v = (DEFAULT_FOV_Y_DEGREES.to_radians() * 0.5).min(1.5);
+        let half_h = (half_v.tan() * aspect).atan();
+        // The bounding sphere touches the narrower of the two half-angles, plus 5%.
+        let distance = 1.05 * radius / half_v.min(half_h).sin();
+        let target = bounds.center();
+        Camera {
+            position: target + FRAMING_DIRECTION.normalize() * distance,
+            target,
+            up: Vec3::Y,
+            fov_y_degrees: DEFAULT_FOV_Y_DEGREES,
+            near: ((distance - radius) * 0.5).max(distance * 1e-3),
+            far: (distance + radius) * 2.0,
+        }
+    }
+
+    /// The reason this camera cannot render, if any.
+    pub fn check(&self) -> Result<(), String> {
+        let finite = [self.position, self.target, self.up]
+            .iter()
+            .all(|v| v.is_finite())
+            && self.near.is_finite()
+            && self.far.is_finite();
+        if !finite {
+            return Err("camera values must be finite".into());
+        }
+        if !(self.fov_y_degrees > 0.0 && self.fov_y_degrees < 180.0) {
+            return Err(format!(
+                "camera fov must be in (0, 180) degrees, not {}",
+                self.fov_y_degrees
+            ));
+        }
+        if !(self.near > 0.0 && self.far > self.near) {
+            return Err(format!(
+                "camera needs 0 < near < far, not near = {}, far = {}",
+                self.near, self.far
+            ));
+        }
+        let forward = self.target - self.position;
+        if forward.length_squared() == 0.0 {
+            return Err("camera position and target are the same point".into());
+        }
+        if forward.cross(self.up).length_squared()
+            <= 1e-12 * forward.length_squared() * self.up.length_squared()
+        {
+            return Err("camera up is parallel to the view direction".into());
+        }
+        Ok(())
+    }
+
+    /// Unit vectors right and up of the image, in world space.
+    pub fn image_axes(&self) -> (Vec3, Vec3) {
+        let forward = (self.target - self.position).normalize();
+        let right = forward.cross(self.up).normalize();
+        (right, right.cross(forward))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn framing_keeps_the_box_in_view() {
+        let bounds = Aabb {
+            min: Vec3::new(-1.0, 0.0, -2.0),
+            max: Vec3::new(3.0, 1.0, 0.5),
+        };
+        for aspect in [0.5, 1.0, 16.0 / 9.0] {
+            let camera = Camera::framing(&bounds, aspect);
+            assert_eq!(camera.check(), Ok(()));
+            let clip = camera.projection(aspect) * camera.view();
+            for corner in 0..8 {
+                let p = Vec3::new(
+                    if corner & 1 == 0 {
+                        bounds.min.x
+                    } else {
+                        bounds.max.x
+                    },
+                    if corner & 2 == 0 {
+                        bounds.min.y
+                    } else {
+                        bounds.max.y
+                    },
+                    if corner & 4 == 0 {
+                        bounds.min.z
+                    } else {
+                        bounds.max.z
+                    },
+                );
+                let ndc = clip.project_point3(p);
+                assert!(
+                    ndc.x.abs() < 1.0 && ndc.y.abs() < 1.0,
+                    "corner {p} at {ndc} (aspect {aspect})"
+                );
+                assert!(ndc.z > 0.0 && ndc.z < 1.0);
+            }
+        }
+    }
+
+    #[test]
+    fn projection_puts_world_up_at_the_top_of_the_image() {
+        let camera = Camera {
+            position: Vec3::new(0.0, 0.0, 5.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y_degrees: 45.0,
+            near: 0.1,
+            far: 10.0,
+        };
+        let ndc = (camera.projection(1.0) * camera.view()).project_point3(Vec3::new(1.0, 1.0, 0.0));
+        // Vulkan NDC: x right, y down. A point up and right lands at negative y.
+        assert!(ndc.x > 0.0 && ndc.y < 0.0, "{ndc}");
+    }
+
+    #[test]
+    fn bad_cameras_are_refused() {
+        let good = Camera::framing(
+            &Aabb {
+                min: Vec3::ZERO,
+                max: Vec3::ONE,
+            },
+            1.0,
+        );
+        assert!(
+            Camera {
+                fov_y_degrees: 180.0,
+                ..good
+            }
+            .check()
+            .is_err()
+        );
+        assert!(Camera { near: 0.0, ..good }.check().is_err());
+        assert!(
+            Camera {
+                target: good.position,
+                ..good
+            }
+            .check()
+            .is_err()
+        );
+        assert!(
+            Camera {
+                up: good.target - good.position,
+                ..good
+            }
+            .check()
+            .is_err()
+        );
+        assert!(
+            Camera {
+                position: Vec3::NAN,
+                ..good
+            }
+            .check()
+            .is_err()
+        );
+    }
+}

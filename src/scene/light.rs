@@ -1,0 +1,113 @@
+//! Light sources of the classic local lighting model.
+
+use glam::Vec3;
+
+use super::camera::Camera;
+
+/// Where a light is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LightKind {
+    /// A point light at a world position; its light is attenuated with distance.
+    Point {
+        /// World position.
+        position: Vec3,
+    },
+    /// A light at infinity shining along `direction` (the way the light travels); no
+    /// attenuation.
+    Directional {
+        /// World direction of travel.
+        direction: Vec3,
+    },
+}
+
+/// The attenuation `att = 1 / (k0 + k1·d + k2·d²)` of a point light at distance d.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Attenuation {
+    /// Constant term.
+    pub k0: f32,
+    /// Linear term.
+    pub k1: f32,
+    /// Quadratic term.
+    pub k2: f32,
+}
+
+impl Attenuation {
+    /// No attenuation: OpenGL's default (1, 0, 0).
+    pub const NONE: Attenuation = Attenuation {
+        k0: 1.0,
+        k1: 0.0,
+        k2: 0.0,
+    };
+
+    /// The factor at distance `d`.
+    pub fn at(&self, d: f32) -> f32 {
+        1.0 / (self.k0 + self.k1 * d + self.k2 * d * d)
+    }
+}
+
+/// One light: Lj = `color` × `intensity` in the lighting equation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Light {
+    /// Point or directional.
+    pub kind: LightKind,
+    /// Linear RGB colour.
+    pub color: Vec3,
+    /// Scale of `color`.
+    pub intensity: f32,
+    /// Distance attenuation (point lights).
+    pub attenuation: Attenuation,
+}
+
+/// The most lights a scene may have (`MAX_LIGHTS` in `shaders/include/scene.glsl`).
+pub const MAX_LIGHTS: usize = 8;
+
+impl Light {
+    /// Lj: colour times intensity.
+    pub fn radiance(&self) -> Vec3 {
+        self.color * self.intensity
+    }
+
+    /// The light a scene without lights gets: a white point light above, to the right
+    /// of and a little behind the camera (a photographer's key light), unattenuated.
+    pub fn key_light(camera: &Camera) -> Light {
+        let (right, up) = camera.image_axes();
+        let to_camera = camera.position - camera.target;
+        let d = to_camera.length();
+        Light {
+            kind: LightKind::Point {
+                position: camera.target + to_camera * 1.2 + (right * 0.6 + up * 0.8) * d,
+            },
+            color: Vec3::ONE,
+            intensity: 1.0,
+            attenuation: Attenuation::NONE,
+        }
+    }
+
+    /// The reason this light cannot be rendered, if any.
+    pub fn check(&self) -> Result<(), String> {
+        let Attenuation { k0, k1, k2 } = self.attenuation;
+        let values = [k0, k1, k2, self.intensity];
+        if !self.color.is_finite() || values.iter().any(|v| !v.is_finite()) {
+            return Err("light values must be finite".into());
+        }
+        if self.color.min_element() < 0.0 || self.intensity < 0.0 {
+            return Err("light colour and intensity must not be negative".into());
+        }
+        if k0 < 0.0 || k1 < 0.0 || k2 < 0.0 || k0 + k1 + k2 <= 0.0 {
+            return Err(format!(
+                "attenuation k0, k1, k2 must be >= 0 and not all zero, not [{k0}, {k1}, {k2}]"
+            ));
+        }
+        match self.kind {
+            LightKind::Point { position } if !position.is_finite() => {
+                Err("light position must be finite".into())
+            }
+            LightKind::Directional { direction }
+                if !direction.is_finite() || direction.length_squared() == 0.0 =>
+            {
+                Err("a directional light needs a finite, non-zero direction".into())
+            }
+            _ => Ok(()),
+        }
+    }
+}

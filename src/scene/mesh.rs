@@ -1,0 +1,278 @@
+//! Triangle meshes: the vertex format the GPU reads, validation, bounds and vertex
+//! normals.
+
+use std::fmt;
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat4, Vec3};
+
+/// One vertex as the vertex shader reads it (`shaders/mesh.vert`, locations 0–2).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Pod, Zeroable)]
+pub struct Vertex {
+    /// Object-space position.
+    pub position: [f32; 3],
+    /// Object-space unit normal.
+    pub normal: [f32; 3],
+    /// Texture coordinates.
+    pub uv: [f32; 2],
+}
+
+/// An indexed triangle list.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Mesh {
+    /// The vertices.
+    pub vertices: Vec<Vertex>,
+    /// Three indices into `vertices` per triangle, counter-clockwise seen from the front.
+    pub indices: Vec<u32>,
+}
+
+/// What makes a mesh unusable.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MeshError {
+    /// No triangles at all.
+    #[error("the mesh has no triangles")]
+    Empty,
+    /// The index count is not a multiple of three.
+    #[error("{0} indices do not make whole triangles")]
+    PartialTriangle(usize),
+    /// An index beyond the vertex list.
+    #[error(
+        "triangle {triangle} refers to vertex {index}, but there are only {vertex_count} vertices"
+    )]
+    IndexOutOfRange {
+        /// The triangle's position in the list.
+        triangle: usize,
+        /// The offending index (0-based).
+        index: u32,
+        /// How many vertices there are.
+        vertex_count: usize,
+    },
+    /// A position, normal or texture coordinate that is NaN or infinite.
+    #[error("vertex {vertex} has a non-finite {attribute} ({value})")]
+    NonFinite {
+        /// The vertex's position in the list (0-based).
+        vertex: usize,
+        /// `position`, `normal` or `uv`.
+        attribute: &'static str,
+        /// The value as written.
+        value: String,
+    },
+}
+
+/// An axis-aligned bounding box.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aabb {
+    /// The smallest corner.
+    pub min: Vec3,
+    /// The largest corner.
+    pub max: Vec3,
+}
+
+impl Aabb {
+    /// The box around `points`, or `None` when there are none.
+    pub fn around(points: impl IntoIterator<Item = Vec3>) -> Option<Self> {
+        points.into_iter().fold(None, |acc, p| {
+            Some(match acc {
+                None => Aabb { min: p, max: p },
+                Some(b) => Aabb {
+                    min: b.min.min(p),
+                    max: b.max.max(p),
+                },
+            })
+        })
+    }
+
+    /// The box containing both.
+    pub fn union(self, other: Aabb) -> Aabb {
+        Aabb {
+            min: self.min.min(other.min),
+            max: self.max.max(other.max),
+        }
+    }
+
+    /// The centre.
+    pub fn center(&self) -> Vec3 {
+        (self.min + self.max) * 0.5
+    }
+
+    /// Half the diagonal: the radius of a sphere around the box.
+    pub fn radius(&self) -> f32 {
+        (self.max - self.min).length() * 0.5
+    }
+
+    /// The box around this one's corners moved by `transform`.
+    pub fn transformed(&self, transform: &Mat4) -> Aabb {
+        let corners = (0..8).map(|i| {
+            let pick = |bit: u32, lo: f32, hi: f32| if i & bit == 0 { lo } else { hi };
+            transform.transform_point3(Vec3::new(
+                pick(1, self.min.x, self.max.x),
+                pick(2, self.min.y, self.max.y),
+                pick(4, self.min.z, self.max.z),
+            ))
+        });
+        // Eight corners always exist.
+        Aabb::around(corners).unwrap_or(*self)
+    }
+}
+
+impl fmt::Display for Aabb {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{:?}..{:?}", self.min.to_array(), self.max.to_array())
+    }
+}
+
+impl Mesh {
+    /// Checks what the GPU relies on: whole, non-empty triangles, in-range indices and
+    /// finite attributes.
+    pub fn validate(&self) -> Result<(), MeshError> {
+        if self.indices.len() % 3 != 0 {
+            return Err(MeshError::PartialTriangle(self.indices.len()));
+        }
+        if self.indices.is_empty() || self.vertices.is_empty() {
+            return Err(MeshError::Empty);
+        }
+        let vertex_count = self.vertices.len();
+        if let Some((i, &index)) = self
+            .indices
+            .iter()
+            .enumerate()
+            .find(|&(_, &index)| index as usize >= vertex_count)
+        {
+            return Err(MeshError::IndexOutOfRange {
+                triangle: i / 3,
+                index,
+                vertex_count,
+            });
+        }
+        for (vertex, v) in self.vertices.iter().enumerate() {
+            let attributes: [(&'static str, &[f32]); 3] = [
+                ("position", &v.position),
+                ("normal", &v.normal),
+                ("uv", &v.uv),
+            ];
+            for (attribute, values) in attributes {
+                if values.iter().any(|x| !x.is_finite()) {
+                    return Err(MeshError::NonFinite {
+                        vertex,
+                        attribute,
+                        value: format!("{values:?}"),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The bounding box of the vertices, or `None` for an empty mesh.
+    pub fn bounds(&self) -> Option<Aabb> {
+        Aabb::around(self.vertices.iter().map(|v| Vec3::from(v.position)))
+    }
+
+    /// Number of triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+
+    /// Replaces every vertex normal with the area-weighted average of the normals of
+    /// the triangles that share the vertex: each triangle adds its unnormalised cross
+    /// product, whose length is twice its area. A vertex no triangle gives a direction
+    /// (only degenerate ones touch it) gets +Y. Indices must be in range.
+    pub fn compute_vertex_normals(&mut self) {
+        let mut sums = vec![Vec3::ZERO; self.vertices.len()];
+        for triangle in self.indices.chunks_exact(3) {
+            let [a, b, c] = [triangle[0], triangle[1], triangle[2]].map(|i| i as usize);
+            let [pa, pb, pc] = [a, b, c].map(|i| Vec3::from(self.vertices[i].position));
+            let weighted_normal = (pb - pa).cross(pc - pa);
+            for i in [a, b, c] {
+                sums[i] += weighted_normal;
+            }
+        }
+        for (vertex, sum) in self.vertices.iter_mut().zip(sums) {
+            vertex.normal = sum.try_normalize().unwrap_or(Vec3::Y).to_array();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn vertex(p: [f32; 3]) -> Vertex {
+        Vertex {
+            position: p,
+            ..Vertex::default()
+        }
+    }
+
+    #[test]
+    fn normals_of_a_ccw_triangle_point_out_of_its_front() {
+        let mut mesh = Mesh {
+            vertices: vec![
+                vertex([0.0, 0.0, 0.0]),
+                vertex([1.0, 0.0, 0.0]),
+                vertex([0.0, 1.0, 0.0]),
+            ],
+            indices: vec![0, 1, 2],
+        };
+        mesh.compute_vertex_normals();
+        for v in &mesh.vertices {
+            assert_eq!(v.normal, [0.0, 0.0, 1.0]);
+        }
+    }
+
+    #[test]
+    fn vertex_normals_weight_faces_by_area() {
+        // Two triangles meet at vertex 0: a large one facing +Z, a small one facing +X.
+        let mut mesh = Mesh {
+            vertices: vec![
+                vertex([0.0, 0.0, 0.0]),
+                vertex([3.0, 0.0, 0.0]),
+                vertex([0.0, 3.0, 0.0]),
+                vertex([0.0, 0.0, -1.0]),
+                vertex([0.0, 1.0, 0.0]),
+            ],
+            indices: vec![0, 1, 2, 0, 3, 4],
+        };
+        mesh.compute_vertex_normals();
+        let n = Vec3::from(mesh.vertices[0].normal);
+        // Cross products: (0,0,9) and (1,0,0); the sum normalised.
+        let expected = Vec3::new(1.0, 0.0, 9.0).normalize();
+        assert!((n - expected).length() < 1e-6, "{n} != {expected}");
+    }
+
+    #[test]
+    fn validation_names_the_problem() {
+        let mut mesh = Mesh {
+            vertices: vec![
+                vertex([0.0; 3]),
+                vertex([1.0, 0.0, 0.0]),
+                vertex([0.0, 1.0, 0.0]),
+            ],
+            indices: vec![0, 1, 3],
+        };
+        assert_eq!(
+            mesh.validate(),
+            Err(MeshError::IndexOutOfRange {
+                triangle: 0,
+                index: 3,
+                vertex_count: 3
+            })
+        );
+        mesh.indices = vec![0, 1, 2];
+        assert_eq!(mesh.validate(), Ok(()));
+        mesh.vertices[1].position[2] = f32::NAN;
+        assert!(matches!(
+            mesh.validate(),
+            Err(MeshError::NonFinite {
+                vertex: 1,
+                attribute: "position",
+                ..
+            })
+        ));
+        mesh.indices.clear();
+        assert_eq!(mesh.validate(), Err(MeshError::Empty));
+        mesh.indices = vec![0, 1];
+        assert_eq!(mesh.validate(), Err(MeshError::PartialTriangle(2)));
+    }
+}

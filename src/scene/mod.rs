@@ -1,0 +1,293 @@
+//! What is rendered: meshes with transforms and materials, lights, a camera and the
+//! image settings. Built from a scene file, from a single mesh, or from the embedded
+//! default scene.
+
+pub mod camera;
+mod file;
+pub mod light;
+pub mod material;
+pub mod mesh;
+pub mod obj;
+pub mod shapes;
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use glam::{Mat4, Vec3};
+
+pub use camera::Camera;
+use file::MeshRef;
+pub use light::{Attenuation, Light, LightKind, MAX_LIGHTS};
+pub use material::Material;
+pub use mesh::{Aabb, Mesh, MeshError, Vertex};
+pub use shapes::Shape;
+
+use crate::error::{Error, Result};
+
+/// The scene `shadelab render` draws with no arguments (`assets/scenes/default.toml`).
+pub const DEFAULT_SCENE_TOML: &str = include_str!("../../assets/scenes/default.toml");
+const DEFAULT_SCENE_NAME: &str = "<embedded default scene>";
+/// The Stanford bunny (`assets/bunny.obj`), embedded so the default scene needs no files.
+pub const BUNNY_OBJ: &[u8] = include_bytes!("../../assets/bunny.obj");
+
+/// The most pixels of the output image, so a typo cannot ask for terabytes.
+pub const MAX_PIXELS: u64 = 1 << 28;
+
+/// Size, background, antialiasing and exposure of the rendered image.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImageSettings {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Linear RGB radiance behind the scene.
+    pub background: Vec3,
+    /// Samples per pixel: 1, 2, 4 or 8; capped at what the device supports.
+    pub msaa: u32,
+    /// Scale applied to linear radiance before it is stored.
+    pub exposure: f32,
+}
+
+impl Default for ImageSettings {
+    fn default() -> Self {
+        ImageSettings {
+            width: 1280,
+            height: 720,
+            background: Vec3::new(0.02, 0.022, 0.03),
+            msaa: 4,
+            exposure: 1.0,
+        }
+    }
+}
+
+impl ImageSettings {
+    /// Width over height.
+    pub fn aspect(&self) -> f32 {
+        self.width as f32 / self.height as f32
+    }
+}
+
+/// A mesh placed in the world with a material.
+#[derive(Debug, Clone)]
+pub struct SceneObject {
+    /// Where the mesh came from, for messages.
+    pub name: String,
+    /// The mesh, shared between objects that use the same one.
+    pub mesh: Arc<Mesh>,
+    /// Object-to-world transform.
+    pub transform: Mat4,
+    /// Index into [`Scene::materials`].
+    pub material: usize,
+}
+
+/// Everything needed to render one image.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// Size, background, MSAA, exposure.
+    pub image: ImageSettings,
+    /// The camera, or `None` to frame all objects from the front.
+    pub camera: Option<Camera>,
+    /// La, the ambient light.
+    pub ambient_light: Vec3,
+    /// The lights, or `None` for one key light placed relative to the camera
+    /// ([`Light::key_light`]). `Some(vec![])` is a scene lit by ambient light alone.
+    pub lights: Option<Vec<Light>>,
+    /// The materials objects refer to.
+    pub materials: Vec<Material>,
+    /// The objects.
+    pub objects: Vec<SceneObject>,
+}
+
+impl Scene {
+    /// The embedded default scene: the Stanford bunny, per-fragment Blinn-Phong, one
+    /// point light, 1280×720.
+    pub fn default_scene() -> Result<Scene> {
+        file::parse_scene(
+            DEFAULT_SCENE_TOML,
+            Path::new(DEFAULT_SCENE_NAME),
+            &|source| match source {
+                MeshRef::File("bunny.obj") => obj::parse_obj(BUNNY_OBJ, Path::new("bunny.obj")),
+                other => Err(Error::InvalidScene(format!(
+                    "the default scene names `{other}`, which is not embedded"
+                ))),
+            },
+        )
+    }
+
+    /// Reads a scene file; mesh files are found relative to it.
+    pub fn load(path: impl AsRef<Path>) -> Result<Scene> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Scene::from_toml(&text, path)
+    }
+
+    /// Parses scene-file text as if read from `path`, which names it in errors and
+    /// anchors relative mesh paths.
+    pub fn from_toml(text: &str, path: impl AsRef<Path>) -> Result<Scene> {
+        let path = path.as_ref();
+        let base = path.parent().unwrap_or(Path::new("."));
+        file::parse_scene(text, path, &|source| match source {
+            MeshRef::File(file) => obj::load_obj(&base.join(file)),
+            MeshRef::Shape(spec) => shape_mesh(spec).map_err(|message| Error::SceneFile {
+                path: path.to_owned(),
+                message,
+            }),
+        })
+    }
+
+    /// This scene with its objects replaced by `mesh` alone, in the first material,
+    /// framed anew unless the scene sets a camera.
+    pub fn with_mesh(mut self, name: impl Into<String>, mesh: Mesh) -> Scene {
+        if self.materials.is_empty() {
+            self.materials.push(Material::default());
+        }
+        self.objects = vec![SceneObject {
+            name: name.into(),
+            mesh: Arc::new(mesh),
+            transform: Mat4::IDENTITY,
+            material: 0,
+        }];
+        self
+    }
+
+    /// The world-space bounding box of every object.
+    pub fn bounds(&self) -> Option<Aabb> {
+        self.objects
+            .iter()
+            .filter_map(|o| o.mesh.bounds().map(|b| b.transformed(&o.transform)))
+            .reduce(Aabb::union)
+    }
+
+    /// The camera to render with: the scene's, or one framing every object.
+    pub fn resolved_camera(&self) -> Camera {
+        self.camera.unwrap_or_else(|| {
+            let bounds = self.bounds().unwrap_or(Aabb {
+                min: Vec3::splat(-1.0),
+                max: Vec3::splat(1.0),
+            });
+            Camera::framing(&bounds, self.image.aspect())
+        })
+    }
+
+    /// The lights to render with: the scene's, or the key light for `camera`.
+    pub fn resolved_lights(&self, camera: &Camera) -> Vec<Light> {
+        match &self.lights {
+            Some(lights) => lights.clone(),
+            None => vec![Light::key_light(camera)],
+        }
+    }
+
+    /// Near and far planes that enclose every object seen from `eye`.
+    fn depth_range_from(&self, eye: Vec3) -> (f32, f32) {
+        match self.bounds() {
+            Some(b) => {
+                let distance = (b.center() - eye).length();
+                let radius = b.radius();
+                let far = (distance + radius) * 1.5;
+                (((distance - radius) * 0.5).max(far * 1e-4), far)
+            }
+            None => (0.01, 100.0),
+        }
+    }
+
+    /// Checks everything the renderer relies on that types cannot express.
+    pub fn check(&self) -> Result<()> {
+        let invalid = |m: String| Err(Error::InvalidScene(m));
+        let ImageSettings {
+            width,
+            height,
+            background,
+            msaa,
+            exposure,
+        } = self.image;
+        if width == 0 || height == 0 {
+            return Err(Error::ImageSize {
+                width,
+                height,
+                reason: "width and height must be at least 1".into(),
+            });
+        }
+        if u64::from(width) * u64::from(height) > MAX_PIXELS {
+            return Err(Error::ImageSize {
+                width,
+                height,
+                reason: format!("more than {MAX_PIXELS} pixels"),
+            });
+        }
+        if ![1, 2, 4, 8].contains(&msaa) {
+            return invalid(format!("msaa must be 1, 2, 4 or 8, not {msaa}"));
+        }
+        if !(exposure.is_finite() && exposure > 0.0) {
+            return invalid(format!(
+                "exposure must be a finite number > 0, not {exposure}"
+            ));
+        }
+        if !background.is_finite() || background.min_element() < 0.0 {
+            return invalid("background must be finite and not negative".into());
+        }
+        if !self.ambient_light.is_finite() || self.ambient_light.min_element() < 0.0 {
+            return invalid("ambient must be finite and not negative".into());
+        }
+        if let Some(camera) = &self.camera {
+            camera.check().or_else(invalid)?;
+        }
+        if let Some(lights) = &self.lights {
+            if lights.len() > MAX_LIGHTS {
+                return invalid(format!(
+                    "{} lights; at most {MAX_LIGHTS} are supported",
+                    lights.len()
+                ));
+            }
+            for (i, light) in lights.iter().enumerate() {
+                light
+                    .check()
+                    .or_else(|m| invalid(format!("light {}: {m}", i + 1)))?;
+            }
+        }
+        for material in &self.materials {
+            material.check().or_else(invalid)?;
+        }
+        if self.objects.is_empty() {
+            return invalid("the scene has no objects".into());
+        }
+        for object in &self.objects {
+            if object.material >= self.materials.len() {
+                return invalid(format!(
+                    "object `{}` refers to a missing material",
+                    object.name
+                ));
+            }
+            if !object.transform.is_finite() || object.transform.determinant() == 0.0 {
+                return invalid(format!(
+                    "object `{}` has a degenerate transform",
+                    object.name
+                ));
+            }
+            object.mesh.validate().map_err(|error| Error::Mesh {
+                source_name: object.name.clone(),
+                error,
+            })?;
+        }
+        Ok(())
+    }
+}
+
+/// Loads what `--mesh` or a scene's `shape` names: a procedural shape
+/// (`sphere:stacks=32`) or an OBJ file.
+pub fn load_mesh(spec: &str) -> Result<Mesh> {
+    match Shape::parse(spec) {
+        Ok(Some(shape)) => Ok(shape.mesh()),
+        Ok(None) => obj::load_obj(&PathBuf::from(spec)),
+        Err(message) => Err(Error::InvalidSetting(message)),
+    }
+}
+
+fn shape_mesh(spec: &str) -> std::result::Result<Mesh, String> {
+    match Shape::parse(spec)? {
+        Some(shape) => Ok(shape.mesh()),
+        None => Err(format!(
+            "unknown shape `{spec}`; shapes are: {}",
+            shapes::SHAPE_NAMES.join(", ")
+        )),
+    }
+}

@@ -1,0 +1,165 @@
+//! Procedural shapes, named on the command line and in scene files as
+//! `NAME[:KEY=VALUE,...]`, e.g. `sphere:stacks=32,slices=64`.
+
+use std::f32::consts::PI;
+
+use super::mesh::{Mesh, Vertex};
+
+/// A parsed shape description.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Shape {
+    /// A unit UV sphere at the origin: `stacks` bands of latitude, `slices` of longitude.
+    Sphere {
+        /// Bands from pole to pole (at least 2).
+        stacks: u32,
+        /// Segments around the equator (at least 3).
+        slices: u32,
+    },
+}
+
+/// The shape names `Shape::parse` knows, for help texts.
+pub const SHAPE_NAMES: &[&str] = &["sphere"];
+
+impl Shape {
+    /// Parses `NAME[:KEY=VALUE,...]`. `Ok(None)` when NAME is no shape (then the text is
+    /// a file name); an error when it is a shape with bad parameters.
+    pub fn parse(spec: &str) -> Result<Option<Shape>, String> {
+        let (name, params) = spec.split_once(':').unwrap_or((spec, ""));
+        if !SHAPE_NAMES.contains(&name) {
+            return Ok(None);
+        }
+        let mut values = Vec::new();
+        for pair in params.split(',').filter(|p| !p.is_empty()) {
+            let (key, value) = pair
+                .split_once('=')
+                .ok_or_else(|| format!("shape `{spec}`: `{pair}` is not KEY=VALUE"))?;
+            let value: u32 = value.parse().map_err(|_| {
+                format!("shape `{spec}`: `{key}` must be a whole number, not `{value}`")
+            })?;
+            values.push((key, value));
+        }
+        let mut take = |key: &str, default: u32, min: u32, max: u32| -> Result<u32, String> {
+            let value = match values.iter().position(|(k, _)| *k == key) {
+                Some(i) => values.remove(i).1,
+                None => default,
+            };
+            if (min..=max).contains(&value) {
+                Ok(value)
+            } else {
+                Err(format!(
+                    "shape `{spec}`: `{key}` must be in {min}..={max}, not {value}"
+                ))
+            }
+        };
+        let shape = match name {
+            "sphere" => Shape::Sphere {
+                stacks: take("stacks", 32, 2, 4096)?,
+                slices: take("slices", 64, 3, 8192)?,
+            },
+            _ => unreachable!("every name in SHAPE_NAMES has a branch"),
+        };
+        if let Some((key, _)) = values.first() {
+            return Err(format!("shape `{spec}`: unknown parameter `{key}`"));
+        }
+        Ok(Some(shape))
+    }
+
+    /// Builds the mesh.
+    pub fn mesh(&self) -> Mesh {
+        match *self {
+            Shape::Sphere { stacks, slices } => uv_sphere(stacks, slices),
+        }
+    }
+}
+
+/// A unit sphere, +Y at the top, texture u running with longitude (0 at +Z, rising
+/// towards +X) and v from 0 at the north pole to 1 at the south pole. Normals are the
+/// exact sphere normals. The pole rows keep one vertex per slice so that each carries
+/// its own u.
+fn uv_sphere(stacks: u32, slices: u32) -> Mesh {
+    let mut vertices = Vec::with_capacity(((stacks + 1) * (slices + 1)) as usize);
+    for i in 0..=stacks {
+        let theta = PI * i as f32 / stacks as f32;
+        for j in 0..=slices {
+            let phi = 2.0 * PI * j as f32 / slices as f32;
+            let p = [
+                theta.sin() * phi.sin(),
+                theta.cos(),
+                theta.sin() * phi.cos(),
+            ];
+            vertices.push(Vertex {
+                position: p,
+                normal: p,
+                uv: [j as f32 / slices as f32, i as f32 / stacks as f32],
+            });
+        }
+    }
+    let row = slices + 1;
+    let mut indices = Vec::with_capacity((stacks * slices * 6) as usize);
+    for i in 0..stacks {
+        for j in 0..slices {
+            // a─d   a is up-left of the quad seen from outside, c down-right.
+            // │ │
+            // b─c
+            let a = i * row + j;
+            let (b, c, d) = (a + row, a + row + 1, a + 1);
+            if i != stacks - 1 {
+                indices.extend([a, b, c]);
+            }
+            if i != 0 {
+                indices.extend([a, c, d]);
+            }
+        }
+    }
+    Mesh { vertices, indices }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    #[test]
+    fn parses_names_and_parameters() {
+        assert_eq!(
+            Shape::parse("sphere:stacks=8,slices=16"),
+            Ok(Some(Shape::Sphere {
+                stacks: 8,
+                slices: 16
+            }))
+        );
+        assert_eq!(
+            Shape::parse("sphere"),
+            Ok(Some(Shape::Sphere {
+                stacks: 32,
+                slices: 64
+            }))
+        );
+        assert_eq!(Shape::parse("bunny.obj"), Ok(None));
+        assert!(Shape::parse("sphere:stacks=1").is_err());
+        assert!(
+            Shape::parse("sphere:radius=2")
+                .unwrap_err()
+                .contains("radius")
+        );
+        assert!(Shape::parse("sphere:stacks=x").is_err());
+    }
+
+    #[test]
+    fn sphere_triangles_face_outwards() {
+        let mesh = Shape::Sphere {
+            stacks: 6,
+            slices: 8,
+        }
+        .mesh();
+        assert_eq!(mesh.validate(), Ok(()));
+        assert_eq!(mesh.triangle_count(), 2 * 8 * (6 - 1));
+        for t in mesh.indices.chunks_exact(3) {
+            let [a, b, c] =
+                [t[0], t[1], t[2]].map(|i| Vec3::from(mesh.vertices[i as usize].position));
+            let normal = (b - a).cross(c - a);
+            let centroid = (a + b + c) / 3.0;
+            assert!(normal.dot(centroid) > 0.0, "triangle {t:?} faces inwards");
+        }
+    }
+}

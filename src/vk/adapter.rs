@@ -1,0 +1,305 @@
+//! Physical devices: what each one is, whether the renderer can use it, and which one
+//! to pick (discrete > integrated > virtual > CPU unless the user names one).
+
+use std::fmt;
+use std::str::FromStr;
+
+use ash::vk;
+
+use super::VkResultExt;
+use super::instance::Instance;
+use crate::error::{Error, Result};
+
+/// The kind of a physical device, in the order of preference.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum DeviceKind {
+    /// A discrete GPU.
+    Discrete,
+    /// A GPU sharing memory with the CPU.
+    Integrated,
+    /// A GPU in a virtual machine.
+    Virtual,
+    /// A software rasterizer such as llvmpipe (lavapipe).
+    Cpu,
+    /// Anything else.
+    Other,
+}
+
+impl DeviceKind {
+    fn from_vk(t: vk::PhysicalDeviceType) -> Self {
+        match t {
+            vk::PhysicalDeviceType::DISCRETE_GPU => DeviceKind::Discrete,
+            vk::PhysicalDeviceType::INTEGRATED_GPU => DeviceKind::Integrated,
+            vk::PhysicalDeviceType::VIRTUAL_GPU => DeviceKind::Virtual,
+            vk::PhysicalDeviceType::CPU => DeviceKind::Cpu,
+            _ => DeviceKind::Other,
+        }
+    }
+}
+
+impl fmt::Display for DeviceKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            DeviceKind::Discrete => "discrete GPU",
+            DeviceKind::Integrated => "integrated GPU",
+            DeviceKind::Virtual => "virtual GPU",
+            DeviceKind::Cpu => "CPU (software rasterizer)",
+            DeviceKind::Other => "other",
+        })
+    }
+}
+
+/// The limits of a device that the renderer consults.
+#[derive(Debug, Clone, Copy)]
+pub struct AdapterLimits {
+    /// Largest width or height of a 2D image.
+    pub max_image_dimension_2d: u32,
+    /// Sample counts usable for colour attachments.
+    pub color_sample_counts: vk::SampleCountFlags,
+    /// Sample counts usable for depth attachments.
+    pub depth_sample_counts: vk::SampleCountFlags,
+    /// Preferred alignment of a row in image-to-buffer copies, in bytes.
+    pub optimal_row_pitch_alignment: u64,
+    /// Nanoseconds per timestamp tick.
+    pub timestamp_period: f32,
+}
+
+/// One physical device as the loader reports it.
+#[derive(Debug, Clone)]
+pub struct AdapterInfo {
+    /// Position in the loader's enumeration; what `--device INDEX` matches.
+    pub index: usize,
+    /// The device name, e.g. `llvmpipe (LLVM 15.0.6, 256 bits)`.
+    pub name: String,
+    /// Discrete, integrated, virtual or CPU.
+    pub kind: DeviceKind,
+    /// The driver's name, e.g. `llvmpipe`.
+    pub driver_name: String,
+    /// The driver's own version string, e.g. `Mesa 22.3.6 (LLVM 15.0.6)`.
+    pub driver_info: String,
+    /// The Vulkan version the device supports.
+    pub api_version: u32,
+    /// PCI vendor id.
+    pub vendor_id: u32,
+    /// Vendor-specific device id.
+    pub device_id: u32,
+    /// The device UUID; what `--device UUID` matches.
+    pub uuid: [u8; 16],
+    /// Limits the renderer consults.
+    pub limits: AdapterLimits,
+    /// Why the renderer cannot use this device, if it cannot.
+    pub unsuitable: Option<String>,
+    pub(crate) handle: vk::PhysicalDevice,
+    pub(crate) graphics_queue_family: Option<u32>,
+}
+
+impl AdapterInfo {
+    /// The UUID in the usual 8-4-4-4-12 form.
+    pub fn uuid_string(&self) -> String {
+        format_uuid(&self.uuid)
+    }
+
+    /// The API version as `major.minor.patch`.
+    pub fn api_version_string(&self) -> String {
+        let v = self.api_version;
+        format!(
+            "{}.{}.{}",
+            vk::api_version_major(v),
+            vk::api_version_minor(v),
+            vk::api_version_patch(v)
+        )
+    }
+
+    /// True for CPU rasterizers such as llvmpipe: correct, but not a GPU to benchmark.
+    pub fn is_software(&self) -> bool {
+        self.kind == DeviceKind::Cpu
+    }
+}
+
+/// Formats 16 bytes as a UUID string.
+pub fn format_uuid(uuid: &[u8; 16]) -> String {
+    let hex: String = uuid.iter().map(|b| format!("{b:02x}")).collect();
+    format!(
+        "{}-{}-{}-{}-{}",
+        &hex[0..8],
+        &hex[8..12],
+        &hex[12..16],
+        &hex[16..20],
+        &hex[20..32]
+    )
+}
+
+/// How the user names a device: `--device INDEX|NAME|UUID`.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub enum DeviceSelector {
+    /// The best suitable device.
+    #[default]
+    Auto,
+    /// By position in the enumeration.
+    Index(usize),
+    /// By UUID.
+    Uuid([u8; 16]),
+    /// By a case-insensitive part of the name.
+    Name(String),
+}
+
+impl FromStr for DeviceSelector {
+    type Err = String;
+
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        let s = s.trim();
+        if s.is_empty() {
+            return Err("a device index, name or UUID is expected".into());
+        }
+        if s.eq_ignore_ascii_case("auto") {
+            return Ok(DeviceSelector::Auto);
+        }
+        if let Ok(index) = s.parse::<usize>() {
+            return Ok(DeviceSelector::Index(index));
+        }
+        let hex: String = s.chars().filter(|c| *c != '-').collect();
+        if hex.len() == 32 && hex.chars().all(|c| c.is_ascii_hexdigit()) {
+            let mut uuid = [0u8; 16];
+            for (i, byte) in uuid.iter_mut().enumerate() {
+                *byte = u8::from_str_radix(&hex[2 * i..2 * i + 2], 16)
+                    .map_err(|e| format!("bad UUID `{s}`: {e}"))?;
+            }
+            return Ok(DeviceSelector::Uuid(uuid));
+        }
+        Ok(DeviceSelector::Name(s.to_owned()))
+    }
+}
+
+impl fmt::Display for DeviceSelector {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            DeviceSelector::Auto => f.write_str("auto"),
+            DeviceSelector::Index(i) => write!(f, "{i}"),
+            DeviceSelector::Uuid(u) => f.write_str(&format_uuid(u)),
+            DeviceSelector::Name(n) => f.write_str(n),
+        }
+    }
+}
+
+/// Every physical device of `instance`, in the loader's order.
+pub fn enumerate(instance: &Instance) -> Result<Vec<AdapterInfo>> {
+    let raw = instance.raw();
+    // SAFETY: the instance is valid for the whole call.
+    let devices = unsafe { raw.enumerate_physical_devices() }.call("vkEnumeratePhysicalDevices")?;
+    if devices.is_empty() {
+        return Err(Error::NoVulkanDevice);
+    }
+    Ok(devices
+        .into_iter()
+        .enumerate()
+        .map(|(index, handle)| describe(raw, index, handle))
+        .collect())
+}
+
+fn describe(instance: &ash::Instance, index: usize, handle: vk::PhysicalDevice) -> AdapterInfo {
+    let mut driver = vk::PhysicalDeviceDriverProperties::default();
+    let mut id = vk::PhysicalDeviceIDProperties::default();
+    let mut props2 = vk::PhysicalDeviceProperties2::default()
+        .push_next(&mut driver)
+        .push_next(&mut id);
+    // SAFETY: `handle` came from this instance; the chained structs outlive the call.
+    unsafe { instance.get_physical_device_properties2(handle, &mut props2) };
+    let props = props2.properties;
+
+    let mut features13 = vk::PhysicalDeviceVulkan13Features::default();
+    let mut features2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut features13);
+    // SAFETY: as above.
+    unsafe { instance.get_physical_device_features2(handle, &mut features2) };
+
+    // SAFETY: as above.
+    let families = unsafe { instance.get_physical_device_queue_family_properties(handle) };
+    let graphics_queue_family = families
+        .iter()
+        .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS))
+        .map(|i| i as u32);
+
+    let unsuitable = if props.api_version < vk::API_VERSION_1_3 {
+        Some(format!(
+            "supports Vulkan {}.{} only; 1.3 is needed",
+            vk::api_version_major(props.api_version),
+            vk::api_version_minor(props.api_version)
+        ))
+    } else if graphics_queue_family.is_none() {
+        Some("has no graphics queue".to_owned())
+    } else if features13.dynamic_rendering == vk::FALSE {
+        Some("lacks dynamicRendering".to_owned())
+    } else if features13.synchronization2 == vk::FALSE {
+        Some("lacks synchronization2".to_owned())
+    } else {
+        None
+    };
+
+    let text = |c: std::result::Result<&std::ffi::CStr, _>| {
+        c.map(|c| c.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+
+    AdapterInfo {
+        index,
+        name: text(props.device_name_as_c_str()),
+        kind: DeviceKind::from_vk(props.device_type),
+        driver_name: text(driver.driver_name_as_c_str()),
+        driver_info: text(driver.driver_info_as_c_str()),
+        api_version: props.api_version,
+        vendor_id: props.vendor_id,
+        device_id: props.device_id,
+        uuid: id.device_uuid,
+        limits: AdapterLimits {
+            max_image_dimension_2d: props.limits.max_image_dimension2_d,
+            color_sample_counts: props.limits.framebuffer_color_sample_counts,
+            depth_sample_counts: props.limits.framebuffer_depth_sample_counts,
+            optimal_row_pitch_alignment: props.limits.optimal_buffer_copy_row_pitch_alignment,
+            timestamp_period: props.limits.timestamp_period,
+        },
+        unsuitable,
+        handle,
+        graphics_queue_family,
+    }
+}
+
+/// The device `selector` names, or the best suitable one for [`DeviceSelector::Auto`].
+pub fn choose<'a>(
+    adapters: &'a [AdapterInfo],
+    selector: &DeviceSelector,
+) -> Result<&'a AdapterInfo> {
+    let chosen = match selector {
+        DeviceSelector::Auto => {
+            return adapters
+                .iter()
+                .filter(|a| a.unsuitable.is_none())
+                .min_by_key(|a| (a.kind, a.index))
+                .ok_or_else(|| {
+                    Error::NoSuitableDevice(
+                        adapters
+                            .iter()
+                            .map(|a| {
+                                format!("{} {}", a.name, a.unsuitable.as_deref().unwrap_or(""))
+                            })
+                            .collect::<Vec<_>>()
+                            .join("; "),
+                    )
+                });
+        }
+        DeviceSelector::Index(i) => adapters.get(*i),
+        DeviceSelector::Uuid(uuid) => adapters.iter().find(|a| &a.uuid == uuid),
+        DeviceSelector::Name(name) => {
+            let wanted = name.to_lowercase();
+            adapters
+                .iter()
+                .find(|a| a.name.to_lowercase().contains(&wanted))
+        }
+    };
+    let adapter = chosen.ok_or_else(|| Error::DeviceNotFound(selector.to_string()))?;
+    match &adapter.unsuitable {
+        Some(reason) => Err(Error::DeviceUnsuitable {
+            name: adapter.name.clone(),
+            reason: reason.clone(),
+        }),
+        None => Ok(adapter),
+    }
+}

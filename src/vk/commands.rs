@@ -1,0 +1,417 @@
+//! Command recording and submission: a command pool, a one-time submit that waits on a
+//! fence with a timeout, and a [`Recorder`] whose methods are the commands a frame
+//! records (rendering, drawing, copies, synchronization2 barriers).
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use ash::vk;
+
+use super::VkResultExt;
+use super::buffer::GpuBuffer;
+use super::context::Context;
+use super::descriptors::DescriptorSet;
+use super::image::GpuImage;
+use super::pipeline::{GraphicsPipeline, PipelineLayout};
+use crate::error::{Error, Result};
+
+/// A `VkCommandPool` on the graphics queue family; destroyed on drop.
+pub struct CommandPool {
+    pool: vk::CommandPool,
+    ctx: Arc<Context>,
+}
+
+impl CommandPool {
+    /// A pool whose command buffers are recorded once and freed after use.
+    pub fn new(ctx: &Arc<Context>) -> Result<Self> {
+        let info = vk::CommandPoolCreateInfo::default()
+            .flags(vk::CommandPoolCreateFlags::TRANSIENT)
+            .queue_family_index(ctx.queue_family());
+        // SAFETY: a valid create info for this device.
+        let pool =
+            unsafe { ctx.device().create_command_pool(&info, None) }.call("vkCreateCommandPool")?;
+        Ok(CommandPool {
+            pool,
+            ctx: Arc::clone(ctx),
+        })
+    }
+
+    /// Records commands with `record`, submits them and waits for the GPU to finish,
+    /// at most `timeout`: a hung device gives [`Error::Timeout`], not a hang.
+    pub fn run_once(
+        &mut self,
+        timeout: Duration,
+        record: impl FnOnce(&Recorder<'_>) -> Result<()>,
+    ) -> Result<()> {
+        let device = self.ctx.device();
+        let info = vk::CommandBufferAllocateInfo::default()
+            .command_pool(self.pool)
+            .level(vk::CommandBufferLevel::PRIMARY)
+            .command_buffer_count(1);
+        // SAFETY: the pool is alive and used from this thread only (`&mut self`).
+        let cmd =
+            unsafe { device.allocate_command_buffers(&info) }.call("vkAllocateCommandBuffers")?[0];
+        // Freed back to the pool when this function returns, however it returns.
+        let _buffer = PooledCommandBuffer { pool: self, cmd };
+
+        let begin = vk::CommandBufferBeginInfo::default()
+            .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+        // SAFETY: a freshly allocated command buffer in the initial state.
+        unsafe { device.begin_command_buffer(cmd, &begin) }.call("vkBeginCommandBuffer")?;
+        record(&Recorder { device, cmd })?;
+        // SAFETY: recording was begun above.
+        unsafe { device.end_command_buffer(cmd) }.call("vkEndCommandBuffer")?;
+
+        let fence = Fence::new(&self.ctx)?;
+        let cmd_infos = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
+        let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmd_infos)];
+        {
+            let queue = self.ctx.queue();
+            // SAFETY: the command buffer is executable; the queue is locked.
+            unsafe { device.queue_submit2(*queue, &submit, fence.fence) }.call("vkQueueSubmit2")?;
+        }
+        let nanos = u64::try_from(timeout.as_nanos()).unwrap_or(u64::MAX);
+        // SAFETY: the fence was submitted above.
+        match unsafe { device.wait_for_fences(&[fence.fence], true, nanos) } {
+            Ok(()) => Ok(()),
+            Err(vk::Result::TIMEOUT) => {
+                // The GPU may still be reading the command buffer and whatever it uses.
+                self.ctx.mark_lost();
+                Err(Error::Timeout(timeout))
+            }
+            Err(result) => {
+                if result == vk::Result::ERROR_DEVICE_LOST {
+                    self.ctx.mark_lost();
+                }
+                Err(Error::Vulkan {
+                    call: "vkWaitForFences",
+                    result,
+                })
+            }
+        }
+    }
+}
+
+impl Drop for CommandPool {
+    fn drop(&mut self) {
+        // SAFETY: owned here; every command buffer from it has completed (`run_once`
+        // waits) and destroying the pool frees them.
+        if let Some(device) = self.ctx.device_to_destroy_with() {
+            unsafe { device.destroy_command_pool(self.pool, None) };
+        }
+    }
+}
+
+/// A command buffer freed back to its pool on drop.
+struct PooledCommandBuffer<'a> {
+    pool: &'a CommandPool,
+    cmd: vk::CommandBuffer,
+}
+
+impl Drop for PooledCommandBuffer<'_> {
+    fn drop(&mut self) {
+        // SAFETY: not pending: either never submitted or its fence was waited for.
+        if let Some(device) = self.pool.ctx.device_to_destroy_with() {
+            unsafe { device.free_command_buffers(self.pool.pool, &[self.cmd]) };
+        }
+    }
+}
+
+/// A `VkFence`, destroyed on drop.
+struct Fence {
+    fence: vk::Fence,
+    ctx: Arc<Context>,
+}
+
+impl Fence {
+    fn new(ctx: &Arc<Context>) -> Result<Self> {
+        // SAFETY: a default create info.
+        let fence = unsafe {
+            ctx.device()
+                .create_fence(&vk::FenceCreateInfo::default(), None)
+        }
+        .call("vkCreateFence")?;
+        Ok(Fence {
+            fence,
+            ctx: Arc::clone(ctx),
+        })
+    }
+}
+
+impl Drop for Fence {
+    fn drop(&mut self) {
+        // SAFETY: not in use by a pending submission (see `run_once`).
+        if let Some(device) = self.ctx.device_to_destroy_with() {
+            unsafe { device.destroy_fence(self.fence, None) };
+        }
+    }
+}
+
+/// Where an image is in its life: layout, and the stages and accesses that touch it
+/// there. A barrier goes from one state to the next.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ImageState {
+    /// The image layout.
+    pub layout: vk::ImageLayout,
+    /// The pipeline stages that use the image in this state.
+    pub stages: vk::PipelineStageFlags2,
+    /// The memory accesses those stages make.
+    pub access: vk::AccessFlags2,
+}
+
+impl ImageState {
+    /// Contents undefined: before first use.
+    pub const UNDEFINED: Self = ImageState {
+        layout: vk::ImageLayout::UNDEFINED,
+        stages: vk::PipelineStageFlags2::TOP_OF_PIPE,
+        access: vk::AccessFlags2::NONE,
+    };
+    /// Written as a colour attachment (also as a resolve target).
+    pub const COLOR_ATTACHMENT: Self = ImageState {
+        layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+        stages: vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+        access: vk::AccessFlags2::from_raw(
+            vk::AccessFlags2::COLOR_ATTACHMENT_WRITE.as_raw()
+                | vk::AccessFlags2::COLOR_ATTACHMENT_READ.as_raw(),
+        ),
+    };
+    /// Tested and written as a depth attachment.
+    pub const DEPTH_ATTACHMENT: Self = ImageState {
+        layout: vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+        stages: vk::PipelineStageFlags2::from_raw(
+            vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS.as_raw()
+                | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS.as_raw(),
+        ),
+        access: vk::AccessFlags2::from_raw(
+            vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ.as_raw()
+                | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw(),
+        ),
+    };
+    /// Read by a copy.
+    pub const TRANSFER_SRC: Self = ImageState {
+        layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+        stages: vk::PipelineStageFlags2::COPY,
+        access: vk::AccessFlags2::TRANSFER_READ,
+    };
+}
+
+/// A colour attachment of one rendering pass: what to draw into, what to clear it to,
+/// and where to resolve it when it is multisampled.
+pub struct ColorTarget<'a> {
+    /// The image drawn into.
+    pub image: &'a GpuImage,
+    /// The single-sample image the samples are averaged into, if any.
+    pub resolve: Option<&'a GpuImage>,
+    /// Linear RGBA clear colour.
+    pub clear: [f32; 4],
+}
+
+/// Records commands into one command buffer. Resources passed in must stay alive
+/// until the submission completes, which [`CommandPool::run_once`] ensures by waiting.
+pub struct Recorder<'a> {
+    device: &'a ash::Device,
+    cmd: vk::CommandBuffer,
+}
+
+impl Recorder<'_> {
+    /// A synchronization2 barrier moving `image` from one state to another.
+    pub fn image_barrier(&self, image: &GpuImage, from: ImageState, to: ImageState) {
+        let barriers = [vk::ImageMemoryBarrier2::default()
+            .src_stage_mask(from.stages)
+            .src_access_mask(from.access)
+            .dst_stage_mask(to.stages)
+            .dst_access_mask(to.access)
+            .old_layout(from.layout)
+            .new_layout(to.layout)
+            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .image(image.handle())
+            .subresource_range(image.full_range())];
+        let dependency = vk::DependencyInfo::default().image_memory_barriers(&barriers);
+        // SAFETY: recording; the image is alive until the submission completes.
+        unsafe { self.device.cmd_pipeline_barrier2(self.cmd, &dependency) };
+    }
+
+    /// A global memory barrier: writes by `src` stages/accesses become visible to `dst`.
+    pub fn memory_barrier(
+        &self,
+        src: (vk::PipelineStageFlags2, vk::AccessFlags2),
+        dst: (vk::PipelineStageFlags2, vk::AccessFlags2),
+    ) {
+        let barriers = [vk::MemoryBarrier2::default()
+            .src_stage_mask(src.0)
+            .src_access_mask(src.1)
+            .dst_stage_mask(dst.0)
+            .dst_access_mask(dst.1)];
+        let dependency = vk::DependencyInfo::default().memory_barriers(&barriers);
+        // SAFETY: recording.
+        unsafe { self.device.cmd_pipeline_barrier2(self.cmd, &dependency) };
+    }
+
+    /// Begins dynamic rendering into `color` and `depth` (cleared to 1.0), with the
+    /// viewport and scissor covering the whole target.
+    pub fn begin_rendering(&self, color: &ColorTarget<'_>, depth: &GpuImage) {
+        let extent = color.image.extent();
+        let mut color_attachment = vk::RenderingAttachmentInfo::default()
+            .image_view(color.image.view())
+            .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .clear_value(vk::ClearValue {
+                color: vk::ClearColorValue {
+                    float32: color.clear,
+                },
+            });
+        if let Some(resolve) = color.resolve {
+            color_attachment = color_attachment
+                .resolve_mode(vk::ResolveModeFlags::AVERAGE)
+                .resolve_image_view(resolve.view())
+                .resolve_image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+                // The samples are not needed once averaged.
+                .store_op(vk::AttachmentStoreOp::DONT_CARE);
+        }
+        let depth_attachment = vk::RenderingAttachmentInfo::default()
+            .image_view(depth.view())
+            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::DONT_CARE)
+            .clear_value(vk::ClearValue {
+                depth_stencil: vk::ClearDepthStencilValue {
+                    depth: 1.0,
+                    stencil: 0,
+                },
+            });
+        let color_attachments = [color_attachment];
+        let area = vk::Rect2D {
+            offset: vk::Offset2D { x: 0, y: 0 },
+            extent,
+        };
+        let info = vk::RenderingInfo::default()
+            .render_area(area)
+            .layer_count(1)
+            .color_attachments(&color_attachments)
+            .depth_attachment(&depth_attachment);
+        let viewport = vk::Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: extent.width as f32,
+            height: extent.height as f32,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        };
+        // SAFETY: recording; the attachments are in the layouts named above (the
+        // caller's barriers put them there) and alive until the submission completes.
+        unsafe {
+            self.device.cmd_begin_rendering(self.cmd, &info);
+            self.device.cmd_set_viewport(self.cmd, 0, &[viewport]);
+            self.device.cmd_set_scissor(self.cmd, 0, &[area]);
+        }
+    }
+
+    /// Ends the rendering begun by [`Recorder::begin_rendering`].
+    pub fn end_rendering(&self) {
+        // SAFETY: recording, inside a rendering begun by `begin_rendering`.
+        unsafe { self.device.cmd_end_rendering(self.cmd) };
+    }
+
+    /// Binds `pipeline` and descriptor set 0.
+    pub fn bind_pipeline(
+        &self,
+        pipeline: &GraphicsPipeline,
+        layout: &PipelineLayout,
+        set: DescriptorSet,
+    ) {
+        // SAFETY: recording; pipeline, layout and set are alive and compatible.
+        unsafe {
+            self.device.cmd_bind_pipeline(
+                self.cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                pipeline.handle(),
+            );
+            self.device.cmd_bind_descriptor_sets(
+                self.cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                layout.handle(),
+                0,
+                &[set.0],
+                &[],
+            );
+        }
+    }
+
+    /// Sets the push constants of `layout` to `bytes`.
+    pub fn push_constants(
+        &self,
+        layout: &PipelineLayout,
+        stages: vk::ShaderStageFlags,
+        bytes: &[u8],
+    ) {
+        // SAFETY: recording; `bytes` fits the layout's push-constant range.
+        unsafe {
+            self.device
+                .cmd_push_constants(self.cmd, layout.handle(), stages, 0, bytes)
+        };
+    }
+
+    /// Draws `index_count` 32-bit indices from `indices` over the vertices in `vertices`.
+    pub fn draw_indexed(&self, vertices: &GpuBuffer, indices: &GpuBuffer, index_count: u32) {
+        // SAFETY: recording inside a rendering with a pipeline bound; the buffers hold
+        // `index_count` in-range indices (checked when the mesh was built).
+        unsafe {
+            self.device
+                .cmd_bind_vertex_buffers(self.cmd, 0, &[vertices.handle()], &[0]);
+            self.device
+                .cmd_bind_index_buffer(self.cmd, indices.handle(), 0, vk::IndexType::UINT32);
+            self.device
+                .cmd_draw_indexed(self.cmd, index_count, 1, 0, 0, 0);
+        }
+    }
+
+    /// Copies the whole of `src` to the start of `dst`.
+    pub fn copy_buffer(&self, src: &GpuBuffer, dst: &GpuBuffer) {
+        let region = [vk::BufferCopy {
+            src_offset: 0,
+            dst_offset: 0,
+            size: src.size().min(dst.size()),
+        }];
+        // SAFETY: recording; both buffers are alive and large enough.
+        unsafe {
+            self.device
+                .cmd_copy_buffer(self.cmd, src.handle(), dst.handle(), &region)
+        };
+    }
+
+    /// Copies `image` (in TRANSFER_SRC layout) into `buffer`, rows `row_length` texels
+    /// apart.
+    pub fn copy_image_to_buffer(&self, image: &GpuImage, buffer: &GpuBuffer, row_length: u32) {
+        let extent = image.extent();
+        let region = [vk::BufferImageCopy {
+            buffer_offset: 0,
+            buffer_row_length: row_length,
+            buffer_image_height: 0,
+            image_subresource: vk::ImageSubresourceLayers {
+                aspect_mask: vk::ImageAspectFlags::COLOR,
+                mip_level: 0,
+                base_array_layer: 0,
+                layer_count: 1,
+            },
+            image_offset: vk::Offset3D { x: 0, y: 0, z: 0 },
+            image_extent: vk::Extent3D {
+                width: extent.width,
+                height: extent.height,
+                depth: 1,
+            },
+        }];
+        // SAFETY: recording; the image is in TRANSFER_SRC_OPTIMAL (the caller's
+        // barrier) and the buffer holds `row_length × height` texels.
+        unsafe {
+            self.device.cmd_copy_image_to_buffer(
+                self.cmd,
+                image.handle(),
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                buffer.handle(),
+                &region,
+            )
+        };
+    }
+}

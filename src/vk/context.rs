@@ -1,0 +1,246 @@
+//! The logical device, its graphics queue and the device-memory allocator: what every
+//! other wrapper holds an `Arc` of.
+
+use std::mem::ManuallyDrop;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use ash::vk;
+use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, Allocator, AllocatorCreateDesc};
+use gpu_allocator::{AllocationSizes, AllocatorDebugSettings};
+
+use super::VkResultExt;
+use super::adapter::{self, AdapterInfo, DeviceSelector};
+use super::debug::ValidationLog;
+use super::instance::{Instance, Validation};
+use crate::error::{Error, Result};
+
+/// How to create a [`Context`].
+#[derive(Debug, Clone, Default)]
+pub struct ContextOptions {
+    /// Which device to use.
+    pub device: DeviceSelector,
+    /// Whether to run under the validation layer.
+    pub validation: Validation,
+}
+
+/// A Vulkan device ready to render: instance, device, graphics queue and allocator.
+///
+/// Resources hold an `Arc<Context>`, so the context outlives everything made from it.
+/// Fields drop in the reverse order of their creation: the allocator (after every
+/// allocation was freed by its owner) before the device, the device before the instance.
+///
+/// When the GPU stops answering (a submission times out, or the device is lost),
+/// the context is marked lost and from then on nothing made from it is destroyed:
+/// the GPU might still be using it, and leaking until the process exits is the only
+/// safe choice.
+pub struct Context {
+    allocator: ManuallyDrop<Mutex<Allocator>>,
+    queue: Mutex<vk::Queue>,
+    queue_family: u32,
+    lost: AtomicBool,
+    device: ash::Device,
+    adapter: AdapterInfo,
+    instance: ManuallyDrop<Instance>,
+}
+
+impl Context {
+    /// Creates an instance, picks a device as `options` says and opens it.
+    pub fn new(options: &ContextOptions) -> Result<Arc<Self>> {
+        let instance = Instance::new(options.validation)?;
+        let adapters = adapter::enumerate(&instance)?;
+        let adapter = adapter::choose(&adapters, &options.device)?.clone();
+        let queue_family = adapter.graphics_queue_family.ok_or_else(|| {
+            Error::NoSuitableDevice(format!("{} has no graphics queue", adapter.name))
+        })?;
+
+        let priorities = [1.0f32];
+        let queue_info = [vk::DeviceQueueCreateInfo::default()
+            .queue_family_index(queue_family)
+            .queue_priorities(&priorities)];
+        let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
+            .dynamic_rendering(true)
+            .synchronization2(true);
+        let create_info = vk::DeviceCreateInfo::default()
+            .queue_create_infos(&queue_info)
+            .push_next(&mut features13);
+        // SAFETY: the physical device belongs to this instance; every pointer in
+        // `create_info` refers to locals alive for the call; the features enabled were
+        // checked as supported by `adapter::describe`.
+        let device = unsafe {
+            instance
+                .raw()
+                .create_device(adapter.handle, &create_info, None)
+        }
+        .call("vkCreateDevice")?;
+        // SAFETY: queue 0 of this family was requested above.
+        let queue = unsafe { device.get_device_queue(queue_family, 0) };
+
+        let allocator = Allocator::new(&AllocatorCreateDesc {
+            instance: instance.raw().clone(),
+            device: device.clone(),
+            physical_device: adapter.handle,
+            // Logs any allocation still alive when the allocator drops.
+            debug_settings: AllocatorDebugSettings::default(),
+            buffer_device_address: false,
+            allocation_sizes: AllocationSizes::default(),
+        });
+        let allocator = match allocator {
+            Ok(allocator) => allocator,
+            Err(e) => {
+                // SAFETY: nothing was created from the device yet.
+                unsafe { device.destroy_device(None) };
+                return Err(e.into());
+            }
+        };
+        log::info!(
+            "using {} ({}, {} {})",
+            adapter.name,
+            adapter.kind,
+            adapter.driver_name,
+            adapter.driver_info
+        );
+        Ok(Arc::new(Context {
+            allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            queue: Mutex::new(queue),
+            queue_family,
+            lost: AtomicBool::new(false),
+            device,
+            adapter,
+            instance: ManuallyDrop::new(instance),
+        }))
+    }
+
+    /// The device in use.
+    pub fn adapter(&self) -> &AdapterInfo {
+        &self.adapter
+    }
+
+    /// Whether the validation layer is active.
+    pub fn validation_enabled(&self) -> bool {
+        self.instance.validation_enabled()
+    }
+
+    /// What the validation layer has reported on this context's instance.
+    pub fn validation_log(&self) -> Arc<ValidationLog> {
+        self.instance.validation_log()
+    }
+
+    /// The sample counts an optimally tiled 2D image of `format` with `usage` supports
+    /// as a framebuffer attachment (empty when the format is unsupported).
+    pub fn sample_counts(
+        &self,
+        format: vk::Format,
+        usage: vk::ImageUsageFlags,
+    ) -> vk::SampleCountFlags {
+        // SAFETY: a query on this instance's physical device.
+        let properties = unsafe {
+            self.instance
+                .raw()
+                .get_physical_device_image_format_properties(
+                    self.adapter.handle,
+                    format,
+                    vk::ImageType::TYPE_2D,
+                    vk::ImageTiling::OPTIMAL,
+                    usage,
+                    vk::ImageCreateFlags::empty(),
+                )
+        };
+        let limits = &self.adapter.limits;
+        let framebuffer = if usage.contains(vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT) {
+            limits.depth_sample_counts
+        } else {
+            limits.color_sample_counts
+        };
+        properties
+            .map(|p| p.sample_counts & framebuffer)
+            .unwrap_or_default()
+    }
+
+    /// How many device-memory allocations are alive: zero once every resource is gone.
+    pub fn live_allocations(&self) -> usize {
+        self.lock_allocator().generate_report().allocations.len()
+    }
+
+    pub(crate) fn device(&self) -> &ash::Device {
+        &self.device
+    }
+
+    /// The device for destroying objects, or `None` once the context is lost, when
+    /// objects must be leaked instead.
+    pub(crate) fn device_to_destroy_with(&self) -> Option<&ash::Device> {
+        (!self.is_lost()).then_some(&self.device)
+    }
+
+    /// True once the GPU has stopped answering; see [`Context`].
+    pub fn is_lost(&self) -> bool {
+        self.lost.load(Ordering::SeqCst)
+    }
+
+    /// Records that the GPU stopped answering: nothing will be destroyed any more.
+    pub(crate) fn mark_lost(&self) {
+        if !self.lost.swap(true, Ordering::SeqCst) {
+            log::warn!("the GPU stopped answering; its objects are leaked until the process exits");
+        }
+    }
+
+    pub(crate) fn queue_family(&self) -> u32 {
+        self.queue_family
+    }
+
+    /// The graphics queue, locked: Vulkan requires submissions to a queue to be
+    /// externally synchronised.
+    pub(crate) fn queue(&self) -> MutexGuard<'_, vk::Queue> {
+        self.queue
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
+    pub(crate) fn allocate(&self, desc: &AllocationCreateDesc<'_>) -> Result<Allocation> {
+        Ok(self.lock_allocator().allocate(desc)?)
+    }
+
+    pub(crate) fn free(&self, allocation: Allocation) {
+        if self.is_lost() {
+            return;
+        }
+        if let Err(e) = self.lock_allocator().free(allocation) {
+            log::error!("freeing device memory failed: {e}");
+        }
+    }
+
+    fn lock_allocator(&self) -> MutexGuard<'_, Allocator> {
+        // A panic while the lock was held cannot leave the allocator half-updated in a
+        // way that matters more than refusing to free memory would.
+        self.allocator
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
+    /// Waits until the device has finished all work.
+    pub fn wait_idle(&self) -> Result<()> {
+        let _queue = self.queue();
+        // SAFETY: the device is valid; holding the queue lock keeps submissions out.
+        unsafe { self.device.device_wait_idle() }.call("vkDeviceWaitIdle")
+    }
+}
+
+impl Drop for Context {
+    fn drop(&mut self) {
+        if self.is_lost() {
+            return;
+        }
+        if let Err(e) = self.wait_idle() {
+            log::error!("{e}");
+        }
+        // SAFETY: every resource holds an Arc of this context, so all of them are gone
+        // and their memory is back in the allocator; it is dropped before the device it
+        // frees its blocks with. The device has no child objects left, and the instance
+        // none once the device is gone.
+        unsafe {
+            ManuallyDrop::drop(&mut self.allocator);
+            self.device.destroy_device(None);
+            ManuallyDrop::drop(&mut self.instance);
+        }
+    }
+}

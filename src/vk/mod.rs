@@ -1,0 +1,44 @@
+//! The only home of raw Vulkan calls. Every object is owned by a small RAII wrapper
+//! whose `Drop` destroys it; nothing outside this module calls `vkDestroy*` or holds a
+//! raw handle longer than a command recording.
+//!
+//! The order in which a frame creates them is the order of the modules below:
+//! [`instance`] (loader, instance, validation messenger), [`adapter`] (physical
+//! devices and the choice among them), [`context`] (logical device, queue, memory
+//! allocator), [`buffer`] and [`image`] (memory-backed resources), [`descriptors`]
+//! and [`pipeline`] (what shaders see and run as), [`commands`] (recording,
+//! submission, barriers).
+
+pub mod adapter;
+pub mod buffer;
+pub mod commands;
+pub mod context;
+pub mod debug;
+pub mod descriptors;
+pub mod image;
+pub mod instance;
+pub mod pipeline;
+
+pub use adapter::{AdapterInfo, DeviceSelector};
+pub use buffer::GpuBuffer;
+pub use commands::{ColorTarget, CommandPool, ImageState, Recorder};
+pub use context::Context;
+pub use debug::{ValidationLog, ValidationReport};
+pub use descriptors::{DescriptorPool, DescriptorSetLayout};
+pub use image::GpuImage;
+pub use instance::{Instance, Validation};
+pub use pipeline::{GraphicsPipeline, GraphicsPipelineDesc, PipelineLayout, VertexLayout};
+
+use crate::error::{Error, Result};
+use ash::vk;
+
+/// Attaches the name of the Vulkan call to a failed `vk::Result`.
+pub(crate) trait VkResultExt<T> {
+    fn call(self, call: &'static str) -> Result<T>;
+}
+
+impl<T> VkResultExt<T> for std::result::Result<T, vk::Result> {
+    fn call(self, call: &'static str) -> Result<T> {
+        self.map_err(|result| Error::Vulkan { call, result })
+    }
+}

@@ -1,0 +1,250 @@
+//! Shader modules, pipeline layouts and graphics pipelines on dynamic rendering.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::VkResultExt;
+use super::context::Context;
+use super::descriptors::DescriptorSetLayout;
+use crate::error::Result;
+
+/// A `VkShaderModule`, alive only while pipelines are built from it.
+struct ShaderModule<'a> {
+    module: vk::ShaderModule,
+    ctx: &'a Context,
+}
+
+impl<'a> ShaderModule<'a> {
+    fn new(ctx: &'a Context, spirv: &[u32]) -> Result<Self> {
+        let info = vk::ShaderModuleCreateInfo::default().code(spirv);
+        // SAFETY: `spirv` is SPIR-V compiled by build.rs for Vulkan 1.3.
+        let module = unsafe { ctx.device().create_shader_module(&info, None) }
+            .call("vkCreateShaderModule")?;
+        Ok(ShaderModule { module, ctx })
+    }
+}
+
+impl Drop for ShaderModule<'_> {
+    fn drop(&mut self) {
+        // SAFETY: pipelines keep no reference to the modules they were built from.
+        unsafe { self.ctx.device().destroy_shader_module(self.module, None) };
+    }
+}
+
+/// A `VkPipelineLayout`: the descriptor set layouts and push-constant ranges a
+/// pipeline's shaders see.
+pub struct PipelineLayout {
+    layout: vk::PipelineLayout,
+    ctx: Arc<Context>,
+}
+
+impl PipelineLayout {
+    /// A layout of `sets` and one push-constant block of `push_constant_size` bytes
+    /// visible to `push_stages`.
+    pub fn new(
+        ctx: &Arc<Context>,
+        sets: &[&DescriptorSetLayout],
+        push_constant_size: u32,
+        push_stages: vk::ShaderStageFlags,
+    ) -> Result<Self> {
+        let set_layouts: Vec<vk::DescriptorSetLayout> = sets.iter().map(|s| s.handle()).collect();
+        let ranges = [vk::PushConstantRange {
+            stage_flags: push_stages,
+            offset: 0,
+            size: push_constant_size,
+        }];
+        let info = vk::PipelineLayoutCreateInfo::default()
+            .set_layouts(&set_layouts)
+            .push_constant_ranges(if push_constant_size > 0 { &ranges } else { &[] });
+        // SAFETY: `info` points at locals alive for the call.
+        let layout = unsafe { ctx.device().create_pipeline_layout(&info, None) }
+            .call("vkCreatePipelineLayout")?;
+        Ok(PipelineLayout {
+            layout,
+            ctx: Arc::clone(ctx),
+        })
+    }
+
+    pub(crate) fn handle(&self) -> vk::PipelineLayout {
+        self.layout
+    }
+}
+
+impl Drop for PipelineLayout {
+    fn drop(&mut self) {
+        // SAFETY: owned here; pipelines made with it are dropped before it by their owner.
+        if let Some(device) = self.ctx.device_to_destroy_with() {
+            unsafe { device.destroy_pipeline_layout(self.layout, None) };
+        }
+    }
+}
+
+/// How vertices are laid out in the single vertex buffer: stride and attributes
+/// (location, format, offset).
+#[derive(Debug, Clone)]
+pub struct VertexLayout {
+    /// Bytes from one vertex to the next.
+    pub stride: u32,
+    /// (location, format, byte offset) of each attribute.
+    pub attributes: Vec<(u32, vk::Format, u32)>,
+}
+
+/// Everything that varies between the graphics pipelines shadelab builds.
+#[derive(Debug, Clone)]
+pub struct GraphicsPipelineDesc<'a> {
+    /// Vertex shader SPIR-V.
+    pub vertex_spirv: &'a [u32],
+    /// Fragment shader SPIR-V.
+    pub fragment_spirv: &'a [u32],
+    /// Vertex buffer layout.
+    pub vertex_layout: VertexLayout,
+    /// Colour attachment format.
+    pub color_format: vk::Format,
+    /// Depth attachment format.
+    pub depth_format: vk::Format,
+    /// Samples per pixel.
+    pub samples: u32,
+    /// Which faces to cull.
+    pub cull_mode: vk::CullModeFlags,
+    /// Specialization constants (id, value), given to both stages.
+    pub specialization: Vec<(u32, u32)>,
+}
+
+/// A graphics `VkPipeline` for dynamic rendering; viewport and scissor are dynamic.
+pub struct GraphicsPipeline {
+    pipeline: vk::Pipeline,
+    ctx: Arc<Context>,
+}
+
+impl GraphicsPipeline {
+    /// Builds the pipeline `desc` describes with `layout`.
+    pub fn new(
+        ctx: &Arc<Context>,
+        layout: &PipelineLayout,
+        desc: &GraphicsPipelineDesc<'_>,
+    ) -> Result<Self> {
+        let vertex = ShaderModule::new(ctx, desc.vertex_spirv)?;
+        let fragment = ShaderModule::new(ctx, desc.fragment_spirv)?;
+
+        let map_entries: Vec<vk::SpecializationMapEntry> = desc
+            .specialization
+            .iter()
+            .enumerate()
+            .map(|(i, &(constant_id, _))| vk::SpecializationMapEntry {
+                constant_id,
+                offset: (i * 4) as u32,
+                size: 4,
+            })
+            .collect();
+        let data: Vec<u8> = desc
+            .specialization
+            .iter()
+            .flat_map(|&(_, value)| value.to_ne_bytes())
+            .collect();
+        let specialization = vk::SpecializationInfo::default()
+            .map_entries(&map_entries)
+            .data(&data);
+        let stages = [
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::VERTEX)
+                .module(vertex.module)
+                .name(c"main")
+                .specialization_info(&specialization),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::FRAGMENT)
+                .module(fragment.module)
+                .name(c"main")
+                .specialization_info(&specialization),
+        ];
+
+        let bindings = [vk::VertexInputBindingDescription {
+            binding: 0,
+            stride: desc.vertex_layout.stride,
+            input_rate: vk::VertexInputRate::VERTEX,
+        }];
+        let attributes: Vec<vk::VertexInputAttributeDescription> = desc
+            .vertex_layout
+            .attributes
+            .iter()
+            .map(
+                |&(location, format, offset)| vk::VertexInputAttributeDescription {
+                    location,
+                    binding: 0,
+                    format,
+                    offset,
+                },
+            )
+            .collect();
+        let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
+            .vertex_binding_descriptions(&bindings)
+            .vertex_attribute_descriptions(&attributes);
+        let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
+            .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let viewport = vk::PipelineViewportStateCreateInfo::default()
+            .viewport_count(1)
+            .scissor_count(1);
+        let rasterization = vk::PipelineRasterizationStateCreateInfo::default()
+            .polygon_mode(vk::PolygonMode::FILL)
+            .cull_mode(desc.cull_mode)
+            // The projection flips Y (Vulkan's framebuffer Y points down), which keeps a
+            // triangle counter-clockwise on screen counter-clockwise in framebuffer terms.
+            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .line_width(1.0);
+        let multisample = vk::PipelineMultisampleStateCreateInfo::default()
+            .rasterization_samples(vk::SampleCountFlags::from_raw(desc.samples));
+        let depth_stencil = vk::PipelineDepthStencilStateCreateInfo::default()
+            .depth_test_enable(true)
+            .depth_write_enable(true)
+            .depth_compare_op(vk::CompareOp::LESS);
+        let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
+            .blend_enable(false)
+            .color_write_mask(vk::ColorComponentFlags::RGBA)];
+        let color_blend =
+            vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+        let color_formats = [desc.color_format];
+        let mut rendering = vk::PipelineRenderingCreateInfo::default()
+            .color_attachment_formats(&color_formats)
+            .depth_attachment_format(desc.depth_format);
+
+        let info = vk::GraphicsPipelineCreateInfo::default()
+            .stages(&stages)
+            .vertex_input_state(&vertex_input)
+            .input_assembly_state(&input_assembly)
+            .viewport_state(&viewport)
+            .rasterization_state(&rasterization)
+            .multisample_state(&multisample)
+            .depth_stencil_state(&depth_stencil)
+            .color_blend_state(&color_blend)
+            .dynamic_state(&dynamic)
+            .layout(layout.handle())
+            .push_next(&mut rendering);
+        // SAFETY: every pointer in `info` refers to locals alive for the call, and the
+        // modules are alive until after it.
+        let pipelines = unsafe {
+            ctx.device()
+                .create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
+        }
+        .map_err(|(_, result)| result)
+        .call("vkCreateGraphicsPipelines")?;
+        Ok(GraphicsPipeline {
+            pipeline: pipelines[0],
+            ctx: Arc::clone(ctx),
+        })
+    }
+
+    pub(crate) fn handle(&self) -> vk::Pipeline {
+        self.pipeline
+    }
+}
+
+impl Drop for GraphicsPipeline {
+    fn drop(&mut self) {
+        // SAFETY: owned here; no pending submission uses it.
+        if let Some(device) = self.ctx.device_to_destroy_with() {
+            unsafe { device.destroy_pipeline(self.pipeline, None) };
+        }
+    }
+}

@@ -1,0 +1,481 @@
+//! The `shadelab` binary end to end: what it writes, what it prints, and how it
+//! refuses bad input (one clear message, a non-zero exit, no panic, no file).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+use shadelab::Validation;
+
+/// True when VK_LAYER_KHRONOS_validation is installed: then every command that
+/// renders runs with `--validation`, which fails it on any message.
+fn validation_available() -> bool {
+    static AVAILABLE: OnceLock<bool> = OnceLock::new();
+    *AVAILABLE.get_or_init(|| {
+        shadelab::vk::Instance::new(Validation::Auto).is_ok_and(|i| i.validation_enabled())
+    })
+}
+
+fn shadelab(dir: &Path, args: &[&str]) -> Output {
+    shadelab_with_env(dir, args, &[])
+}
+
+fn shadelab_with_env(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_shadelab"));
+    command
+        .current_dir(dir)
+        .args(args)
+        .env_remove("SHADELAB_DEVICE");
+    if validation_available() {
+        command.env("SHADELAB_VALIDATION", "1");
+    }
+    for (key, value) in env {
+        command.env(key, value);
+    }
+    command.output().expect("the shadelab binary runs")
+}
+
+/// A fresh, empty folder for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("cli")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn files_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+fn stdout(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+/// Runs a command that must fail: exit code 1, one error message (it may span lines,
+/// as a TOML error pointing at its line does) containing every `expected` fragment,
+/// no panic, and no file in `dir` beyond `inputs`.
+fn assert_refused(
+    dir: &Path,
+    args: &[&str],
+    env: &[(&str, &str)],
+    inputs: &[&str],
+    expected: &[&str],
+) {
+    let output = shadelab_with_env(dir, args, env);
+    let err = stderr(&output);
+    assert_eq!(
+        output.status.code(),
+        Some(1),
+        "{args:?} should fail with 1:\n{err}"
+    );
+    assert!(!err.contains("panicked"), "{args:?} panicked:\n{err}");
+    assert_eq!(
+        err.matches("error:").count(),
+        1,
+        "{args:?} should print one error:\n{err}"
+    );
+    let message = &err[err.find("error:").unwrap_or(0)..];
+    for fragment in expected {
+        assert!(
+            message.contains(fragment),
+            "{args:?}: `{message}` lacks `{fragment}`"
+        );
+    }
+    let mut left: Vec<String> = files_in(dir);
+    left.retain(|f| !inputs.contains(&f.as_str()));
+    assert!(left.is_empty(), "{args:?} left files behind: {left:?}");
+}
+
+#[test]
+fn render_without_arguments_draws_the_default_scene() {
+    let dir = scratch("default");
+    // The default scene at a small size: the full 1280×720 is what `make render` shows.
+    let output = shadelab(&dir, &["render", "--size", "160x90"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(
+        stdout(&output).contains("wrote render.png (160x90"),
+        "{}",
+        stdout(&output)
+    );
+    assert_eq!(files_in(&dir), ["render.png"]);
+    let image = image::open(dir.join("render.png")).unwrap().into_rgba8();
+    assert_eq!(image.dimensions(), (160, 90));
+    // The bunny is in the middle of the frame, lit: brighter than the background.
+    let centre = image.get_pixel(80, 50).0;
+    let corner = image.get_pixel(2, 2).0;
+    assert!(
+        centre[0] > corner[0] + 60,
+        "centre {centre:?}, corner {corner:?}"
+    );
+}
+
+#[test]
+fn render_a_mesh_at_a_size_and_a_scene_file() {
+    let dir = scratch("mesh-and-scene");
+    let bunny = repo().join("assets/bunny.obj");
+    let output = shadelab(
+        &dir,
+        &[
+            "render",
+            "--mesh",
+            bunny.to_str().unwrap(),
+            "--out",
+            "bunny.png",
+            "--size",
+            "80x60",
+        ],
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert_eq!(
+        image::open(dir.join("bunny.png"))
+            .unwrap()
+            .into_rgba8()
+            .dimensions(),
+        (80, 60)
+    );
+
+    let scene = repo().join("assets/scenes/spheres.toml");
+    let output = shadelab(
+        &dir,
+        &[
+            "render",
+            "--scene",
+            scene.to_str().unwrap(),
+            "--out",
+            "spheres.exr",
+            "--size",
+            "96x40",
+            "--msaa",
+            "1",
+        ],
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    let exr = image::open(dir.join("spheres.exr")).unwrap().into_rgba32f();
+    assert_eq!(exr.dimensions(), (96, 40));
+
+    let output = shadelab(
+        &dir,
+        &[
+            "render",
+            "--mesh",
+            "sphere:stacks=8,slices=16",
+            "--out",
+            "s.png",
+            "--size",
+            "32x32",
+        ],
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert_eq!(files_in(&dir), ["bunny.png", "s.png", "spheres.exr"]);
+}
+
+#[test]
+fn info_lists_the_devices_and_the_pick() {
+    let dir = scratch("info");
+    let output = shadelab(&dir, &["info"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let out = stdout(&output);
+    assert!(
+        out.contains("[0] ") && out.contains("<- picked") && out.contains("would use ["),
+        "{out}"
+    );
+    for field in ["type:", "driver:", "API:", "UUID:"] {
+        assert!(out.contains(field), "`{field}` missing from:\n{out}");
+    }
+    if out.contains("llvmpipe") {
+        assert!(
+            stderr(&output).contains("software rasterizer"),
+            "{}",
+            stderr(&output)
+        );
+    }
+}
+
+#[test]
+fn device_can_be_picked_by_index_name_and_uuid() {
+    let dir = scratch("device");
+    let list = shadelab::list_devices(&shadelab::DeviceSelector::Auto).unwrap();
+    let adapter = &list.adapters[list.picked.unwrap()];
+    let index = adapter.index.to_string();
+    let name_part = adapter
+        .name
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .to_lowercase();
+    let uuid = adapter.uuid_string();
+    for selector in [index.as_str(), name_part.as_str(), uuid.as_str()] {
+        let output = shadelab(&dir, &["--device", selector, "info"]);
+        assert!(
+            output.status.success(),
+            "--device {selector}: {}",
+            stderr(&output)
+        );
+        assert!(
+            stdout(&output).contains(&format!("would use [{index}]")),
+            "--device {selector}"
+        );
+        let output = shadelab(
+            &dir,
+            &[
+                "render", "--device", selector, "--size", "8x8", "--out", "d.png",
+            ],
+        );
+        assert!(
+            output.status.success(),
+            "--device {selector}: {}",
+            stderr(&output)
+        );
+    }
+    std::fs::remove_file(dir.join("d.png")).unwrap();
+    assert_refused(
+        &dir,
+        &["--device", "no-such-gpu", "info"],
+        &[],
+        &[],
+        &["no-such-gpu", "shadelab info"],
+    );
+    assert_refused(
+        &dir,
+        &["render", "--device", "99"],
+        &[],
+        &[],
+        &["matches `99`"],
+    );
+}
+
+#[test]
+fn help_gives_an_example_for_every_flag() {
+    let dir = scratch("help");
+    for command in [&["render", "--help"][..], &["info", "--help"], &["--help"]] {
+        let output = shadelab(&dir, command);
+        assert!(output.status.success());
+        let help = stdout(&output);
+        // Each option's entry runs from its `--flag` line to the next one.
+        let mut entries: Vec<String> = Vec::new();
+        for line in help.lines() {
+            // Options start two spaces in; their wrapped text is indented further.
+            let starts_option = line.starts_with("  -") || line.starts_with("      --");
+            let builtin = line.contains("--help") || line.contains("--version");
+            if starts_option && !builtin {
+                entries.push(String::new());
+            } else if (starts_option && builtin) || line.trim().is_empty() {
+                entries.push("Example: (built-in, or not an option)".into());
+            }
+            if let Some(entry) = entries.last_mut() {
+                entry.push_str(line);
+            }
+        }
+        for entry in &entries {
+            assert!(
+                entry.contains("Example:"),
+                "{command:?}: no example in `{}`",
+                entry.trim()
+            );
+        }
+    }
+}
+
+fn write(dir: &Path, name: &str, contents: &str) {
+    std::fs::write(dir.join(name), contents).unwrap();
+}
+
+#[test]
+fn bad_meshes_are_refused_with_one_clear_message() {
+    let dir = scratch("bad-mesh");
+    write(
+        &dir,
+        "corrupt.obj",
+        "v 0 0 0\nv 1 oops 0\nv 0 1 0\nf 1 2 3\n",
+    );
+    write(&dir, "range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n");
+    write(&dir, "nan.obj", "v 0 0 0\nv NaN 0 0\nv 0 1 0\nf 1 2 3\n");
+    write(&dir, "empty.obj", "# no geometry\n");
+    std::fs::write(dir.join("binary.obj"), [0u8, 159, 146, 150, 255, 0, 1]).unwrap();
+    let inputs = [
+        "corrupt.obj",
+        "range.obj",
+        "nan.obj",
+        "empty.obj",
+        "binary.obj",
+    ];
+    let cases: &[(&str, &[&str])] = &[
+        ("missing.obj", &["missing.obj", "No such file"]),
+        ("corrupt.obj", &["corrupt.obj", "not a valid OBJ", "line 2"]),
+        ("range.obj", &["range.obj", "out of bounds", "line 4"]),
+        ("nan.obj", &["nan.obj", "line 2", "finite"]),
+        ("empty.obj", &["empty.obj", "no triangles"]),
+        ("binary.obj", &["binary.obj", "not UTF-8"]),
+    ];
+    for (file, expected) in cases {
+        assert_refused(
+            &dir,
+            &["render", "--mesh", file, "--out", "out.png"],
+            &[],
+            &inputs,
+            expected,
+        );
+    }
+    assert_refused(
+        &dir,
+        &["render", "--mesh", "sphere:stacks=1"],
+        &[],
+        &inputs,
+        &["stacks", "2..="],
+    );
+}
+
+#[test]
+fn bad_scene_files_are_refused_with_one_clear_message() {
+    let dir = scratch("bad-scene");
+    let sphere = "[[mesh]]\nshape = \"sphere\"\n";
+    write(
+        &dir,
+        "unknown-key.toml",
+        &format!("[image]\nwidht = 100\n{sphere}"),
+    );
+    write(
+        &dir,
+        "unknown-light-key.toml",
+        &format!("[[light]]\ntype = \"point\"\nposition = [0, 1, 0]\nradius = 2\n{sphere}"),
+    );
+    write(&dir, "syntax.toml", "[image\nwidth = 100\n");
+    write(
+        &dir,
+        "no-material.toml",
+        "[[mesh]]\nshape = \"sphere\"\nmaterial = \"gold\"\n",
+    );
+    write(
+        &dir,
+        "missing-obj.toml",
+        "[[mesh]]\nfile = \"nowhere.obj\"\n",
+    );
+    write(
+        &dir,
+        "bad-msaa.toml",
+        &format!("[image]\nmsaa = 3\n{sphere}"),
+    );
+    let inputs = [
+        "unknown-key.toml",
+        "unknown-light-key.toml",
+        "syntax.toml",
+        "no-material.toml",
+        "missing-obj.toml",
+        "bad-msaa.toml",
+    ];
+    let cases: &[(&str, &[&str])] = &[
+        ("absent.toml", &["absent.toml", "No such file"]),
+        (
+            "unknown-key.toml",
+            &["unknown-key.toml", "unknown field `widht`"],
+        ),
+        (
+            "unknown-light-key.toml",
+            &["unknown-light-key.toml", "unknown field `radius`"],
+        ),
+        ("syntax.toml", &["syntax.toml", "line 1"]),
+        ("no-material.toml", &["no-material.toml", "material `gold`"]),
+        ("missing-obj.toml", &["nowhere.obj", "No such file"]),
+        (
+            "bad-msaa.toml",
+            &["bad-msaa.toml", "msaa must be 1, 2, 4 or 8"],
+        ),
+    ];
+    for (file, expected) in cases {
+        assert_refused(
+            &dir,
+            &["render", "--scene", file, "--out", "out.png"],
+            &[],
+            &inputs,
+            expected,
+        );
+    }
+}
+
+#[test]
+fn bad_sizes_outputs_and_timeouts_are_refused() {
+    let dir = scratch("bad-settings");
+    let mesh = ["--mesh", "sphere:stacks=8,slices=16"];
+    let with = |extra: &[&'static str]| -> Vec<&'static str> {
+        let mut args = vec!["render", mesh[0], mesh[1]];
+        args.extend_from_slice(extra);
+        args
+    };
+    assert_refused(
+        &dir,
+        &with(&["--size", "0x0"]),
+        &[],
+        &[],
+        &["0x0", "at least 1"],
+    );
+    assert_refused(
+        &dir,
+        &with(&["--size", "20000x64"]),
+        &[],
+        &[],
+        &["20000x64", "maxImageDimension2D"],
+    );
+    assert_refused(
+        &dir,
+        &with(&["--size", "100000x100000"]),
+        &[],
+        &[],
+        &["100000x100000", "pixels"],
+    );
+    assert_refused(
+        &dir,
+        &with(&["--out", "picture.jpg"]),
+        &[],
+        &[],
+        &["picture.jpg", ".png", ".exr"],
+    );
+    assert_refused(
+        &dir,
+        &with(&["--out", "no/such/folder/x.png"]),
+        &[],
+        &[],
+        &["does not exist"],
+    );
+    assert_refused(&dir, &with(&["--exposure", "-1"]), &[], &[], &["exposure"]);
+    // A frame that cannot finish in a microsecond counts as hung: an error, not a wait.
+    assert_refused(
+        &dir,
+        &with(&["--size", "1024x1024", "--timeout", "0.000001"]),
+        &[],
+        &[],
+        &["did not finish within"],
+    );
+}
+
+#[test]
+fn no_vulkan_driver_says_how_to_install_lavapipe() {
+    let dir = scratch("no-driver");
+    let nothing = [
+        ("VK_DRIVER_FILES", "/nonexistent/icd.json"),
+        ("VK_ICD_FILENAMES", "/nonexistent/icd.json"),
+    ];
+    for command in [&["render", "--size", "8x8"][..], &["info"]] {
+        assert_refused(
+            &dir,
+            command,
+            &nothing,
+            &[],
+            &["no Vulkan driver", "mesa-vulkan-drivers"],
+        );
+    }
+}
