@@ -14,6 +14,8 @@
 //! The layers, from the bottom: [`vk`] wraps raw Vulkan in RAII types; [`scene`] holds
 //! what is drawn; [`render`] turns a scene into an [`Image`].
 
+#![warn(missing_docs)]
+
 pub mod color;
 pub mod error;
 pub mod render;

@@ -1,0 +1,27 @@
+# The two commands of the README, each installing missing system packages first:
+#   make render   renders the embedded default scene to render.png
+#   make test     runs the whole test suite under the Vulkan validation layer
+
+CARGO ?= cargo
+
+.PHONY: render test deps check clean
+
+deps:
+	@./scripts/install-deps.sh
+
+render: deps
+	$(CARGO) run --release --quiet -- render
+
+# CI sets nothing else: SHADELAB_REQUIRE_VALIDATION=1 makes a missing validation layer
+# an error instead of a note, so the suite cannot silently run unvalidated.
+test: deps
+	SHADELAB_REQUIRE_VALIDATION=1 $(CARGO) test --all-targets
+	SHADELAB_REQUIRE_VALIDATION=1 $(CARGO) test --doc
+
+# What CI checks besides the tests.
+check: test
+	$(CARGO) fmt --check
+	$(CARGO) clippy --all-targets -- -D warnings
+
+clean:
+	$(CARGO) clean

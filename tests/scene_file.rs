@@ -1,0 +1,198 @@
+//! The scene file format: the documented example parses to what the documentation
+//! says, and mistakes are refused with the file and the key named.
+
+use std::path::Path;
+
+use glam::Vec3;
+use shadelab::Scene;
+use shadelab::scene::{Attenuation, LightKind};
+
+fn parse(text: &str) -> Result<Scene, String> {
+    Scene::from_toml(text, Path::new("assets/scenes/test.toml")).map_err(|e| e.to_string())
+}
+
+/// The first ```toml block of docs/scene-format.md.
+fn documented_example() -> String {
+    let doc = include_str!("../docs/scene-format.md");
+    let start = doc.find("```toml\n").expect("the doc has a toml example") + "```toml\n".len();
+    let end = start + doc[start..].find("```").expect("the example ends");
+    doc[start..end].to_owned()
+}
+
+#[test]
+fn the_documented_example_means_what_the_documentation_says() {
+    let scene = parse(&documented_example()).unwrap();
+    assert_eq!(scene.ambient_light, Vec3::new(0.05, 0.05, 0.06));
+    assert_eq!(
+        (scene.image.width, scene.image.height, scene.image.msaa),
+        (960, 400, 4)
+    );
+    let camera = scene.camera.unwrap();
+    assert_eq!(camera.position, Vec3::new(0.0, 1.2, 7.5));
+    assert_eq!(
+        (camera.fov_y_degrees, camera.near, camera.far),
+        (30.0, 0.1, 100.0)
+    );
+    let lights = scene.lights.as_ref().unwrap();
+    assert_eq!(lights.len(), 2);
+    assert_eq!(
+        lights[0].kind,
+        LightKind::Point {
+            position: Vec3::new(3.0, 4.0, 5.0)
+        }
+    );
+    assert_eq!(
+        lights[0].attenuation,
+        Attenuation {
+            k0: 1.0,
+            k1: 0.02,
+            k2: 0.005
+        }
+    );
+    assert_eq!(lights[0].radiance(), Vec3::new(1.0, 0.92, 0.8) * 1.4);
+    assert!(matches!(lights[1].kind, LightKind::Directional { .. }));
+    assert_eq!(lights[1].attenuation, Attenuation::NONE);
+    let glossy = &scene.materials[scene.objects[0].material];
+    assert_eq!((glossy.name.as_str(), glossy.shininess), ("glossy", 256.0));
+    // Scale, then rotation about Y by 30°, then translation: +X ends at (2.4 + cos 30°, 0, -sin 30°).
+    let moved = scene.objects[0].transform.transform_point3(Vec3::X);
+    let expected = Vec3::new(
+        2.4 + 30f32.to_radians().cos(),
+        0.0,
+        -(30f32.to_radians().sin()),
+    );
+    assert!((moved - expected).length() < 1e-5, "{moved} != {expected}");
+}
+
+#[test]
+fn defaults_fill_what_a_minimal_scene_leaves_out() {
+    let scene = parse("[[mesh]]\nshape = \"sphere\"\n").unwrap();
+    assert_eq!((scene.image.width, scene.image.height), (1280, 720));
+    assert!(scene.camera.is_none() && scene.lights.is_none());
+    assert_eq!(scene.materials.len(), 1);
+    // No lights: one key light, placed relative to the framing camera.
+    let camera = scene.resolved_camera();
+    assert_eq!(scene.resolved_lights(&camera).len(), 1);
+    // `light = []`: ambient light alone.
+    let dark = parse("light = []\n[[mesh]]\nshape = \"sphere\"\n").unwrap();
+    assert_eq!(dark.resolved_lights(&camera).len(), 0);
+}
+
+#[test]
+fn the_default_scene_is_the_bunny_at_1280_by_720() {
+    let scene = Scene::default_scene().unwrap();
+    assert_eq!((scene.image.width, scene.image.height), (1280, 720));
+    assert_eq!(scene.objects.len(), 1);
+    assert_eq!(scene.objects[0].mesh.triangle_count(), 3674);
+    // One point light: the key light.
+    let lights = scene.resolved_lights(&scene.resolved_camera());
+    assert!(matches!(
+        lights[..],
+        [shadelab::scene::Light {
+            kind: LightKind::Point { .. },
+            ..
+        }]
+    ));
+}
+
+#[test]
+fn mistakes_are_refused_naming_the_file_and_the_key() {
+    let sphere = "[[mesh]]\nshape = \"sphere\"\n";
+    let cases = [
+        (
+            format!("colour = [1, 1, 1]\n{sphere}"),
+            "unknown field `colour`",
+        ),
+        (
+            format!("[camera]\nposition = [0, 0, 1]\ntarget = [0, 0, 0]\nfovy = 30\n{sphere}"),
+            "unknown field `fovy`",
+        ),
+        (
+            format!(
+                "[[light]]\ntype = \"directional\"\ndirection = [0, -1, 0]\nattenuation = [1, 0, 0]\n{sphere}"
+            ),
+            "unknown field `attenuation`",
+        ),
+        (
+            format!("[[light]]\ntype = \"spot\"\nposition = [0, 1, 0]\n{sphere}"),
+            "unknown variant `spot`",
+        ),
+        (
+            format!("[[light]]\ntype = \"point\"\n{sphere}"),
+            "missing field `position`",
+        ),
+        (
+            format!("[material.m]\nshine = 3\n{sphere}"),
+            "unknown field `shine`",
+        ),
+        (
+            "[[mesh]]\nshape = \"sphere\"\nfile = \"bunny.obj\"\n".into(),
+            "exactly one of `file` or `shape`",
+        ),
+        (
+            "[[mesh]]\nshape = \"teapot\"\n".into(),
+            "unknown shape `teapot`",
+        ),
+        (
+            "[[mesh]]\nshape = \"sphere\"\nscale = 0\n".into(),
+            "degenerate transform",
+        ),
+        (
+            "[[mesh]]\nshape = \"sphere\"\nmaterial = \"gold\"\n".into(),
+            "material `gold`",
+        ),
+        ("[image]\nwidth = 64\n".into(), "no [[mesh]]"),
+        (format!("[image]\nexposure = 0\n{sphere}"), "exposure"),
+        (
+            format!("[camera]\nposition = [0, 0, 0]\ntarget = [0, 0, 0]\n{sphere}"),
+            "same point",
+        ),
+        (
+            format!(
+                "[[light]]\ntype = \"point\"\nposition = [0, 1, 0]\nattenuation = [0, 0, 0]\n{sphere}"
+            ),
+            "not all zero",
+        ),
+        (
+            format!(
+                "{}{sphere}",
+                "[[light]]\ntype = \"point\"\nposition = [0, 1, 0]\n".repeat(9)
+            ),
+            "at most 8",
+        ),
+    ];
+    for (text, expected) in cases {
+        let err = parse(&text).expect_err(&text);
+        assert!(err.contains("test.toml"), "`{err}` does not name the file");
+        assert!(
+            err.contains(expected),
+            "`{err}` lacks `{expected}` for:\n{text}"
+        );
+    }
+}
+
+#[test]
+fn rotations_apply_about_x_then_y_then_z() {
+    let scene = parse("[[mesh]]\nshape = \"sphere\"\nrotate = [90, 90, 0]\n").unwrap();
+    // +Y turns to +Z about X, and +Z to +X about Y.
+    let moved = scene.objects[0].transform.transform_vector3(Vec3::Y);
+    assert!((moved - Vec3::X).length() < 1e-6, "{moved}");
+}
+
+#[test]
+fn mesh_files_are_found_relative_to_the_scene_file() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("scene-relative");
+    std::fs::create_dir_all(dir.join("models")).unwrap();
+    std::fs::write(
+        dir.join("models/tri.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("scene.toml"),
+        "[[mesh]]\nfile = \"models/tri.obj\"\n",
+    )
+    .unwrap();
+    let scene = Scene::load(dir.join("scene.toml")).unwrap();
+    assert_eq!(scene.objects[0].mesh.triangle_count(), 1);
+}
