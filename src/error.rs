@@ -61,6 +61,10 @@ pub enum Error {
     #[error("device memory: {0}")]
     Allocation(#[from] gpu_allocator::AllocationError),
 
+    /// The device stopped answering during an earlier frame.
+    #[error("the GPU stopped answering during an earlier frame; create a new renderer")]
+    DeviceLost,
+
     /// The GPU did not finish a submission in time.
     #[error("the GPU did not finish within {0:?} (a hung or overloaded device)")]
     Timeout(Duration),
@@ -135,6 +139,10 @@ pub enum Error {
     /// A setting outside its range.
     #[error("{0}")]
     InvalidSetting(String),
+
+    /// A broken invariant of shadelab itself: a bug to report, not a user mistake.
+    #[error("internal error: {0}")]
+    Internal(&'static str),
 }
 
 /// The library's result type.

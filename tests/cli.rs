@@ -7,12 +7,14 @@ use std::sync::OnceLock;
 
 use shadelab::Validation;
 
-/// True when VK_LAYER_KHRONOS_validation is installed: then every command that
-/// renders runs with `--validation`, which fails it on any message.
+/// True when VK_LAYER_KHRONOS_validation is installed, or required (as CI requires it
+/// with SHADELAB_REQUIRE_VALIDATION=1): then every command runs with `--validation`,
+/// which fails it on any message, and on a missing layer.
 fn validation_available() -> bool {
     static AVAILABLE: OnceLock<bool> = OnceLock::new();
     *AVAILABLE.get_or_init(|| {
-        shadelab::vk::Instance::new(Validation::Auto).is_ok_and(|i| i.validation_enabled())
+        std::env::var("SHADELAB_REQUIRE_VALIDATION").is_ok_and(|v| v == "1")
+            || shadelab::vk::Instance::new(Validation::Auto).is_ok_and(|i| i.validation_enabled())
     })
 }
 

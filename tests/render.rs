@@ -49,7 +49,11 @@ fn analytic_lights() -> Vec<Light> {
 
 #[test]
 fn sphere_matches_the_analytic_blinn_phong_value() {
-    let scene = sphere_scene(128, analytic_lights());
+    // A width whose rows are not a multiple of the readback buffer's row alignment,
+    // and a non-square image: both the row padding and the aspect ratio must be right.
+    let mut scene = sphere_scene(128, analytic_lights());
+    scene.image.width = 150;
+    scene.image.height = 122;
     let mut gpu = gpu();
     let image = gpu.render(&scene, PixelFormat::LinearF32);
 

@@ -1,8 +1,13 @@
 //! The rendered picture on the CPU, and writing it as PNG or OpenEXR.
 
+use std::borrow::Cow;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
+
+use image::codecs::openexr::OpenExrEncoder;
+use image::codecs::png::PngEncoder;
+use image::{ExtendedColorType, ImageEncoder};
 
 use crate::color;
 use crate::error::{Error, Result};
@@ -134,39 +139,38 @@ impl Image {
         };
         write_atomically(path, |out| match format {
             PixelFormat::Srgb8 => {
-                let bytes = match &self.pixels {
-                    Pixels::Srgb8(p) => p.clone(),
-                    Pixels::LinearF32(_) => (0..h)
-                        .flat_map(|y| (0..w).flat_map(move |x| self.srgb8(x, y)))
-                        .collect(),
+                let bytes: Cow<'_, [u8]> = match &self.pixels {
+                    Pixels::Srgb8(p) => Cow::Borrowed(p),
+                    Pixels::LinearF32(_) => {
+                        Cow::Owned(self.rows().flat_map(|(x, y)| self.srgb8(x, y)).collect())
+                    }
                 };
-                let buffer =
-                    image::RgbaImage::from_raw(w, h, bytes).ok_or_else(size_error(path))?;
-                buffer
-                    .write_to(out, image::ImageFormat::Png)
+                PngEncoder::new(out)
+                    .write_image(&bytes, w, h, ExtendedColorType::Rgba8)
                     .map_err(encode_error)
             }
             PixelFormat::LinearF32 => {
-                let floats = match &self.pixels {
-                    Pixels::LinearF32(p) => p.clone(),
-                    Pixels::Srgb8(_) => (0..h)
-                        .flat_map(|y| (0..w).flat_map(move |x| self.linear(x, y)))
-                        .collect(),
+                let floats: Cow<'_, [f32]> = match &self.pixels {
+                    Pixels::LinearF32(p) => Cow::Borrowed(p),
+                    Pixels::Srgb8(_) => {
+                        Cow::Owned(self.rows().flat_map(|(x, y)| self.linear(x, y)).collect())
+                    }
                 };
-                let buffer =
-                    image::Rgba32FImage::from_raw(w, h, floats).ok_or_else(size_error(path))?;
-                buffer
-                    .write_to(out, image::ImageFormat::OpenExr)
+                OpenExrEncoder::new(out)
+                    .write_image(
+                        bytemuck::cast_slice(&floats),
+                        w,
+                        h,
+                        ExtendedColorType::Rgba32F,
+                    )
                     .map_err(encode_error)
             }
         })
     }
-}
 
-fn size_error(path: &Path) -> impl FnOnce() -> Error + '_ {
-    move || Error::Encode {
-        path: path.to_owned(),
-        message: "pixel count does not match the image size".into(),
+    /// Every (x, y), row by row from the top.
+    fn rows(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
+        (0..self.height).flat_map(move |y| (0..self.width).map(move |x| (x, y)))
     }
 }
 

@@ -124,6 +124,9 @@ impl Renderer {
 
     /// Renders `scene` into an image of `format`.
     pub fn render(&mut self, scene: &Scene, format: PixelFormat) -> Result<Image> {
+        if self.ctx.is_lost() {
+            return Err(Error::DeviceLost);
+        }
         scene.check()?;
         let settings = scene.image;
         let max = self.ctx.adapter().limits.max_image_dimension_2d;
@@ -173,7 +176,9 @@ impl Renderer {
         let background: Vec3 = settings.background * settings.exposure;
         let clear = [background.x, background.y, background.z, 1.0];
 
-        let submitted = self.commands.run_once(self.timeout, |rec| {
+        // After a timeout the context is lost, and the frame's objects are leaked rather
+        // than destroyed as they go out of scope (see `vk::Context`).
+        self.commands.run_once(self.timeout, |rec| {
             gpu_scene.record_uploads(rec);
             targets.begin(rec, clear);
             rec.bind_pipeline(pipeline, layout, gpu_scene.descriptor_set());
@@ -182,10 +187,7 @@ impl Renderer {
             });
             targets.end_and_copy(rec);
             Ok(())
-        });
-        // After a timeout the context is lost and the frame's objects are leaked, not
-        // destroyed, as they go out of scope (see `vk::Context`).
-        submitted?;
+        })?;
         targets.read()
     }
 

@@ -22,6 +22,9 @@ pub fn color_format(format: PixelFormat) -> vk::Format {
     }
 }
 
+/// The least row pitch alignment of the readback buffer, in bytes.
+const ROW_ALIGNMENT: u64 = 256;
+
 fn texel_size(format: PixelFormat) -> u32 {
     match format {
         PixelFormat::Srgb8 => 4,
@@ -77,13 +80,12 @@ impl RenderTargets {
             vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
         )?;
 
-        // Rows of the readback buffer start at the device's preferred pitch alignment;
-        // the reader below skips the padding rather than assuming rows are packed.
+        // Rows of the readback buffer start at multiples of 256 bytes (a common copy-engine
+        // granularity) and of the device's preferred pitch alignment; the reader below
+        // skips the padding rather than assuming rows are packed.
         let texel = u64::from(texel_size(format));
-        let alignment = lcm(
-            ctx.adapter().limits.optimal_row_pitch_alignment.max(1),
-            texel,
-        );
+        let preferred = ctx.adapter().limits.optimal_row_pitch_alignment.max(1);
+        let alignment = lcm(lcm(preferred, ROW_ALIGNMENT), texel);
         let pitch = (u64::from(extent.width) * texel).div_ceil(alignment) * alignment;
         let row_length = (pitch / texel) as u32;
         let readback = GpuBuffer::new(

@@ -45,21 +45,41 @@ impl Camera {
     }
 
     /// A camera that shows all of `bounds` in an image of `aspect` (width / height),
-    /// from the front and a little above.
+    /// from the front and a little above, as close as it can while every corner of
+    /// the box stays inside the image with a 5% margin.
     pub fn framing(bounds: &Aabb, aspect: f32) -> Camera {
-        let radius = bounds.radius().max(1e-6);
-        let half_v = (DEFAULT_FOV_Y_DEGREES.to_radians() * 0.5).min(1.5);
-        let half_h = (half_v.tan() * aspect).atan();
-        // The bounding sphere touches the narrower of the two half-angles, plus 5%.
-        let distance = 1.05 * radius / half_v.min(half_h).sin();
+        const MARGIN: f32 = 1.05;
         let target = bounds.center();
+        let back = FRAMING_DIRECTION.normalize();
+        let forward = -back;
+        let right = forward.cross(Vec3::Y).normalize();
+        let up = right.cross(forward);
+        let tan_v = (DEFAULT_FOV_Y_DEGREES.to_radians() * 0.5).tan();
+        let tan_h = tan_v * aspect;
+        let corners: Vec<Vec3> = bounds.corners().iter().map(|&c| c - target).collect();
+        // A corner at offset o from the target, seen from distance D, lies o·forward + D
+        // in front of the eye and must satisfy |o·right| ≤ depth·tan_h and
+        // |o·up| ≤ depth·tan_v.
+        let distance = corners
+            .iter()
+            .map(|o| {
+                let lateral =
+                    (MARGIN * o.dot(right).abs() / tan_h).max(MARGIN * o.dot(up).abs() / tan_v);
+                lateral - o.dot(forward)
+            })
+            .fold(f32::MIN, f32::max)
+            .max(bounds.radius() * 1e-3)
+            .max(1e-6);
+        let depths = corners.iter().map(|o| o.dot(forward) + distance);
+        let (nearest, farthest) =
+            depths.fold((f32::MAX, f32::MIN), |(lo, hi), d| (lo.min(d), hi.max(d)));
         Camera {
-            position: target + FRAMING_DIRECTION.normalize() * distance,
+            position: target + back * distance,
             target,
             up: Vec3::Y,
             fov_y_degrees: DEFAULT_FOV_Y_DEGREES,
-            near: ((distance - radius) * 0.5).max(distance * 1e-3),
-            far: (distance + radius) * 2.0,
+            near: (nearest * 0.5).max(distance * 1e-3),
+            far: farthest * 1.5,
         }
     }
 

@@ -101,16 +101,21 @@ impl Aabb {
         (self.max - self.min).length() * 0.5
     }
 
-    /// The box around this one's corners moved by `transform`.
-    pub fn transformed(&self, transform: &Mat4) -> Aabb {
-        let corners = (0..8).map(|i| {
-            let pick = |bit: u32, lo: f32, hi: f32| if i & bit == 0 { lo } else { hi };
-            transform.transform_point3(Vec3::new(
+    /// The eight corners.
+    pub fn corners(&self) -> [Vec3; 8] {
+        std::array::from_fn(|i| {
+            let pick = |bit: usize, lo: f32, hi: f32| if i & bit == 0 { lo } else { hi };
+            Vec3::new(
                 pick(1, self.min.x, self.max.x),
                 pick(2, self.min.y, self.max.y),
                 pick(4, self.min.z, self.max.z),
-            ))
-        });
+            )
+        })
+    }
+
+    /// The box around this one's corners moved by `transform`.
+    pub fn transformed(&self, transform: &Mat4) -> Aabb {
+        let corners = self.corners().map(|c| transform.transform_point3(c));
         // Eight corners always exist.
         Aabb::around(corners).unwrap_or(*self)
     }

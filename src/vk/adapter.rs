@@ -278,7 +278,7 @@ pub fn choose<'a>(
                         adapters
                             .iter()
                             .map(|a| {
-                                format!("{} {}", a.name, a.unsuitable.as_deref().unwrap_or(""))
+                                format!("{}: {}", a.name, a.unsuitable.as_deref().unwrap_or("?"))
                             })
                             .collect::<Vec<_>>()
                             .join("; "),
@@ -301,5 +301,96 @@ pub fn choose<'a>(
             reason: reason.clone(),
         }),
         None => Ok(adapter),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn adapter(
+        index: usize,
+        name: &str,
+        kind: DeviceKind,
+        unsuitable: Option<&str>,
+    ) -> AdapterInfo {
+        AdapterInfo {
+            index,
+            name: name.into(),
+            kind,
+            driver_name: String::new(),
+            driver_info: String::new(),
+            api_version: vk::API_VERSION_1_3,
+            vendor_id: 0,
+            device_id: 0,
+            uuid: [index as u8; 16],
+            limits: AdapterLimits {
+                max_image_dimension_2d: 4096,
+                color_sample_counts: vk::SampleCountFlags::TYPE_1,
+                depth_sample_counts: vk::SampleCountFlags::TYPE_1,
+                optimal_row_pitch_alignment: 1,
+                timestamp_period: 1.0,
+            },
+            unsuitable: unsuitable.map(str::to_owned),
+            handle: vk::PhysicalDevice::null(),
+            graphics_queue_family: Some(0),
+        }
+    }
+
+    #[test]
+    fn auto_prefers_discrete_then_integrated_then_virtual_then_cpu() {
+        let all = [
+            adapter(0, "llvmpipe", DeviceKind::Cpu, None),
+            adapter(1, "virgl", DeviceKind::Virtual, None),
+            adapter(2, "Intel UHD", DeviceKind::Integrated, None),
+            adapter(
+                3,
+                "NVIDIA H100",
+                DeviceKind::Discrete,
+                Some("lacks dynamicRendering"),
+            ),
+            adapter(4, "AMD Radeon", DeviceKind::Discrete, None),
+        ];
+        let pick = |n: usize| {
+            choose(&all[..n], &DeviceSelector::Auto)
+                .map(|a| a.index)
+                .ok()
+        };
+        assert_eq!(pick(5), Some(4));
+        assert_eq!(
+            pick(4),
+            Some(2),
+            "an unsuitable discrete GPU is passed over"
+        );
+        assert_eq!(pick(2), Some(1));
+        assert_eq!(pick(1), Some(0));
+    }
+
+    #[test]
+    fn selectors_match_index_name_and_uuid() {
+        let all = [
+            adapter(0, "llvmpipe (LLVM 15)", DeviceKind::Cpu, None),
+            adapter(
+                1,
+                "NVIDIA H100",
+                DeviceKind::Discrete,
+                Some("supports Vulkan 1.2 only"),
+            ),
+        ];
+        let select = |s: &str| choose(&all, &s.parse().unwrap()).map(|a| a.index);
+        assert_eq!(select("0").ok(), Some(0));
+        assert_eq!(select("LLVMpipe").ok(), Some(0));
+        assert_eq!(select(&format_uuid(&[0; 16])).ok(), Some(0));
+        assert_eq!(select("00000000000000000000000000000000").ok(), Some(0));
+        assert!(matches!(
+            select("h100"),
+            Err(Error::DeviceUnsuitable { .. })
+        ));
+        assert!(matches!(select("2"), Err(Error::DeviceNotFound(_))));
+        assert!(matches!(select("radeon"), Err(Error::DeviceNotFound(_))));
+        assert!(matches!(
+            choose(&all[1..], &DeviceSelector::Auto),
+            Err(Error::NoSuitableDevice(_))
+        ));
     }
 }

@@ -92,11 +92,13 @@ impl GpuBuffer {
             .allocation
             .as_mut()
             .and_then(|a| a.mapped_slice_mut())
-            .ok_or_else(|| Error::InvalidSetting("buffer is not host-visible".into()))?;
+            .ok_or(Error::Internal(
+                "writing to a buffer that is not host-visible",
+            ))?;
         let end = offset
             .checked_add(bytes.len())
             .filter(|&end| end <= mapped.len())
-            .ok_or_else(|| Error::InvalidSetting("write beyond the end of a buffer".into()))?;
+            .ok_or(Error::Internal("writing beyond the end of a buffer"))?;
         mapped[offset..end].copy_from_slice(bytes);
         Ok(())
     }
@@ -108,7 +110,7 @@ impl GpuBuffer {
             .as_ref()
             .and_then(|a| a.mapped_slice())
             .map(|s| &s[..self.size as usize])
-            .ok_or_else(|| Error::InvalidSetting("buffer is not host-visible".into()))
+            .ok_or(Error::Internal("reading a buffer that is not host-visible"))
     }
 
     /// Size in bytes.
