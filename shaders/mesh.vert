@@ -1,19 +1,48 @@
 #version 460
-// Transforms a vertex to clip space and hands the fragment shader what it needs to
-// light the surface per fragment: world position and world normal. (The vertex buffer
-// also holds texture coordinates at location 2; no shader reads them yet.)
-#include "scene.glsl"
+// Transforms a vertex to clip space. Under Phong shading it hands the fragment shader
+// the world-space position, normal, tangent and texture coordinates to light each
+// fragment; under Gouraud and flat shading it lights the vertex itself and hands on
+// the colour: interpolated across the triangle (Gouraud), or the first vertex's for
+// the whole triangle (flat; the mesh is faceted so that vertex carries the face normal).
+#include "lighting.glsl"
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
+layout(location = 2) in vec2 in_uv;
+layout(location = 3) in vec4 in_tangent;
 
 layout(location = 0) out vec3 out_world_position;
 layout(location = 1) out vec3 out_world_normal;
+layout(location = 2) out vec2 out_uv;
+layout(location = 3) out vec4 out_world_tangent;
+layout(location = 4) out vec3 out_vertex_color;
+layout(location = 5) flat out vec3 out_face_color;
 
 void main() {
     Object object = objects[draw.object_index];
     vec4 world = object.model * vec4(in_position, 1.0);
-    out_world_position = world.xyz;
-    out_world_normal = mat3(object.normal_matrix) * in_normal;
+    vec3 normal = mat3(object.normal_matrix) * in_normal;
+    vec4 tangent = vec4(mat3(object.model) * in_tangent.xyz, in_tangent.w);
     gl_Position = frame.view_proj * world;
+
+    out_world_position = world.xyz;
+    out_world_normal = normal;
+    out_uv = in_uv;
+    out_world_tangent = tangent;
+    out_vertex_color = vec3(0.0);
+    out_face_color = vec3(0.0);
+    if (SHADING != SHADING_PHONG) {
+        Surface surface = make_surface(world.xyz, normal, tangent, in_uv);
+        vec3 v = normalize(frame.camera_position - world.xyz);
+        vec3 color = shade(materials[draw.material_index], surface, v);
+        // As OpenGL clamps vertex colours for a fixed-point framebuffer (GL_FIXED_ONLY).
+        if (frame.clamp_vertex_color != 0u) {
+            color = clamp(color, 0.0, 1.0);
+        }
+        if (SHADING == SHADING_FLAT) {
+            out_face_color = color;
+        } else {
+            out_vertex_color = color;
+        }
+    }
 }

@@ -218,6 +218,7 @@ fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> 
             Validation::Off
         },
         timeout: Duration::from_secs_f64(args.timeout),
+        ..RendererOptions::default()
     })?;
     warn_if_software(renderer.adapter());
     let started = Instant::now();

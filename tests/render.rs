@@ -115,7 +115,7 @@ fn mean_luminance(image: &Image, xs: std::ops::Range<u32>, ys: std::ops::Range<u
 #[test]
 fn background_pixels_are_exactly_the_background_colour() {
     let scene = sphere_scene(64, analytic_lights());
-    let background = scene.image.background;
+    let background = common::BACKGROUND;
     let mut gpu = gpu();
     let linear = gpu.render(&scene, PixelFormat::LinearF32);
     let mut with_msaa = scene.clone();
@@ -269,7 +269,7 @@ fn msaa_smooths_the_silhouette_and_is_capped_at_the_device_limit() {
     scene.lights = Some(vec![]);
     scene.ambient_light = Vec3::ONE;
     scene.materials[0].ambient = Vec3::ONE;
-    scene.image.background = Vec3::ZERO;
+    scene.image.background = shadelab::scene::Background::Color(Vec3::ZERO);
     let mut gpu = gpu();
     // A white disc on black: without MSAA every pixel is 0 or 1.
     let aliased = gpu.render(&scene, PixelFormat::LinearF32);

@@ -114,8 +114,8 @@ fn mistakes_are_refused_naming_the_file_and_the_key() {
             "unknown field `attenuation`",
         ),
         (
-            format!("[[light]]\ntype = \"spot\"\nposition = [0, 1, 0]\n{sphere}"),
-            "unknown variant `spot`",
+            format!("[[light]]\ntype = \"area\"\nposition = [0, 1, 0]\n{sphere}"),
+            "unknown variant `area`",
         ),
         (
             format!("[[light]]\ntype = \"point\"\n{sphere}"),

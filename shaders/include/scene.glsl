@@ -1,5 +1,5 @@
-// Scene data shared by every mesh shader: the per-frame uniform block, the per-object
-// and per-material storage buffers, and the push constants that index them.
+// Scene data shared by every shader: the per-frame uniform block, the per-object and
+// per-material storage buffers, and the push constants that index them.
 // The Rust side of these layouts is src/render/gpu_types.rs; keep the two in step.
 #ifndef SCENE_GLSL
 #define SCENE_GLSL
@@ -7,24 +7,39 @@
 #define MAX_LIGHTS 8
 #define LIGHT_POINT 0u
 #define LIGHT_DIRECTIONAL 1u
+#define LIGHT_SPOT 2u
+
+#define BACKGROUND_COLOR 0u
+#define BACKGROUND_SKY 1u
 
 struct Light {
-    vec3 position;     // world space; point lights
-    uint kind;         // LIGHT_POINT or LIGHT_DIRECTIONAL
-    vec3 direction;    // world space, the way the light travels; directional lights
+    vec3 position;          // world space; point and spot lights
+    uint kind;              // LIGHT_POINT, LIGHT_DIRECTIONAL or LIGHT_SPOT
+    vec3 direction;         // unit, world space, the way the light travels
+    float spot_cos_cutoff;  // cosine of the spot cone's half angle
+    vec3 radiance;          // colour × intensity: Lj of the lighting equation
+    float spot_exponent;    // falloff towards the spot cone's edge
+    vec3 attenuation;       // k0, k1, k2 of att = 1 / (k0 + k1·d + k2·d²)
     float _pad0;
-    vec3 radiance;     // colour × intensity: Lj of the lighting equation
-    float _pad1;
-    vec3 attenuation;  // k0, k1, k2 of att = 1 / (k0 + k1·d + k2·d²)
-    float _pad2;
 };
 
 layout(set = 0, binding = 0, std140) uniform FrameUniforms {
     mat4 view_proj;
+    mat4 inverse_view_proj;
     vec3 camera_position;
-    float exposure;        // scales linear radiance before it is stored
-    vec3 ambient_light;    // La
+    float exposure;            // scales linear radiance before it is stored
+    vec3 camera_forward;       // unit view direction
+    float near;
+    vec3 ambient_light;        // La
+    float far;
+    vec3 background_color;     // the environment when background_kind is BACKGROUND_COLOR
+    uint background_kind;
+    vec3 sky_zenith;           // the environment when background_kind is BACKGROUND_SKY
     uint light_count;
+    vec3 sky_horizon;
+    uint clamp_vertex_color;   // 1: per-vertex colours are clamped to [0, 1] (8-bit target)
+    vec3 sky_ground;
+    float _pad0;
     Light lights[MAX_LIGHTS];
 } frame;
 
@@ -37,13 +52,18 @@ layout(set = 0, binding = 1, std430) readonly buffer Objects {
     Object objects[];
 };
 
+// Every parameter of every model; each model reads the ones docs/lighting.md lists.
 struct Material {
     vec3 ambient;          // ka
-    float shininess;       // p, the specular exponent
-    vec3 diffuse;          // kd
-    float _pad0;
-    vec3 specular;         // ks
-    float _pad1;
+    float shininess;       // p
+    vec3 diffuse;          // kd, ρ, or the base colour
+    float sigma;           // Oren-Nayar's σ, radians
+    vec3 specular;         // ks, ρs, or a mirror's reflectance
+    float roughness;       // perceptual roughness; α = roughness²
+    float metallic;
+    float f0;              // dielectric reflectance at normal incidence
+    float alpha_x;         // α along the tangent
+    float alpha_y;         // α along the bitangent
 };
 
 layout(set = 0, binding = 2, std430) readonly buffer Materials {

@@ -1,7 +1,8 @@
 //! A scene on the GPU: meshes in device-local buffers (uploaded through staging
-//! buffers), and the uniform and storage buffers the shaders read, bound in one
-//! descriptor set.
+//! buffers), the uniform and storage buffers the shaders read, bound in one descriptor
+//! set, and the draws, each with the shader variant its material asks for.
 
+use std::borrow::Cow;
 use std::sync::Arc;
 
 use ash::vk;
@@ -10,7 +11,7 @@ use gpu_allocator::MemoryLocation;
 
 use super::gpu_types::{DrawConstants, FrameUniforms, GpuMaterial, GpuObject};
 use crate::error::Result;
-use crate::scene::{Mesh, Scene};
+use crate::scene::{Brdf, Mesh, Scene, Shading};
 use crate::vk::descriptors::DescriptorSet;
 use crate::vk::{Context, DescriptorPool, DescriptorSetLayout, GpuBuffer, Recorder};
 
@@ -24,9 +25,18 @@ const STAGES: vk::ShaderStageFlags = vk::ShaderStageFlags::from_raw(
     vk::ShaderStageFlags::VERTEX.as_raw() | vk::ShaderStageFlags::FRAGMENT.as_raw(),
 );
 
+/// Which model and shading mode a draw's pipeline computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ShaderVariant {
+    /// The reflection model (`MODEL`).
+    pub brdf: Brdf,
+    /// Where it is evaluated (`SHADING`).
+    pub shading: Shading,
+}
+
 /// A mesh in device-local memory, and the staging buffers it is copied from: they
 /// must live until the frame's submission has completed, as long as the scene does.
-struct GpuMesh {
+pub struct GpuMesh {
     vertices: GpuBuffer,
     indices: GpuBuffer,
     index_count: u32,
@@ -34,10 +44,13 @@ struct GpuMesh {
     staged_indices: GpuBuffer,
 }
 
-/// One draw call: which mesh, with which object transform and material.
-struct Draw {
+/// One draw call: a mesh, with an object's transform and material.
+pub struct Draw {
+    /// The pipeline variant the draw needs.
+    pub variant: ShaderVariant,
+    /// Its push constants.
+    pub constants: DrawConstants,
     mesh: usize,
-    constants: DrawConstants,
 }
 
 /// Everything the GPU needs to draw a scene once.
@@ -60,56 +73,46 @@ impl GpuScene {
         scene: &Scene,
         uniforms: &FrameUniforms,
     ) -> Result<Self> {
-        // Objects that share a mesh (the same `Arc`) share its buffers.
-        let mut unique: Vec<&Arc<Mesh>> = Vec::new();
+        // Objects that share a mesh (the same `Arc`) and a need for facets share buffers.
+        let mut unique: Vec<(&Arc<Mesh>, bool)> = Vec::new();
+        let mut meshes = Vec::new();
         let mut draws = Vec::with_capacity(scene.objects.len());
         for (object_index, object) in scene.objects.iter().enumerate() {
-            let mesh = match unique.iter().position(|m| Arc::ptr_eq(m, &object.mesh)) {
+            let material = &scene.materials[object.material];
+            // Flat shading reads the face normal from each triangle's first vertex.
+            let faceted = material.shading == Shading::Flat;
+            let mesh = match unique
+                .iter()
+                .position(|(m, f)| Arc::ptr_eq(m, &object.mesh) && *f == faceted)
+            {
                 Some(i) => i,
                 None => {
-                    unique.push(&object.mesh);
+                    let data = if faceted {
+                        Cow::Owned(object.mesh.faceted())
+                    } else {
+                        Cow::Borrowed(object.mesh.as_ref())
+                    };
+                    meshes.push(GpuMesh::new(ctx, &data)?);
+                    unique.push((&object.mesh, faceted));
                     unique.len() - 1
                 }
             };
             draws.push(Draw {
-                mesh,
+                variant: ShaderVariant {
+                    brdf: material.brdf,
+                    shading: material.shading,
+                },
                 constants: DrawConstants {
                     object_index: object_index as u32,
                     material_index: object.material as u32,
                 },
+                mesh,
             });
         }
+        // Fewer pipeline switches when draws of one variant follow each other.
+        draws.sort_by_key(|d| d.variant);
 
-        let mut meshes = Vec::with_capacity(unique.len());
-        for mesh in unique {
-            let vertex_bytes: &[u8] = cast_slice(&mesh.vertices);
-            let index_bytes: &[u8] = cast_slice(&mesh.indices);
-            let dst = vk::BufferUsageFlags::TRANSFER_DST;
-            let src = vk::BufferUsageFlags::TRANSFER_SRC;
-            meshes.push(GpuMesh {
-                vertices: device_local(
-                    ctx,
-                    "vertices",
-                    vertex_bytes.len(),
-                    vk::BufferUsageFlags::VERTEX_BUFFER | dst,
-                )?,
-                indices: device_local(
-                    ctx,
-                    "indices",
-                    index_bytes.len(),
-                    vk::BufferUsageFlags::INDEX_BUFFER | dst,
-                )?,
-                index_count: mesh.indices.len() as u32,
-                staged_vertices: GpuBuffer::with_data(ctx, "staging vertices", src, vertex_bytes)?,
-                staged_indices: GpuBuffer::with_data(ctx, "staging indices", src, index_bytes)?,
-            });
-        }
-
-        let objects: Vec<GpuObject> = scene
-            .objects
-            .iter()
-            .map(|o| GpuObject::new(o.transform))
-            .collect();
+        let objects: Vec<GpuObject> = scene.objects.iter().map(|o| GpuObject::new(o.transform)).collect();
         let materials: Vec<GpuMaterial> = scene.materials.iter().map(GpuMaterial::from).collect();
         let uniforms = host_buffer(
             ctx,
@@ -117,18 +120,8 @@ impl GpuScene {
             vk::BufferUsageFlags::UNIFORM_BUFFER,
             std::slice::from_ref(uniforms),
         )?;
-        let objects = host_buffer(
-            ctx,
-            "objects",
-            vk::BufferUsageFlags::STORAGE_BUFFER,
-            &objects,
-        )?;
-        let materials = host_buffer(
-            ctx,
-            "materials",
-            vk::BufferUsageFlags::STORAGE_BUFFER,
-            &materials,
-        )?;
+        let objects = host_buffer(ctx, "objects", vk::BufferUsageFlags::STORAGE_BUFFER, &objects)?;
+        let materials = host_buffer(ctx, "materials", vk::BufferUsageFlags::STORAGE_BUFFER, &materials)?;
 
         let pool = DescriptorPool::new(
             ctx,
@@ -164,13 +157,9 @@ impl GpuScene {
             rec.copy_buffer(&mesh.staged_indices, &mesh.indices);
         }
         rec.memory_barrier(
+            (vk::PipelineStageFlags2::COPY, vk::AccessFlags2::TRANSFER_WRITE),
             (
-                vk::PipelineStageFlags2::COPY,
-                vk::AccessFlags2::TRANSFER_WRITE,
-            ),
-            (
-                vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT
-                    | vk::PipelineStageFlags2::INDEX_INPUT,
+                vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT | vk::PipelineStageFlags2::INDEX_INPUT,
                 vk::AccessFlags2::VERTEX_ATTRIBUTE_READ | vk::AccessFlags2::INDEX_READ,
             ),
         );
@@ -181,30 +170,38 @@ impl GpuScene {
         self.descriptor_set
     }
 
-    /// Records one draw per object; `push` sets the draw's constants first.
-    pub fn record_draws(&self, rec: &Recorder<'_>, push: impl Fn(&DrawConstants)) {
-        for draw in &self.draws {
-            let mesh = &self.meshes[draw.mesh];
-            push(&draw.constants);
-            rec.draw_indexed(&mesh.vertices, &mesh.indices, mesh.index_count);
-        }
+    /// The draws, grouped by variant.
+    pub fn draws(&self) -> &[Draw] {
+        &self.draws
+    }
+
+    /// Records `draw` (its pipeline and push constants already set).
+    pub fn record_draw(&self, rec: &Recorder<'_>, draw: &Draw) {
+        let mesh = &self.meshes[draw.mesh];
+        rec.draw_indexed(&mesh.vertices, &mesh.indices, mesh.index_count);
     }
 }
 
-fn device_local(
-    ctx: &Arc<Context>,
-    name: &str,
-    size: usize,
-    usage: vk::BufferUsageFlags,
-) -> Result<GpuBuffer> {
+impl GpuMesh {
+    fn new(ctx: &Arc<Context>, mesh: &Mesh) -> Result<Self> {
+        let vertex_bytes: &[u8] = cast_slice(&mesh.vertices);
+        let index_bytes: &[u8] = cast_slice(&mesh.indices);
+        let dst = vk::BufferUsageFlags::TRANSFER_DST;
+        let src = vk::BufferUsageFlags::TRANSFER_SRC;
+        Ok(GpuMesh {
+            vertices: device_local(ctx, "vertices", vertex_bytes.len(), vk::BufferUsageFlags::VERTEX_BUFFER | dst)?,
+            indices: device_local(ctx, "indices", index_bytes.len(), vk::BufferUsageFlags::INDEX_BUFFER | dst)?,
+            index_count: mesh.indices.len() as u32,
+            staged_vertices: GpuBuffer::with_data(ctx, "staging vertices", src, vertex_bytes)?,
+            staged_indices: GpuBuffer::with_data(ctx, "staging indices", src, index_bytes)?,
+        })
+    }
+}
+
+fn device_local(ctx: &Arc<Context>, name: &str, size: usize, usage: vk::BufferUsageFlags) -> Result<GpuBuffer> {
     GpuBuffer::new(ctx, name, size as u64, usage, MemoryLocation::GpuOnly)
 }
 
-fn host_buffer<T: Pod>(
-    ctx: &Arc<Context>,
-    name: &str,
-    usage: vk::BufferUsageFlags,
-    items: &[T],
-) -> Result<GpuBuffer> {
+fn host_buffer<T: Pod>(ctx: &Arc<Context>, name: &str, usage: vk::BufferUsageFlags, items: &[T]) -> Result<GpuBuffer> {
     GpuBuffer::with_data(ctx, name, usage, cast_slice(items))
 }

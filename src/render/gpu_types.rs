@@ -2,9 +2,10 @@
 //! std430 layouts written out with explicit padding, so each struct is plain bytes.
 
 use bytemuck::{Pod, Zeroable};
-use glam::{Mat3, Mat4, Vec3};
+use glam::{Mat3, Mat4};
 
-use crate::scene::{Light, LightKind, MAX_LIGHTS, Material};
+use super::image::PixelFormat;
+use crate::scene::{Background, Camera, Light, LightKind, MAX_LIGHTS, Material, Scene};
 
 /// `Light` in scene.glsl (std140, 64 bytes).
 #[repr(C)]
@@ -13,65 +14,110 @@ pub struct GpuLight {
     position: [f32; 3],
     kind: u32,
     direction: [f32; 3],
-    _pad0: f32,
+    spot_cos_cutoff: f32,
     radiance: [f32; 3],
-    _pad1: f32,
+    spot_exponent: f32,
     attenuation: [f32; 3],
-    _pad2: f32,
+    _pad0: f32,
 }
 
 const LIGHT_POINT: u32 = 0;
 const LIGHT_DIRECTIONAL: u32 = 1;
+const LIGHT_SPOT: u32 = 2;
 
 impl From<&Light> for GpuLight {
     fn from(light: &Light) -> Self {
-        let (kind, position, direction) = match light.kind {
-            LightKind::Point { position } => (LIGHT_POINT, position, Vec3::ZERO),
-            LightKind::Directional { direction } => {
-                (LIGHT_DIRECTIONAL, Vec3::ZERO, direction.normalize())
-            }
-        };
         let a = light.attenuation;
-        GpuLight {
-            position: position.to_array(),
-            kind,
-            direction: direction.to_array(),
+        let mut gpu = GpuLight {
             radiance: light.radiance().to_array(),
             attenuation: [a.k0, a.k1, a.k2],
             ..GpuLight::zeroed()
+        };
+        match light.kind {
+            LightKind::Point { position } => {
+                gpu.kind = LIGHT_POINT;
+                gpu.position = position.to_array();
+            }
+            LightKind::Directional { direction } => {
+                gpu.kind = LIGHT_DIRECTIONAL;
+                gpu.direction = direction.normalize().to_array();
+            }
+            LightKind::Spot {
+                position,
+                direction,
+                cutoff_degrees,
+                exponent,
+            } => {
+                gpu.kind = LIGHT_SPOT;
+                gpu.position = position.to_array();
+                gpu.direction = direction.normalize().to_array();
+                gpu.spot_cos_cutoff = cutoff_degrees.to_radians().cos();
+                gpu.spot_exponent = exponent;
+            }
         }
+        gpu
     }
 }
+
+const BACKGROUND_COLOR: u32 = 0;
+const BACKGROUND_SKY: u32 = 1;
 
 /// `FrameUniforms` in scene.glsl (std140).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct FrameUniforms {
     view_proj: [f32; 16],
+    inverse_view_proj: [f32; 16],
     camera_position: [f32; 3],
     exposure: f32,
+    camera_forward: [f32; 3],
+    near: f32,
     ambient_light: [f32; 3],
+    far: f32,
+    background_color: [f32; 3],
+    background_kind: u32,
+    sky_zenith: [f32; 3],
     light_count: u32,
+    sky_horizon: [f32; 3],
+    clamp_vertex_color: u32,
+    sky_ground: [f32; 3],
+    _pad0: f32,
     lights: [GpuLight; MAX_LIGHTS],
 }
 
 impl FrameUniforms {
-    /// Uniforms for one frame; at most [`MAX_LIGHTS`] lights are taken.
-    pub fn new(
-        view_proj: Mat4,
-        camera_position: Vec3,
-        exposure: f32,
-        ambient_light: Vec3,
-        lights: &[Light],
-    ) -> Self {
+    /// The uniforms of one frame of `scene` seen by `camera` under `lights` (at most
+    /// [`MAX_LIGHTS`] are taken), rendered into `format`.
+    pub fn new(scene: &Scene, camera: &Camera, lights: &[Light], format: PixelFormat) -> Self {
+        let settings = &scene.image;
+        let view_proj = camera.projection(settings.aspect()) * camera.view();
         let mut uniforms = FrameUniforms {
             view_proj: view_proj.to_cols_array(),
-            camera_position: camera_position.to_array(),
-            exposure,
-            ambient_light: ambient_light.to_array(),
+            inverse_view_proj: view_proj.inverse().to_cols_array(),
+            camera_position: camera.position.to_array(),
+            exposure: settings.exposure,
+            camera_forward: (camera.target - camera.position).normalize().to_array(),
+            near: camera.near,
+            ambient_light: scene.ambient_light.to_array(),
+            far: camera.far,
             light_count: lights.len().min(MAX_LIGHTS) as u32,
-            lights: [GpuLight::zeroed(); MAX_LIGHTS],
+            // Per-vertex colours are clamped only for a fixed-point target, as OpenGL
+            // does by default (GL_FIXED_ONLY): a float target keeps the full range.
+            clamp_vertex_color: u32::from(format == PixelFormat::Srgb8),
+            ..FrameUniforms::zeroed()
         };
+        match settings.background {
+            Background::Color(c) => {
+                uniforms.background_kind = BACKGROUND_COLOR;
+                uniforms.background_color = c.to_array();
+            }
+            Background::Sky(sky) => {
+                uniforms.background_kind = BACKGROUND_SKY;
+                uniforms.sky_zenith = sky.zenith.to_array();
+                uniforms.sky_horizon = sky.horizon.to_array();
+                uniforms.sky_ground = sky.ground.to_array();
+            }
+        }
         for (slot, light) in uniforms.lights.iter_mut().zip(lights) {
             *slot = GpuLight::from(light);
         }
@@ -98,16 +144,20 @@ impl GpuObject {
     }
 }
 
-/// `Material` in scene.glsl (std430, 48 bytes).
+/// `Material` in scene.glsl (std430, 64 bytes).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct GpuMaterial {
     ambient: [f32; 3],
     shininess: f32,
     diffuse: [f32; 3],
-    _pad0: f32,
+    sigma: f32,
     specular: [f32; 3],
-    _pad1: f32,
+    roughness: f32,
+    metallic: f32,
+    f0: f32,
+    alpha_x: f32,
+    alpha_y: f32,
 }
 
 impl From<&Material> for GpuMaterial {
@@ -116,8 +166,13 @@ impl From<&Material> for GpuMaterial {
             ambient: m.ambient.to_array(),
             shininess: m.shininess,
             diffuse: m.diffuse.to_array(),
+            sigma: m.sigma,
             specular: m.specular.to_array(),
-            ..GpuMaterial::zeroed()
+            roughness: m.roughness,
+            metallic: m.metallic,
+            f0: m.f0,
+            alpha_x: m.alpha_x,
+            alpha_y: m.alpha_y,
         }
     }
 }
@@ -139,12 +194,9 @@ mod tests {
     #[test]
     fn sizes_match_the_glsl_layouts() {
         assert_eq!(std::mem::size_of::<GpuLight>(), 64);
-        assert_eq!(
-            std::mem::size_of::<FrameUniforms>(),
-            64 + 16 + 16 + 64 * MAX_LIGHTS
-        );
+        assert_eq!(std::mem::size_of::<FrameUniforms>(), 2 * 64 + 7 * 16 + 64 * MAX_LIGHTS);
         assert_eq!(std::mem::size_of::<GpuObject>(), 128);
-        assert_eq!(std::mem::size_of::<GpuMaterial>(), 48);
+        assert_eq!(std::mem::size_of::<GpuMaterial>(), 64);
         assert_eq!(std::mem::size_of::<DrawConstants>(), 8);
     }
 }

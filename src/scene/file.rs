@@ -10,7 +10,8 @@ use serde::Deserialize;
 
 use super::camera::{Camera, DEFAULT_FOV_Y_DEGREES};
 use super::light::{Attenuation, Light, LightKind};
-use super::material::Material;
+use super::environment::{Background, Sky};
+use super::material::{Brdf, Material, ParamValue};
 use super::mesh::Mesh;
 use super::{ImageSettings, Scene, SceneObject};
 use crate::error::{Error, Result};
@@ -20,6 +21,7 @@ use crate::error::{Error, Result};
 struct SceneFile {
     ambient: Option<[f32; 3]>,
     image: Option<ImageTable>,
+    sky: Option<SkyTable>,
     camera: Option<CameraTable>,
     light: Option<Vec<LightTable>>,
     #[serde(default)]
@@ -36,6 +38,15 @@ struct ImageTable {
     background: Option<[f32; 3]>,
     msaa: Option<u32>,
     exposure: Option<f32>,
+    component: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SkyTable {
+    zenith: Option<[f32; 3]>,
+    horizon: Option<[f32; 3]>,
+    ground: Option<[f32; 3]>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -64,15 +75,83 @@ enum LightTable {
         color: Option<[f32; 3]>,
         intensity: Option<f32>,
     },
+    Spot {
+        position: [f32; 3],
+        direction: [f32; 3],
+        cutoff: f32,
+        exponent: Option<f32>,
+        color: Option<[f32; 3]>,
+        intensity: Option<f32>,
+        attenuation: Option<[f32; 3]>,
+    },
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct MaterialTable {
-    ambient: Option<[f32; 3]>,
-    diffuse: Option<[f32; 3]>,
-    specular: Option<[f32; 3]>,
+    brdf: Option<String>,
+    shading: Option<String>,
+    ambient: Option<Value>,
+    diffuse: Option<Value>,
+    base_color: Option<Value>,
+    specular: Option<Value>,
     shininess: Option<f32>,
+    sigma: Option<f32>,
+    roughness: Option<f32>,
+    metallic: Option<f32>,
+    f0: Option<f32>,
+    alpha_x: Option<f32>,
+    alpha_y: Option<f32>,
+}
+
+/// A parameter as written: a number, or an RGB triple.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(untagged)]
+enum Value {
+    Number(f32),
+    Color([f32; 3]),
+}
+
+impl From<Value> for ParamValue {
+    fn from(value: Value) -> Self {
+        match value {
+            Value::Number(x) => ParamValue::Scalar(x),
+            Value::Color(c) => ParamValue::Color(Vec3::from(c)),
+        }
+    }
+}
+
+impl MaterialTable {
+    fn into_material(self, name: String) -> std::result::Result<Material, String> {
+        let brdf = match &self.brdf {
+            Some(b) => b.parse().map_err(|e| format!("material `{name}`: {e}"))?,
+            None => Brdf::BlinnPhong,
+        };
+        let mut material = Material::new(name, brdf);
+        if let Some(shading) = &self.shading {
+            material.shading = shading.parse().map_err(|e| format!("material `{}`: {e}", material.name))?;
+        }
+        let scalar = |x: Option<f32>| x.map(ParamValue::Scalar);
+        let given = [
+            ("ambient", self.ambient.map(ParamValue::from)),
+            ("diffuse", self.diffuse.map(ParamValue::from)),
+            ("base_color", self.base_color.map(ParamValue::from)),
+            ("specular", self.specular.map(ParamValue::from)),
+            ("shininess", scalar(self.shininess)),
+            ("sigma", scalar(self.sigma)),
+            ("roughness", scalar(self.roughness)),
+            ("metallic", scalar(self.metallic)),
+            ("f0", scalar(self.f0)),
+            ("alpha_x", scalar(self.alpha_x)),
+            ("alpha_y", scalar(self.alpha_y)),
+        ];
+        for (key, value) in given {
+            if let Some(value) = value {
+                material.set(key, value)?;
+            }
+        }
+        Ok(material)
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -108,31 +187,36 @@ pub(crate) fn parse_scene(
         toml::from_str(text).map_err(|e| file_error(e.to_string().trim_end().to_owned()))?;
 
     let defaults = ImageSettings::default();
-    let image = match file.image {
+    let mut image = match file.image {
         None => defaults,
         Some(t) => ImageSettings {
             width: t.width.unwrap_or(defaults.width),
             height: t.height.unwrap_or(defaults.height),
-            background: t.background.map(Vec3::from).unwrap_or(defaults.background),
+            background: t.background.map(|c| Background::Color(Vec3::from(c))).unwrap_or(defaults.background),
             msaa: t.msaa.unwrap_or(defaults.msaa),
             exposure: t.exposure.unwrap_or(defaults.exposure),
+            component: match t.component {
+                Some(c) => c.parse().map_err(file_error)?,
+                None => defaults.component,
+            },
         },
     };
+    if let Some(sky) = file.sky {
+        if image.background != defaults.background {
+            return Err(file_error("give either [image] background or a [sky], not both".into()));
+        }
+        let d = Sky::default();
+        image.background = Background::Sky(Sky {
+            zenith: sky.zenith.map(Vec3::from).unwrap_or(d.zenith),
+            horizon: sky.horizon.map(Vec3::from).unwrap_or(d.horizon),
+            ground: sky.ground.map(Vec3::from).unwrap_or(d.ground),
+        });
+    }
 
-    let mut materials: Vec<Material> = file
-        .material
-        .into_iter()
-        .map(|(name, t)| {
-            let d = Material::default();
-            Material {
-                name,
-                ambient: t.ambient.map(Vec3::from).unwrap_or(d.ambient),
-                diffuse: t.diffuse.map(Vec3::from).unwrap_or(d.diffuse),
-                specular: t.specular.map(Vec3::from).unwrap_or(d.specular),
-                shininess: t.shininess.unwrap_or(d.shininess),
-            }
-        })
-        .collect();
+    let mut materials = Vec::with_capacity(file.material.len());
+    for (name, table) in file.material {
+        materials.push(table.into_material(name).map_err(file_error)?);
+    }
 
     let mut objects = Vec::with_capacity(file.mesh.len());
     for (i, table) in file.mesh.iter().enumerate() {
@@ -250,6 +334,25 @@ fn light_from_table(table: LightTable) -> Light {
             color,
             intensity,
             None,
+        ),
+        LightTable::Spot {
+            position,
+            direction,
+            cutoff,
+            exponent,
+            color,
+            intensity,
+            attenuation,
+        } => (
+            LightKind::Spot {
+                position: Vec3::from(position),
+                direction: Vec3::from(direction),
+                cutoff_degrees: cutoff,
+                exponent: exponent.unwrap_or(0.0),
+            },
+            color,
+            intensity,
+            attenuation,
         ),
     };
     let [k0, k1, k2] = attenuation.unwrap_or([1.0, 0.0, 0.0]);

@@ -18,6 +18,19 @@ pub enum LightKind {
         /// World direction of travel.
         direction: Vec3,
     },
+    /// A point light that shines into a cone, as OpenGL's spot lights: the spot factor
+    /// is (cos γ)^exponent inside the cone and 0 outside, where γ is the angle between
+    /// `direction` and the ray from the light to the lit point.
+    Spot {
+        /// World position.
+        position: Vec3,
+        /// The cone's axis, the way the light travels.
+        direction: Vec3,
+        /// Half the cone's opening angle, in degrees, in (0, 90].
+        cutoff_degrees: f32,
+        /// The falloff exponent towards the cone's edge, >= 0.
+        exponent: f32,
+    },
 }
 
 /// The attenuation `att = 1 / (k0 + k1·d + k2·d²)` of a point light at distance d.

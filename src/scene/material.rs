@@ -1,54 +1,438 @@
-//! Surface materials of the classic lighting model.
+//! Materials: a reflection model (BRDF), a shading mode and the model's parameters.
+//! The formulas are in `docs/lighting.md`; the GLSL is `shaders/include/brdf.glsl`
+//! and the independent Rust of the CPU reference is `src/reference/brdf.rs`.
+
+use std::fmt;
+use std::str::FromStr;
 
 use glam::Vec3;
 
-/// The coefficients of the classic lighting equation.
+/// A reflection model. The discriminant is the `MODEL` specialization constant of
+/// the shaders (`MODEL_*` in `shaders/include/brdf.glsl`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Brdf {
+    /// Ideal diffuse reflection, f = ρ/π.
+    Lambert = 0,
+    /// The classic Phong model: kd·(n·s) + ks·(r·v)^p.
+    Phong = 1,
+    /// The classic Blinn-Phong model: kd·(n·s) + ks·(n·h)^p (OpenGL's fixed function).
+    BlinnPhong = 2,
+    /// Energy-normalised Phong BRDF: kd/π + ks·(p+2)/(2π)·(r·v)^p.
+    PhongNormalized = 3,
+    /// Energy-normalised Blinn-Phong BRDF: kd/π + ks·(p+8)/(8π)·(n·h)^p.
+    BlinnPhongNormalized = 4,
+    /// Oren-Nayar rough diffuse reflection, roughness σ.
+    OrenNayar = 5,
+    /// Cook-Torrance with GGX D, height-correlated Smith G and Schlick F.
+    CookTorrance = 6,
+    /// The original Cook-Torrance: Beckmann D, the V-cavity G, the Fresnel equation.
+    CookTorranceBeckmann = 7,
+    /// Anisotropic GGX: αx along the tangent, αy along the bitangent.
+    AnisoGgx = 8,
+    /// Ward's anisotropic Gaussian model.
+    Ward = 9,
+    /// Ideal mirror reflection of the environment.
+    Mirror = 10,
+}
+
+/// Every model, in the order `--brdf list` shows them.
+pub const ALL_BRDFS: [Brdf; 11] = [
+    Brdf::Lambert,
+    Brdf::Phong,
+    Brdf::BlinnPhong,
+    Brdf::PhongNormalized,
+    Brdf::BlinnPhongNormalized,
+    Brdf::OrenNayar,
+    Brdf::CookTorrance,
+    Brdf::CookTorranceBeckmann,
+    Brdf::AnisoGgx,
+    Brdf::Ward,
+    Brdf::Mirror,
+];
+
+/// How a model's reflected light is summed over the lights.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Family {
+    /// The lecture's empirical equation: L = ka·La + Σ att·Lj ⊙ (kd·max(n·s,0) + ks·spec).
+    Classic,
+    /// A BRDF: L = ka·La + Σ att·Lj ⊙ f_r(s, v)·max(n·s, 0). Lambert's f_r is ρ/π.
+    Physical,
+    /// No light sources: L = ka·La + ks ⊙ environment(reflect(−v, n)).
+    Mirror,
+}
+
+/// A material parameter: its scene-file key and what it means.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Param {
+    /// ka.
+    Ambient,
+    /// kd, or ρ.
+    Diffuse,
+    /// The base colour of the metallic/roughness models (stored as `diffuse`).
+    BaseColor,
+    /// ks, ρs, or the mirror's reflectance.
+    Specular,
+    /// p.
+    Shininess,
+    /// Oren-Nayar's σ.
+    Sigma,
+    /// Perceptual roughness, α = roughness².
+    Roughness,
+    /// 0 for a dielectric, 1 for a metal.
+    Metallic,
+    /// Dielectric reflectance at normal incidence.
+    F0,
+    /// α along the tangent.
+    AlphaX,
+    /// α along the bitangent.
+    AlphaY,
+}
+
+impl Param {
+    /// The key in scene files and in `--param KEY=VALUE`.
+    pub fn key(self) -> &'static str {
+        match self {
+            Param::Ambient => "ambient",
+            Param::Diffuse => "diffuse",
+            Param::BaseColor => "base_color",
+            Param::Specular => "specular",
+            Param::Shininess => "shininess",
+            Param::Sigma => "sigma",
+            Param::Roughness => "roughness",
+            Param::Metallic => "metallic",
+            Param::F0 => "f0",
+            Param::AlphaX => "alpha_x",
+            Param::AlphaY => "alpha_y",
+        }
+    }
+
+    /// What the parameter means, for `--brdf list`.
+    pub fn meaning(self) -> &'static str {
+        match self {
+            Param::Ambient => "ka, reflectance of the ambient light (RGB)",
+            Param::Diffuse => "kd or ρ, diffuse reflectance (RGB)",
+            Param::BaseColor => "albedo of a dielectric, F0 of a metal (RGB)",
+            Param::Specular => "ks, specular reflectance (RGB)",
+            Param::Shininess => "p, the specular exponent, >= 0",
+            Param::Sigma => "σ, standard deviation of the facet slope angle, radians in [0, π/2]",
+            Param::Roughness => "perceptual roughness in [0, 1]; α = roughness²",
+            Param::Metallic => "0 dielectric .. 1 metal",
+            Param::F0 => "dielectric reflectance at normal incidence, [0, 1]; default 0.04",
+            Param::AlphaX => "α along the tangent (increasing u), (0, 1]",
+            Param::AlphaY => "α along the bitangent (increasing v), (0, 1]",
+        }
+    }
+
+    fn is_color(self) -> bool {
+        matches!(self, Param::Ambient | Param::Diffuse | Param::BaseColor | Param::Specular)
+    }
+
+    /// Every parameter, for parsing.
+    pub const ALL: [Param; 11] = [
+        Param::Ambient,
+        Param::Diffuse,
+        Param::BaseColor,
+        Param::Specular,
+        Param::Shininess,
+        Param::Sigma,
+        Param::Roughness,
+        Param::Metallic,
+        Param::F0,
+        Param::AlphaX,
+        Param::AlphaY,
+    ];
+}
+
+impl Brdf {
+    /// The name on the command line and in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Brdf::Lambert => "lambert",
+            Brdf::Phong => "phong",
+            Brdf::BlinnPhong => "blinn-phong",
+            Brdf::PhongNormalized => "phong-normalized",
+            Brdf::BlinnPhongNormalized => "blinn-phong-normalized",
+            Brdf::OrenNayar => "oren-nayar",
+            Brdf::CookTorrance => "cook-torrance",
+            Brdf::CookTorranceBeckmann => "cook-torrance-beckmann",
+            Brdf::AnisoGgx => "aniso-ggx",
+            Brdf::Ward => "ward",
+            Brdf::Mirror => "mirror",
+        }
+    }
+
+    /// The `MODEL` specialization constant.
+    pub fn id(self) -> u32 {
+        self as u32
+    }
+
+    /// One line on what the model is.
+    pub fn summary(self) -> &'static str {
+        match self {
+            Brdf::Lambert => "ideal diffuse: f = ρ/π",
+            Brdf::Phong => "classic Phong: kd·max(n·s,0) + ks·max(r·v,0)^p",
+            Brdf::BlinnPhong => "classic Blinn-Phong: kd·max(n·s,0) + ks·max(n·h,0)^p (OpenGL fixed function)",
+            Brdf::PhongNormalized => "energy-normalised Phong: f = kd/π + ks·(p+2)/(2π)·max(r·v,0)^p",
+            Brdf::BlinnPhongNormalized => "energy-normalised Blinn-Phong: f = kd/π + ks·(p+8)/(8π)·max(n·h,0)^p",
+            Brdf::OrenNayar => "Oren-Nayar rough diffuse; Lambert at σ = 0",
+            Brdf::CookTorrance => "microfacet: GGX D, height-correlated Smith G, Schlick F, Lambert diffuse",
+            Brdf::CookTorranceBeckmann => "the original Cook-Torrance: Beckmann D, V-cavity G, Fresnel equation",
+            Brdf::AnisoGgx => "anisotropic GGX: αx along the tangent, αy along the bitangent",
+            Brdf::Ward => "Ward's anisotropic Gaussian lobe",
+            Brdf::Mirror => "ideal mirror: the reflected view ray sees the environment",
+        }
+    }
+
+    /// How the model's reflection is summed over the lights.
+    pub fn family(self) -> Family {
+        match self {
+            Brdf::Phong | Brdf::BlinnPhong => Family::Classic,
+            Brdf::Mirror => Family::Mirror,
+            _ => Family::Physical,
+        }
+    }
+
+    /// The parameters the model reads.
+    pub fn params(self) -> &'static [Param] {
+        use Param::*;
+        match self {
+            Brdf::Lambert => &[Ambient, Diffuse],
+            Brdf::Phong | Brdf::BlinnPhong | Brdf::PhongNormalized | Brdf::BlinnPhongNormalized => {
+                &[Ambient, Diffuse, Specular, Shininess]
+            }
+            Brdf::OrenNayar => &[Ambient, Diffuse, Sigma],
+            Brdf::CookTorrance | Brdf::CookTorranceBeckmann => &[Ambient, BaseColor, Metallic, Roughness, F0],
+            Brdf::AnisoGgx => &[Ambient, BaseColor, Metallic, AlphaX, AlphaY, F0],
+            Brdf::Ward => &[Ambient, Diffuse, Specular, AlphaX, AlphaY],
+            Brdf::Mirror => &[Ambient, Specular],
+        }
+    }
+
+    /// True for models that need a tangent frame.
+    pub fn is_anisotropic(self) -> bool {
+        matches!(self, Brdf::AnisoGgx | Brdf::Ward)
+    }
+}
+
+impl fmt::Display for Brdf {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Brdf {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        ALL_BRDFS.into_iter().find(|b| b.name() == s).ok_or_else(|| {
+            let names: Vec<&str> = ALL_BRDFS.iter().map(|b| b.name()).collect();
+            format!("unknown BRDF `{s}`; the models are {}", names.join(", "))
+        })
+    }
+}
+
+/// Where the reflection model is evaluated. The discriminant is the `SHADING`
+/// specialization constant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+pub enum Shading {
+    /// Once per triangle, with the face normal, at its first (provoking) vertex; the
+    /// triangle takes that one colour.
+    Flat = 0,
+    /// At every vertex with the vertex normal; the colours are interpolated.
+    Gouraud = 1,
+    /// At every fragment with the interpolated, renormalised normal.
+    #[default]
+    Phong = 2,
+}
+
+/// Every shading mode.
+pub const ALL_SHADINGS: [Shading; 3] = [Shading::Flat, Shading::Gouraud, Shading::Phong];
+
+impl Shading {
+    /// The name on the command line and in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Shading::Flat => "flat",
+            Shading::Gouraud => "gouraud",
+            Shading::Phong => "phong",
+        }
+    }
+
+    /// The `SHADING` specialization constant.
+    pub fn id(self) -> u32 {
+        self as u32
+    }
+}
+
+impl fmt::Display for Shading {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Shading {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        ALL_SHADINGS
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| format!("unknown shading `{s}`; use flat, gouraud or phong"))
+    }
+}
+
+/// A parameter value: a number, or an RGB colour (a number stands for a grey).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ParamValue {
+    /// One number.
+    Scalar(f32),
+    /// Three numbers.
+    Color(Vec3),
+}
+
+impl FromStr for ParamValue {
+    type Err = String;
+
+    /// `0.3` or `0.9,0.6,0.2`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        let numbers: Result<Vec<f32>, _> = s.split(',').map(|x| x.trim().parse::<f32>()).collect();
+        match numbers.as_deref() {
+            Ok([x]) => Ok(ParamValue::Scalar(*x)),
+            Ok([r, g, b]) => Ok(ParamValue::Color(Vec3::new(*r, *g, *b))),
+            _ => Err(format!("`{s}` is neither a number nor R,G,B")),
+        }
+    }
+}
+
+/// A surface: its reflection model, where it is evaluated, and the parameters. Every
+/// field has a value; each model reads only those `Brdf::params` names.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Material {
     /// The name the scene file gives it.
     pub name: String,
+    /// The reflection model.
+    pub brdf: Brdf,
+    /// Flat, Gouraud or Phong shading.
+    pub shading: Shading,
     /// ka: reflectance of the ambient light La.
     pub ambient: Vec3,
-    /// kd: diffuse reflectance.
+    /// kd, ρ, or the base colour of the metallic/roughness models.
     pub diffuse: Vec3,
-    /// ks: specular reflectance.
+    /// ks, ρs, or a mirror's reflectance.
     pub specular: Vec3,
-    /// p: the specular exponent (glossiness).
+    /// p: the specular exponent.
     pub shininess: f32,
+    /// Oren-Nayar's σ in radians.
+    pub sigma: f32,
+    /// Perceptual roughness; α = roughness².
+    pub roughness: f32,
+    /// Metalness, 0..1.
+    pub metallic: f32,
+    /// Dielectric reflectance at normal incidence.
+    pub f0: f32,
+    /// α along the tangent.
+    pub alpha_x: f32,
+    /// α along the bitangent.
+    pub alpha_y: f32,
 }
 
 impl Default for Material {
-    /// A warm clay with a soft highlight.
+    /// A warm clay under per-fragment Blinn-Phong.
     fn default() -> Self {
-        Material {
-            name: "default".into(),
-            ambient: Vec3::new(0.8, 0.55, 0.4),
-            diffuse: Vec3::new(0.8, 0.55, 0.4),
-            specular: Vec3::splat(0.35),
-            shininess: 48.0,
-        }
+        Material::new("default", Brdf::BlinnPhong)
     }
 }
 
 impl Material {
-    /// The reason this material cannot be rendered, if any.
-    pub fn check(&self) -> Result<(), String> {
-        let colours = [self.ambient, self.diffuse, self.specular];
-        if colours
-            .iter()
-            .any(|c| !c.is_finite() || c.min_element() < 0.0)
-        {
+    /// A material of `brdf` with every parameter at its default: a warm clay colour,
+    /// a soft highlight, and for a mirror a reflectance of 1.
+    pub fn new(name: impl Into<String>, brdf: Brdf) -> Material {
+        let clay = Vec3::new(0.8, 0.55, 0.4);
+        Material {
+            name: name.into(),
+            brdf,
+            shading: Shading::Phong,
+            ambient: clay,
+            diffuse: clay,
+            specular: Vec3::splat(if brdf == Brdf::Mirror { 1.0 } else { 0.35 }),
+            shininess: 48.0,
+            sigma: 0.3,
+            roughness: 0.4,
+            metallic: 0.0,
+            f0: 0.04,
+            alpha_x: 0.3,
+            alpha_y: 0.08,
+        }
+    }
+
+    /// Sets parameter `key`, which must be one of the model's.
+    pub fn set(&mut self, key: &str, value: ParamValue) -> Result<(), String> {
+        let param = Param::ALL
+            .into_iter()
+            .find(|p| p.key() == key)
+            .ok_or_else(|| format!("material `{}`: unknown parameter `{key}`", self.name))?;
+        if !self.brdf.params().contains(&param) {
+            let keys: Vec<&str> = self.brdf.params().iter().map(|p| p.key()).collect();
             return Err(format!(
-                "material `{}`: colours must be finite and not negative",
-                self.name
+                "material `{}`: `{key}` is not a parameter of {} (it takes {})",
+                self.name,
+                self.brdf,
+                keys.join(", ")
             ));
         }
-        if !(self.shininess.is_finite() && self.shininess >= 0.0) {
-            return Err(format!(
-                "material `{}`: shininess must be a finite number >= 0, not {}",
-                self.name, self.shininess
-            ));
+        if param.is_color() {
+            let color = match value {
+                ParamValue::Color(c) => c,
+                ParamValue::Scalar(x) => Vec3::splat(x),
+            };
+            *match param {
+                Param::Ambient => &mut self.ambient,
+                Param::Specular => &mut self.specular,
+                _ => &mut self.diffuse,
+            } = color;
+        } else {
+            let ParamValue::Scalar(x) = value else {
+                return Err(format!("material `{}`: `{key}` must be a number", self.name));
+            };
+            *match param {
+                Param::Shininess => &mut self.shininess,
+                Param::Sigma => &mut self.sigma,
+                Param::Roughness => &mut self.roughness,
+                Param::Metallic => &mut self.metallic,
+                Param::F0 => &mut self.f0,
+                Param::AlphaX => &mut self.alpha_x,
+                _ => &mut self.alpha_y,
+            } = x;
+        }
+        Ok(())
+    }
+
+    /// The reason this material cannot be rendered, if any.
+    pub fn check(&self) -> Result<(), String> {
+        let fail = |what: String| Err(format!("material `{}`: {what}", self.name));
+        for (key, c) in [("ambient", self.ambient), ("diffuse", self.diffuse), ("specular", self.specular)] {
+            if !c.is_finite() || c.min_element() < 0.0 {
+                return fail(format!("`{key}` must be finite and not negative"));
+            }
+        }
+        let ranges = [
+            ("shininess", self.shininess, 0.0, f32::MAX),
+            ("sigma", self.sigma, 0.0, std::f32::consts::FRAC_PI_2),
+            ("roughness", self.roughness, 0.0, 1.0),
+            ("metallic", self.metallic, 0.0, 1.0),
+            ("f0", self.f0, 0.0, 1.0),
+            ("alpha_x", self.alpha_x, 0.0, 1.0),
+            ("alpha_y", self.alpha_y, 0.0, 1.0),
+        ];
+        for (key, value, min, max) in ranges {
+            if !(value.is_finite() && (min..=max).contains(&value)) {
+                return fail(format!("`{key}` must be in [{min}, {max}], not {value}"));
+            }
         }
         Ok(())
     }
 }
+
+/// The smallest α the microfacet models use, so a roughness of 0 gives a tiny
+/// highlight rather than a division by zero. The shaders clamp to the same value.
+pub const MIN_ALPHA: f32 = 1e-3;

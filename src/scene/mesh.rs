@@ -6,7 +6,7 @@ use std::fmt;
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Vec3};
 
-/// One vertex as the vertex shader reads it (`shaders/mesh.vert`, locations 0–2).
+/// One vertex as the vertex shader reads it (`shaders/mesh.vert`, locations 0–3).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Default, Pod, Zeroable)]
 pub struct Vertex {
@@ -14,8 +14,11 @@ pub struct Vertex {
     pub position: [f32; 3],
     /// Object-space unit normal.
     pub normal: [f32; 3],
-    /// Texture coordinates.
+    /// Texture coordinates; v grows downwards in the image, as Vulkan samples.
     pub uv: [f32; 2],
+    /// Object-space unit tangent along increasing u, orthogonal to the normal; `w` is
+    /// the handedness: the bitangent (along increasing v) is w·(normal × tangent).
+    pub tangent: [f32; 4],
 }
 
 /// An indexed triangle list.
@@ -151,10 +154,11 @@ impl Mesh {
             });
         }
         for (vertex, v) in self.vertices.iter().enumerate() {
-            let attributes: [(&'static str, &[f32]); 3] = [
+            let attributes: [(&'static str, &[f32]); 4] = [
                 ("position", &v.position),
                 ("normal", &v.normal),
                 ("uv", &v.uv),
+                ("tangent", &v.tangent),
             ];
             for (attribute, values) in attributes {
                 if values.iter().any(|x| !x.is_finite()) {
@@ -197,6 +201,70 @@ impl Mesh {
             vertex.normal = sum.try_normalize().unwrap_or(Vec3::Y).to_array();
         }
     }
+}
+
+impl Mesh {
+    /// Replaces every tangent with one derived from the texture coordinates: each
+    /// triangle's ∂p/∂u and ∂p/∂v are summed at its vertices, then the tangent is made
+    /// orthogonal to the normal (Gram-Schmidt) and the handedness taken from ∂p/∂v.
+    /// Where the coordinates give no direction (no UVs, or degenerate ones), any unit
+    /// vector orthogonal to the normal is used. Normals and indices must be valid.
+    pub fn compute_tangents(&mut self) {
+        let mut du = vec![Vec3::ZERO; self.vertices.len()];
+        let mut dv = vec![Vec3::ZERO; self.vertices.len()];
+        for triangle in self.indices.chunks_exact(3) {
+            let [a, b, c] = [triangle[0], triangle[1], triangle[2]].map(|i| i as usize);
+            let [va, vb, vc] = [a, b, c].map(|i| self.vertices[i]);
+            let e1 = Vec3::from(vb.position) - Vec3::from(va.position);
+            let e2 = Vec3::from(vc.position) - Vec3::from(va.position);
+            let (s1, t1) = (vb.uv[0] - va.uv[0], vb.uv[1] - va.uv[1]);
+            let (s2, t2) = (vc.uv[0] - va.uv[0], vc.uv[1] - va.uv[1]);
+            let det = s1 * t2 - s2 * t1;
+            if det.abs() < 1e-12 {
+                continue;
+            }
+            let dp_du = (e1 * t2 - e2 * t1) / det;
+            let dp_dv = (e2 * s1 - e1 * s2) / det;
+            for i in [a, b, c] {
+                du[i] += dp_du;
+                dv[i] += dp_dv;
+            }
+        }
+        for ((vertex, du), dv) in self.vertices.iter_mut().zip(du).zip(dv) {
+            vertex.tangent = tangent_frame(Vec3::from(vertex.normal), du, dv);
+        }
+    }
+
+    /// The mesh flat shading draws: every triangle gets three vertices of its own, each
+    /// carrying the face normal, so the first (provoking) vertex holds the face's data.
+    pub fn faceted(&self) -> Mesh {
+        let mut vertices = Vec::with_capacity(self.indices.len());
+        for triangle in self.indices.chunks_exact(3) {
+            let corners = [triangle[0], triangle[1], triangle[2]].map(|i| self.vertices[i as usize]);
+            let [pa, pb, pc] = corners.map(|v| Vec3::from(v.position));
+            let face_normal = (pb - pa).cross(pc - pa).try_normalize().unwrap_or(Vec3::from(corners[0].normal));
+            for mut v in corners {
+                let tangent = Vec3::new(v.tangent[0], v.tangent[1], v.tangent[2]);
+                let bitangent = Vec3::from(v.normal).cross(tangent) * v.tangent[3];
+                v.normal = face_normal.to_array();
+                v.tangent = tangent_frame(face_normal, tangent, bitangent);
+                vertices.push(v);
+            }
+        }
+        Mesh {
+            indices: (0..vertices.len() as u32).collect(),
+            vertices,
+        }
+    }
+}
+
+/// A unit tangent orthogonal to `normal` along `du`, with the handedness of `dv`;
+/// any orthogonal unit vector (handedness +1) when `du` gives no direction.
+pub fn tangent_frame(normal: Vec3, du: Vec3, dv: Vec3) -> [f32; 4] {
+    let orthogonal = du - normal * normal.dot(du);
+    let tangent = orthogonal.try_normalize().unwrap_or_else(|| normal.any_orthonormal_vector());
+    let handedness = if normal.cross(tangent).dot(dv) < 0.0 { -1.0 } else { 1.0 };
+    [tangent.x, tangent.y, tangent.z, handedness]
 }
 
 #[cfg(test)]
@@ -244,6 +312,50 @@ mod tests {
         // Cross products: (0,0,9) and (1,0,0); the sum normalised.
         let expected = Vec3::new(1.0, 0.0, 9.0).normalize();
         assert!((n - expected).length() < 1e-6, "{n} != {expected}");
+    }
+
+    #[test]
+    fn tangents_follow_u_and_the_handedness_follows_v() {
+        let uv = |p: [f32; 3], uv: [f32; 2]| Vertex {
+            position: p,
+            normal: [0.0, 0.0, 1.0],
+            uv,
+            ..Vertex::default()
+        };
+        // u grows along +X, v along -Y (image-down): bitangent = -Y = -(n × t).
+        let mut mesh = Mesh {
+            vertices: vec![
+                uv([0.0, 0.0, 0.0], [0.0, 1.0]),
+                uv([1.0, 0.0, 0.0], [1.0, 1.0]),
+                uv([0.0, 1.0, 0.0], [0.0, 0.0]),
+            ],
+            indices: vec![0, 1, 2],
+        };
+        mesh.compute_tangents();
+        assert!(mesh.vertices.iter().all(|v| v.tangent == [1.0, 0.0, 0.0, -1.0]), "{:?}", mesh.vertices);
+        // Without texture coordinates the tangent is still a unit vector in the plane.
+        for v in &mut mesh.vertices {
+            v.uv = [0.0, 0.0];
+        }
+        mesh.compute_tangents();
+        let t = Vec3::new(mesh.vertices[0].tangent[0], mesh.vertices[0].tangent[1], mesh.vertices[0].tangent[2]);
+        assert!((t.length() - 1.0).abs() < 1e-6 && t.z.abs() < 1e-6);
+    }
+
+    #[test]
+    fn faceted_meshes_carry_face_normals() {
+        let mut mesh = crate::scene::Shape::Sphere { stacks: 4, slices: 6 }.mesh();
+        mesh.compute_vertex_normals();
+        let faceted = mesh.faceted();
+        assert_eq!(faceted.vertices.len(), mesh.indices.len());
+        assert_eq!(faceted.validate(), Ok(()));
+        for t in faceted.vertices.chunks_exact(3) {
+            let [a, b, c] = [t[0], t[1], t[2]].map(|v| Vec3::from(v.position));
+            let n = (b - a).cross(c - a).normalize();
+            for v in t {
+                assert!((Vec3::from(v.normal) - n).length() < 1e-5);
+            }
+        }
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //! default scene.
 
 pub mod camera;
+pub mod environment;
 mod file;
 pub mod light;
 pub mod material;
@@ -16,9 +17,10 @@ use std::sync::Arc;
 use glam::{Mat4, Vec3};
 
 pub use camera::Camera;
+pub use environment::{Background, Sky};
 use file::MeshRef;
 pub use light::{Attenuation, Light, LightKind, MAX_LIGHTS};
-pub use material::Material;
+pub use material::{ALL_BRDFS, ALL_SHADINGS, Brdf, Family, Material, Param, ParamValue, Shading};
 pub use mesh::{Aabb, Mesh, MeshError, Vertex};
 pub use shapes::Shape;
 
@@ -33,19 +35,89 @@ pub const BUNNY_OBJ: &[u8] = include_bytes!("../../assets/bunny.obj");
 /// The most pixels of the output image, so a typo cannot ask for terabytes.
 pub const MAX_PIXELS: u64 = 1 << 28;
 
-/// Size, background, antialiasing and exposure of the rendered image.
+/// What a picture shows: the full lighting, one of its terms, or what the lighting
+/// computation receives. The discriminant is the `COMPONENT` specialization constant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+pub enum Component {
+    /// Everything: ambient + diffuse + specular.
+    #[default]
+    All = 0,
+    /// ka·La alone.
+    Ambient = 1,
+    /// The diffuse lobe alone (summed over lights).
+    Diffuse = 2,
+    /// The specular lobe alone (summed over lights; a mirror's reflection).
+    Specular = 3,
+    /// The unit normal the model receives, as 0.5 + 0.5·n (world space).
+    Normal = 4,
+    /// View depth from the near (white) to the far plane (black).
+    Depth = 5,
+    /// The texture coordinates as (u, v, 0).
+    Uv = 6,
+}
+
+/// Every component, for `--component` and tests.
+pub const ALL_COMPONENTS: [Component; 7] = [
+    Component::All,
+    Component::Ambient,
+    Component::Diffuse,
+    Component::Specular,
+    Component::Normal,
+    Component::Depth,
+    Component::Uv,
+];
+
+impl Component {
+    /// The name on the command line and in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Component::All => "all",
+            Component::Ambient => "ambient",
+            Component::Diffuse => "diffuse",
+            Component::Specular => "specular",
+            Component::Normal => "normal",
+            Component::Depth => "depth",
+            Component::Uv => "uv",
+        }
+    }
+
+    /// The `COMPONENT` specialization constant.
+    pub fn id(self) -> u32 {
+        self as u32
+    }
+
+    /// True for the views of shader inputs (normal, depth, uv): they show no lighting,
+    /// and the background behind them is black.
+    pub fn is_debug_view(self) -> bool {
+        matches!(self, Component::Normal | Component::Depth | Component::Uv)
+    }
+}
+
+impl std::str::FromStr for Component {
+    type Err = String;
+
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        ALL_COMPONENTS.into_iter().find(|c| c.name() == s).ok_or_else(|| {
+            format!("unknown component `{s}`; use all, ambient, diffuse, specular, normal, depth or uv")
+        })
+    }
+}
+
+/// Size, background, antialiasing, exposure and content of the rendered image.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ImageSettings {
     /// Width in pixels.
     pub width: u32,
     /// Height in pixels.
     pub height: u32,
-    /// Linear RGB radiance behind the scene.
-    pub background: Vec3,
+    /// What is behind the objects, and what mirrors reflect.
+    pub background: Background,
     /// Samples per pixel: 1, 2, 4 or 8; capped at what the device supports.
     pub msaa: u32,
     /// Scale applied to linear radiance before it is stored.
     pub exposure: f32,
+    /// The full picture, one lighting term, or a debug view.
+    pub component: Component,
 }
 
 impl Default for ImageSettings {
@@ -53,9 +125,10 @@ impl Default for ImageSettings {
         ImageSettings {
             width: 1280,
             height: 720,
-            background: Vec3::new(0.02, 0.022, 0.03),
+            background: Background::Color(Vec3::new(0.02, 0.022, 0.03)),
             msaa: 4,
             exposure: 1.0,
+            component: Component::All,
         }
     }
 }
@@ -199,6 +272,7 @@ impl Scene {
             background,
             msaa,
             exposure,
+            component: _,
         } = self.image;
         if width == 0 || height == 0 {
             return Err(Error::ImageSize {
@@ -222,9 +296,7 @@ impl Scene {
                 "exposure must be a finite number > 0, not {exposure}"
             ));
         }
-        if !background.is_finite() || background.min_element() < 0.0 {
-            return invalid("background must be finite and not negative".into());
-        }
+        background.check().or_else(invalid)?;
         if !self.ambient_light.is_finite() || self.ambient_light.min_element() < 0.0 {
             return invalid("ambient must be finite and not negative".into());
         }

@@ -15,8 +15,9 @@ pub fn load_obj(path: &Path) -> Result<Mesh> {
 /// Parses OBJ text; `path` names it in errors. Material libraries are not read here.
 ///
 /// Normals come from the file when every vertex has one, else they are computed
-/// (area-weighted, see [`Mesh::compute_vertex_normals`]). OBJ texture coordinates
-/// have v pointing up; they are flipped to Vulkan's v-down convention.
+/// (area-weighted, see [`Mesh::compute_vertex_normals`]); tangents are derived from
+/// the texture coordinates ([`Mesh::compute_tangents`]). OBJ texture coordinates have
+/// v pointing up; they are flipped to Vulkan's v-down convention.
 pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
     let obj_error = |message: String| Error::Obj {
         path: path.to_owned(),
@@ -62,6 +63,7 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
                 } else {
                     [0.0; 2]
                 },
+                tangent: [0.0; 4],
             });
         }
         mesh.indices.extend(m.indices.iter().map(|&i| base + i));
@@ -80,6 +82,7 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
                 .to_array();
         }
     }
+    mesh.compute_tangents();
     Ok(mesh)
 }
 

@@ -73,9 +73,9 @@ impl Shape {
 }
 
 /// A unit sphere, +Y at the top, texture u running with longitude (0 at +Z, rising
-/// towards +X) and v from 0 at the north pole to 1 at the south pole. Normals are the
-/// exact sphere normals. The pole rows keep one vertex per slice so that each carries
-/// its own u.
+/// towards +X) and v from 0 at the north pole to 1 at the south pole. Normals and
+/// tangents are the exact ones of the sphere. The pole rows keep one vertex per slice
+/// so that each carries its own u.
 fn uv_sphere(stacks: u32, slices: u32) -> Mesh {
     let mut vertices = Vec::with_capacity(((stacks + 1) * (slices + 1)) as usize);
     for i in 0..=stacks {
@@ -87,10 +87,14 @@ fn uv_sphere(stacks: u32, slices: u32) -> Mesh {
                 theta.cos(),
                 theta.sin() * phi.cos(),
             ];
+            // ∂p/∂φ (increasing u) normalised, defined at the poles too; v grows with θ,
+            // southwards, and (n × t) points north, so the handedness is -1.
+            let tangent = [phi.cos(), 0.0, -phi.sin(), -1.0];
             vertices.push(Vertex {
                 position: p,
                 normal: p,
                 uv: [j as f32 / slices as f32, i as f32 / stacks as f32],
+                tangent,
             });
         }
     }
@@ -143,6 +147,23 @@ mod tests {
                 .contains("radius")
         );
         assert!(Shape::parse("sphere:stacks=x").is_err());
+    }
+
+    #[test]
+    fn sphere_tangents_match_the_uv_derived_ones() {
+        let analytic = Shape::Sphere { stacks: 16, slices: 32 }.mesh();
+        let mut derived = analytic.clone();
+        derived.compute_tangents();
+        // Away from the poles, where the uv-derived ones are averaged over fewer faces.
+        for (a, d) in analytic.vertices.iter().zip(&derived.vertices) {
+            if a.position[1].abs() > 0.9 {
+                continue;
+            }
+            let ta = Vec3::new(a.tangent[0], a.tangent[1], a.tangent[2]);
+            let td = Vec3::new(d.tangent[0], d.tangent[1], d.tangent[2]);
+            assert!(ta.dot(td) > 0.99, "{ta} vs {td} at {:?}", a.position);
+            assert_eq!(a.tangent[3], d.tangent[3]);
+        }
     }
 
     #[test]

@@ -85,6 +85,9 @@ pub struct AdapterInfo {
     pub device_id: u32,
     /// The device UUID; what `--device UUID` matches.
     pub uuid: [u8; 16],
+    /// Identifies the driver's pipeline cache format; cache data from elsewhere is
+    /// not reused.
+    pub pipeline_cache_uuid: [u8; 16],
     /// Limits the renderer consults.
     pub limits: AdapterLimits,
     /// Why the renderer cannot use this device, if it cannot.
@@ -249,6 +252,7 @@ fn describe(instance: &ash::Instance, index: usize, handle: vk::PhysicalDevice) 
         vendor_id: props.vendor_id,
         device_id: props.device_id,
         uuid: id.device_uuid,
+        pipeline_cache_uuid: props.pipeline_cache_uuid,
         limits: AdapterLimits {
             max_image_dimension_2d: props.limits.max_image_dimension2_d,
             color_sample_counts: props.limits.framebuffer_color_sample_counts,
@@ -324,6 +328,7 @@ mod tests {
             vendor_id: 0,
             device_id: 0,
             uuid: [index as u8; 16],
+            pipeline_cache_uuid: [0; 16],
             limits: AdapterLimits {
                 max_image_dimension_2d: 4096,
                 color_sample_counts: vk::SampleCountFlags::TYPE_1,

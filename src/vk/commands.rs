@@ -314,20 +314,20 @@ impl Recorder<'_> {
         unsafe { self.device.cmd_end_rendering(self.cmd) };
     }
 
-    /// Binds `pipeline` and descriptor set 0.
-    pub fn bind_pipeline(
-        &self,
-        pipeline: &GraphicsPipeline,
-        layout: &PipelineLayout,
-        set: DescriptorSet,
-    ) {
-        // SAFETY: recording; pipeline, layout and set are alive and compatible.
+    /// Binds a graphics pipeline.
+    pub fn bind_pipeline(&self, pipeline: &GraphicsPipeline) {
+        // SAFETY: recording; the pipeline is alive until the submission completes.
         unsafe {
-            self.device.cmd_bind_pipeline(
-                self.cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                pipeline.handle(),
-            );
+            self.device
+                .cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.handle())
+        };
+    }
+
+    /// Binds descriptor set 0 of `layout`; it stays bound across pipelines of
+    /// compatible layouts.
+    pub fn bind_descriptor_set(&self, layout: &PipelineLayout, set: DescriptorSet) {
+        // SAFETY: recording; layout and set are alive and compatible.
+        unsafe {
             self.device.cmd_bind_descriptor_sets(
                 self.cmd,
                 vk::PipelineBindPoint::GRAPHICS,
@@ -335,8 +335,14 @@ impl Recorder<'_> {
                 0,
                 &[set.0],
                 &[],
-            );
-        }
+            )
+        };
+    }
+
+    /// Draws `vertex_count` vertices that the vertex shader makes itself.
+    pub fn draw(&self, vertex_count: u32) {
+        // SAFETY: recording inside a rendering with a pipeline without vertex input bound.
+        unsafe { self.device.cmd_draw(self.cmd, vertex_count, 1, 0, 0) };
     }
 
     /// Sets the push constants of `layout` to `bytes`.

@@ -97,8 +97,8 @@ pub struct GraphicsPipelineDesc<'a> {
     pub vertex_spirv: &'a [u32],
     /// Fragment shader SPIR-V.
     pub fragment_spirv: &'a [u32],
-    /// Vertex buffer layout.
-    pub vertex_layout: VertexLayout,
+    /// Vertex buffer layout; `None` for shaders that make their own vertices.
+    pub vertex_layout: Option<VertexLayout>,
     /// Colour attachment format.
     pub color_format: vk::Format,
     /// Depth attachment format.
@@ -107,6 +107,8 @@ pub struct GraphicsPipelineDesc<'a> {
     pub samples: u32,
     /// Which faces to cull.
     pub cull_mode: vk::CullModeFlags,
+    /// Whether fragments are tested against the depth buffer (LESS) and write it.
+    pub depth: bool,
     /// Specialization constants (id, value), given to both stages.
     pub specialization: Vec<(u32, u32)>,
 }
@@ -118,11 +120,12 @@ pub struct GraphicsPipeline {
 }
 
 impl GraphicsPipeline {
-    /// Builds the pipeline `desc` describes with `layout`.
+    /// Builds the pipeline `desc` describes with `layout`, through `cache`.
     pub fn new(
         ctx: &Arc<Context>,
         layout: &PipelineLayout,
         desc: &GraphicsPipelineDesc<'_>,
+        cache: &PipelineCache,
     ) -> Result<Self> {
         let vertex = ShaderModule::new(ctx, desc.vertex_spirv)?;
         let fragment = ShaderModule::new(ctx, desc.fragment_spirv)?;
@@ -158,24 +161,26 @@ impl GraphicsPipeline {
                 .specialization_info(&specialization),
         ];
 
-        let bindings = [vk::VertexInputBindingDescription {
-            binding: 0,
-            stride: desc.vertex_layout.stride,
-            input_rate: vk::VertexInputRate::VERTEX,
-        }];
-        let attributes: Vec<vk::VertexInputAttributeDescription> = desc
-            .vertex_layout
-            .attributes
-            .iter()
-            .map(
-                |&(location, format, offset)| vk::VertexInputAttributeDescription {
-                    location,
+        let (bindings, attributes) = match &desc.vertex_layout {
+            None => (Vec::new(), Vec::new()),
+            Some(layout) => (
+                vec![vk::VertexInputBindingDescription {
                     binding: 0,
-                    format,
-                    offset,
-                },
-            )
-            .collect();
+                    stride: layout.stride,
+                    input_rate: vk::VertexInputRate::VERTEX,
+                }],
+                layout
+                    .attributes
+                    .iter()
+                    .map(|&(location, format, offset)| vk::VertexInputAttributeDescription {
+                        location,
+                        binding: 0,
+                        format,
+                        offset,
+                    })
+                    .collect::<Vec<_>>(),
+            ),
+        };
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&bindings)
             .vertex_attribute_descriptions(&attributes);
@@ -194,8 +199,8 @@ impl GraphicsPipeline {
         let multisample = vk::PipelineMultisampleStateCreateInfo::default()
             .rasterization_samples(vk::SampleCountFlags::from_raw(desc.samples));
         let depth_stencil = vk::PipelineDepthStencilStateCreateInfo::default()
-            .depth_test_enable(true)
-            .depth_write_enable(true)
+            .depth_test_enable(desc.depth)
+            .depth_write_enable(desc.depth)
             .depth_compare_op(vk::CompareOp::LESS);
         let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
             .blend_enable(false)
@@ -225,7 +230,7 @@ impl GraphicsPipeline {
         // modules are alive until after it.
         let pipelines = unsafe {
             ctx.device()
-                .create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
+                .create_graphics_pipelines(cache.cache, &[info], None)
         }
         .map_err(|(_, result)| result)
         .call("vkCreateGraphicsPipelines")?;
@@ -245,6 +250,62 @@ impl Drop for GraphicsPipeline {
         // SAFETY: owned here; no pending submission uses it.
         if let Some(device) = self.ctx.device_to_destroy_with() {
             unsafe { device.destroy_pipeline(self.pipeline, None) };
+        }
+    }
+}
+
+/// A `VkPipelineCache`: compiled pipelines the driver can reuse, kept on disk between
+/// runs by the renderer so a second start compiles nothing.
+pub struct PipelineCache {
+    cache: vk::PipelineCache,
+    ctx: Arc<Context>,
+}
+
+/// Bytes of `VkPipelineCacheHeaderVersionOne`: size, version, vendor, device, UUID.
+const CACHE_HEADER_LEN: usize = 16 + vk::UUID_SIZE;
+
+impl PipelineCache {
+    /// A cache primed with `data` from an earlier [`PipelineCache::data`]. Data written
+    /// by another device or driver is ignored (the cache starts empty), as the header
+    /// of the Vulkan cache format allows this to tell.
+    pub fn new(ctx: &Arc<Context>, data: &[u8]) -> Result<Self> {
+        let usable = cache_header_matches(data, ctx.adapter());
+        if !data.is_empty() && !usable {
+            log::info!("the pipeline cache was written by another device or driver; starting afresh");
+        }
+        let info = vk::PipelineCacheCreateInfo::default().initial_data(if usable { data } else { &[] });
+        // SAFETY: the initial data, when given, carries this device's header (checked).
+        let cache = unsafe { ctx.device().create_pipeline_cache(&info, None) }.call("vkCreatePipelineCache")?;
+        Ok(PipelineCache {
+            cache,
+            ctx: Arc::clone(ctx),
+        })
+    }
+
+    /// The cache's contents, to be written to disk.
+    pub fn data(&self) -> Result<Vec<u8>> {
+        // SAFETY: the cache is alive; access is serialised by `&self` use in one thread.
+        unsafe { self.ctx.device().get_pipeline_cache_data(self.cache) }.call("vkGetPipelineCacheData")
+    }
+}
+
+fn cache_header_matches(data: &[u8], adapter: &super::AdapterInfo) -> bool {
+    if data.len() < CACHE_HEADER_LEN {
+        return false;
+    }
+    let word = |i: usize| u32::from_le_bytes([data[i], data[i + 1], data[i + 2], data[i + 3]]);
+    word(0) as usize >= CACHE_HEADER_LEN
+        && word(4) == vk::PipelineCacheHeaderVersion::ONE.as_raw() as u32
+        && word(8) == adapter.vendor_id
+        && word(12) == adapter.device_id
+        && data[16..CACHE_HEADER_LEN] == adapter.pipeline_cache_uuid
+}
+
+impl Drop for PipelineCache {
+    fn drop(&mut self) {
+        // SAFETY: owned here; pipelines built through it do not reference it.
+        if let Some(device) = self.ctx.device_to_destroy_with() {
+            unsafe { device.destroy_pipeline_cache(self.cache, None) };
         }
     }
 }

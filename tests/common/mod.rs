@@ -9,7 +9,8 @@ use std::sync::{Arc, Once};
 use glam::Vec3;
 use shadelab::render::Pixels;
 use shadelab::scene::{
-    Attenuation, Camera, ImageSettings, Light, LightKind, Material, SceneObject, Shape,
+    Attenuation, Background, Brdf, Camera, Component, ImageSettings, Light, LightKind, Material,
+    SceneObject, Shape,
 };
 use shadelab::vk::ValidationLog;
 use shadelab::{Image, PixelFormat, Renderer, RendererOptions, Scene, Validation};
@@ -30,6 +31,8 @@ pub fn gpu() -> TestGpu {
         } else {
             Validation::Auto
         },
+        // Tests must not depend on, or leave behind, a cache in the user's home.
+        pipeline_cache_dir: None,
         ..RendererOptions::default()
     })
     .unwrap_or_else(|e| panic!("cannot open a Vulkan device: {e}"));
@@ -86,13 +89,16 @@ impl Drop for TestGpu {
 /// A material with distinct values per channel, so a swapped channel shows.
 pub fn test_material() -> Material {
     Material {
-        name: "test".into(),
         ambient: Vec3::new(0.5, 0.6, 0.7),
         diffuse: Vec3::new(0.7, 0.4, 0.2),
         specular: Vec3::new(0.3, 0.5, 0.6),
         shininess: 20.0,
+        ..Material::new("test", Brdf::BlinnPhong)
     }
 }
+
+/// The background colour of the test scenes.
+pub const BACKGROUND: Vec3 = Vec3::new(0.2, 0.05, 0.5);
 
 pub fn point_light(position: Vec3, color: Vec3, intensity: f32, attenuation: Attenuation) -> Light {
     Light {
@@ -114,9 +120,10 @@ pub fn sphere_scene(size: u32, lights: Vec<Light>) -> Scene {
         image: ImageSettings {
             width: size,
             height: size,
-            background: Vec3::new(0.2, 0.05, 0.5),
+            background: Background::Color(BACKGROUND),
             msaa: 1,
             exposure: 1.0,
+            component: Component::All,
         },
         camera: Some(Camera {
             position: Vec3::new(0.0, 0.0, 4.0),
@@ -179,6 +186,7 @@ pub fn blinn_phong(scene: &Scene, p: Vec3, n: Vec3) -> Vec3 {
                 ((position - p) / d, light.attenuation.at(d))
             }
             LightKind::Directional { direction } => (-direction.normalize(), 1.0),
+            LightKind::Spot { .. } => unimplemented!("the analytic tests use no spot lights"),
         };
         let n_dot_s = n.dot(s);
         let diffuse = m.diffuse * n_dot_s.max(0.0);
