@@ -18,6 +18,7 @@
 
 pub mod color;
 pub mod error;
+pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod shaders;

@@ -1,5 +1,6 @@
 //! The `shadelab` command line: a thin layer over the library.
 
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
@@ -7,6 +8,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Context as _, Result, bail};
 use clap::{Parser, Subcommand};
 use shadelab::scene::shapes::SHAPE_NAMES;
+use shadelab::scene::{ALL_BRDFS, Brdf, Family, ParamValue, Shading};
 use shadelab::vk::adapter::format_uuid;
 use shadelab::{
     AdapterInfo, DeviceSelector, PixelFormat, Renderer, RendererOptions, Scene, Validation,
@@ -51,7 +53,7 @@ enum Command {
     /// List every Vulkan device and say which one would be picked.
     Info,
     /// Render a scene to a PNG (8-bit sRGB) or OpenEXR (linear float) file.
-    Render(RenderArgs),
+    Render(Box<RenderArgs>),
 }
 
 #[derive(Debug, clap::Args)]
@@ -83,9 +85,56 @@ struct RenderArgs {
     #[arg(long, value_name = "E", allow_negative_numbers = true)]
     exposure: Option<f32>,
 
+    /// Reflection model for every material, or `list` to list the models with their
+    /// parameters. Example: --brdf cook-torrance
+    #[arg(long, value_name = "NAME|list")]
+    brdf: Option<String>,
+
+    /// Set a material parameter on every material (repeatable): a number, or R,G,B.
+    /// `--brdf list` names each model's. Example: --param roughness=0.3 --param base_color=0.9,0.6,0.2
+    #[arg(long = "param", value_name = "KEY=VALUE", value_parser = parse_param)]
+    params: Vec<(String, ParamValue)>,
+
+    /// Where the model is evaluated, for every material: once per face (flat), per
+    /// vertex (gouraud) or per fragment (phong). Example: --shading gouraud
+    #[arg(long, value_name = "MODE", value_parser = clap::builder::PossibleValuesParser::new(["flat", "gouraud", "phong"]))]
+    shading: Option<String>,
+
+    /// Render one term of the lighting alone, or a view of the shader's inputs.
+    /// Example: --component specular
+    #[arg(long, value_name = "TERM", value_parser = clap::builder::PossibleValuesParser::new(
+        ["all", "ambient", "diffuse", "specular", "normal", "depth", "uv"]))]
+    component: Option<String>,
+
+    /// Render on the GPU through Vulkan, or with the CPU reference rasterizer, which
+    /// needs no Vulkan at all. Example: --backend cpu
+    #[arg(long, value_name = "BACKEND", default_value = "vulkan",
+        value_parser = clap::builder::PossibleValuesParser::new(["vulkan", "cpu"]))]
+    backend: String,
+
+    /// Keep compiled pipelines in memory only, not in the on-disk cache
+    /// (~/.cache/shadelab). Example: --no-pipeline-cache
+    #[arg(long)]
+    no_pipeline_cache: bool,
+
     /// Seconds the GPU may take for the frame before it counts as hung. Example: --timeout 120
     #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
     timeout: f64,
+}
+
+fn parse_param(text: &str) -> Result<(String, ParamValue), String> {
+    let (key, value) = text
+        .split_once('=')
+        .ok_or_else(|| format!("`{text}` is not KEY=VALUE, e.g. roughness=0.3"))?;
+    Ok((key.trim().to_owned(), value.parse()?))
+}
+
+/// Prints a line to stdout. A closed pipe (`shadelab info | head`) is not an error
+/// worth a panic: the rest of the output is dropped.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+    }};
 }
 
 fn parse_size(text: &str) -> Result<(u32, u32), String> {
@@ -106,7 +155,6 @@ fn main() -> ExitCode {
     };
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or(level))
         .format(|out, record| {
-            use std::io::Write as _;
             let level = match record.level() {
                 log::Level::Error => "error",
                 log::Level::Warn => "warning",
@@ -120,7 +168,7 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            let _ = writeln!(std::io::stderr(), "error: {e:#}");
             ExitCode::FAILURE
         }
     }
@@ -137,7 +185,7 @@ fn run(cli: Cli) -> Result<()> {
 fn info(selector: &DeviceSelector) -> Result<()> {
     let list = shadelab::list_devices(selector)?;
     let v = list.loader_version;
-    println!(
+    say!(
         "Vulkan loader {}.{}.{}, {} device(s):",
         ash::vk::api_version_major(v),
         ash::vk::api_version_minor(v),
@@ -150,19 +198,19 @@ fn info(selector: &DeviceSelector) -> Result<()> {
         } else {
             ""
         };
-        println!("[{}] {}{mark}", a.index, a.name);
-        println!("    type:    {}", a.kind);
-        println!("    driver:  {} ({})", a.driver_name, a.driver_info);
-        println!("    API:     Vulkan {}", a.api_version_string());
-        println!("    UUID:    {}", format_uuid(&a.uuid));
-        println!("    PCI id:  {:04x}:{:04x}", a.vendor_id, a.device_id);
+        say!("[{}] {}{mark}", a.index, a.name);
+        say!("    type:    {}", a.kind);
+        say!("    driver:  {} ({})", a.driver_name, a.driver_info);
+        say!("    API:     Vulkan {}", a.api_version_string());
+        say!("    UUID:    {}", format_uuid(&a.uuid));
+        say!("    PCI id:  {:04x}:{:04x}", a.vendor_id, a.device_id);
         if let Some(reason) = &a.unsuitable {
-            println!("    cannot be used: {reason}");
+            say!("    cannot be used: {reason}");
         }
     }
     let picked = list.picked?;
     let adapter = &list.adapters[picked];
-    println!("would use [{}] {}", adapter.index, adapter.name);
+    say!("would use [{}] {}", adapter.index, adapter.name);
     warn_if_software(adapter);
     Ok(())
 }
@@ -178,6 +226,10 @@ fn warn_if_software(adapter: &AdapterInfo) {
 }
 
 fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> {
+    if args.brdf.as_deref() == Some("list") {
+        list_brdfs();
+        return Ok(());
+    }
     // Refuse what cannot be written before spending time on the frame.
     let format = PixelFormat::for_path(&args.out)?;
     check_output_dir(&args.out)?;
@@ -208,7 +260,27 @@ fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> 
     if let Some(exposure) = args.exposure {
         scene.image.exposure = exposure;
     }
+    if let Some(component) = &args.component {
+        scene.image.component = component.parse().map_err(anyhow::Error::msg)?;
+    }
+    override_materials(&mut scene, args)?;
     scene.check()?;
+
+    if args.backend == "cpu" {
+        let started = Instant::now();
+        let image = shadelab::reference::render(&scene, format)?;
+        let elapsed = started.elapsed();
+        image.save(&args.out)?;
+        say!(
+            "wrote {} ({}x{}, {} samples per pixel, on the CPU reference) in {:.2} s",
+            args.out.display(),
+            image.width(),
+            image.height(),
+            scene.image.msaa,
+            elapsed.as_secs_f64()
+        );
+        return Ok(());
+    }
 
     let mut renderer = Renderer::new(&RendererOptions {
         device: selector,
@@ -218,7 +290,11 @@ fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> 
             Validation::Off
         },
         timeout: Duration::from_secs_f64(args.timeout),
-        ..RendererOptions::default()
+        pipeline_cache_dir: if args.no_pipeline_cache {
+            None
+        } else {
+            shadelab::render::default_cache_dir()
+        },
     })?;
     warn_if_software(renderer.adapter());
     let started = Instant::now();
@@ -227,7 +303,7 @@ fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> 
     image.save(&args.out)?;
 
     let report = renderer.validation_log().report();
-    println!(
+    say!(
         "wrote {} ({}x{}, {}x MSAA, on {}) in {:.2} s",
         args.out.display(),
         image.width(),
@@ -244,6 +320,51 @@ fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> 
         );
     }
     Ok(())
+}
+
+/// Applies `--brdf`, `--shading` and `--param` to every material of the scene.
+fn override_materials(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
+    let brdf: Option<Brdf> = args
+        .brdf
+        .as_deref()
+        .map(str::parse)
+        .transpose()
+        .map_err(anyhow::Error::msg)?;
+    let shading: Option<Shading> = args
+        .shading
+        .as_deref()
+        .map(str::parse)
+        .transpose()
+        .map_err(anyhow::Error::msg)?;
+    for material in &mut scene.materials {
+        if let Some(brdf) = brdf {
+            material.brdf = brdf;
+        }
+        if let Some(shading) = shading {
+            material.shading = shading;
+        }
+        for (key, value) in &args.params {
+            material.set(key, *value).map_err(anyhow::Error::msg)?;
+        }
+    }
+    Ok(())
+}
+
+/// `--brdf list`: every model, its family and its parameters.
+fn list_brdfs() {
+    say!("Reflection models (--brdf NAME), with the parameters each reads (--param KEY=VALUE):");
+    for brdf in ALL_BRDFS {
+        let family = match brdf.family() {
+            Family::Classic => "classic equation",
+            Family::Physical => "BRDF",
+            Family::Mirror => "environment",
+        };
+        say!("\n{:<24} {} [{family}]", brdf.name(), brdf.summary());
+        for param in brdf.params() {
+            say!("    {:<12} {}", param.key(), param.meaning());
+        }
+    }
+    say!("\nShading modes (--shading): flat, gouraud, phong. Formulas: docs/lighting.md");
 }
 
 fn check_output_dir(out: &Path) -> Result<()> {

@@ -27,7 +27,12 @@ fn shadelab_with_env(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output 
     command
         .current_dir(dir)
         .args(args)
-        .env_remove("SHADELAB_DEVICE");
+        .env_remove("SHADELAB_DEVICE")
+        // The pipeline cache goes to the build folder, not the user's home.
+        .env(
+            "XDG_CACHE_HOME",
+            PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-cache"),
+        );
     if validation_available() {
         command.env("SHADELAB_VALIDATION", "1");
     }
@@ -480,4 +485,136 @@ fn no_vulkan_driver_says_how_to_install_lavapipe() {
             &["no Vulkan driver", "mesa-vulkan-drivers"],
         );
     }
+}
+
+#[test]
+fn brdf_list_names_every_model_and_its_parameters() {
+    let dir = scratch("brdf-list");
+    let output = shadelab(&dir, &["render", "--brdf", "list"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let out = stdout(&output);
+    for brdf in shadelab::scene::ALL_BRDFS {
+        assert!(
+            out.contains(brdf.name()),
+            "`{}` missing from:\n{out}",
+            brdf.name()
+        );
+        for param in brdf.params() {
+            assert!(
+                out.contains(param.key()),
+                "`{}` missing from:\n{out}",
+                param.key()
+            );
+        }
+    }
+    assert!(files_in(&dir).is_empty(), "--brdf list renders nothing");
+}
+
+#[test]
+fn models_shading_modes_components_and_parameters_from_the_command_line() {
+    let dir = scratch("model-flags");
+    let output = shadelab(
+        &dir,
+        &[
+            "render",
+            "--brdf",
+            "cook-torrance",
+            "--param",
+            "roughness=0.2",
+            "--param",
+            "metallic=1",
+            "--param",
+            "base_color=0.95,0.64,0.54",
+            "--shading",
+            "gouraud",
+            "--component",
+            "specular",
+            "--size",
+            "32x24",
+            "--out",
+            "ct.png",
+        ],
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert_eq!(files_in(&dir), ["ct.png"]);
+    std::fs::remove_file(dir.join("ct.png")).unwrap();
+    let refused: &[(&[&str], &[&str])] = &[
+        (
+            &["--brdf", "cook-torrance", "--param", "shininess=3"],
+            &["shininess", "not a parameter of cook-torrance", "roughness"],
+        ),
+        (
+            &["--brdf", "cook-torrance", "--param", "roughness=2"],
+            &["roughness", "[0, 1]"],
+        ),
+        (
+            &["--brdf", "velvet"],
+            &["unknown BRDF `velvet`", "cook-torrance"],
+        ),
+        (&["--param", "shininess"], &["KEY=VALUE"]),
+        (&["--param", "diffuse=1,2"], &["R,G,B"]),
+    ];
+    for (args, expected) in refused {
+        let mut all = vec!["render", "--size", "8x8"];
+        all.extend_from_slice(args);
+        let output = shadelab(&dir, &all);
+        let err = stderr(&output);
+        assert_ne!(output.status.code(), Some(0), "{all:?}");
+        assert!(!err.contains("panicked"), "{all:?}: {err}");
+        for fragment in *expected {
+            assert!(
+                err.contains(fragment),
+                "{all:?}: `{err}` lacks `{fragment}`"
+            );
+        }
+    }
+    assert!(files_in(&dir).is_empty());
+}
+
+#[test]
+fn the_cpu_backend_needs_no_vulkan_and_draws_what_the_gpu_draws() {
+    let dir = scratch("cpu-backend");
+    let nothing = [
+        ("VK_DRIVER_FILES", "/nonexistent/icd.json"),
+        ("VK_ICD_FILENAMES", "/nonexistent/icd.json"),
+    ];
+    let args = [
+        "render",
+        "--mesh",
+        "sphere:stacks=16,slices=32",
+        "--size",
+        "48x40",
+        "--msaa",
+        "1",
+        "--brdf",
+        "ward",
+    ];
+    let mut cpu = args.to_vec();
+    cpu.extend(["--backend", "cpu", "--out", "cpu.exr"]);
+    let output = shadelab_with_env(&dir, &cpu, &nothing);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(
+        stdout(&output).contains("CPU reference"),
+        "{}",
+        stdout(&output)
+    );
+    let mut vulkan = args.to_vec();
+    vulkan.extend(["--out", "gpu.exr"]);
+    let output = shadelab(&dir, &vulkan);
+    assert!(output.status.success(), "{}", stderr(&output));
+
+    let cpu = image::open(dir.join("cpu.exr")).unwrap().into_rgba32f();
+    let gpu = image::open(dir.join("gpu.exr")).unwrap().into_rgba32f();
+    let differences: Vec<f32> = cpu
+        .pixels()
+        .zip(gpu.pixels())
+        .map(|(a, b)| (0..3).map(|c| (a.0[c] - b.0[c]).abs()).fold(0.0, f32::max))
+        .collect();
+    // Silhouette pixels may differ; the rest agree to a fraction of 1/255.
+    let close = differences.iter().filter(|&&d| d < 1e-3).count();
+    assert!(
+        close as f32 >= 0.97 * differences.len() as f32,
+        "{close} of {} pixels agree",
+        differences.len()
+    );
 }

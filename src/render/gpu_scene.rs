@@ -112,7 +112,11 @@ impl GpuScene {
         // Fewer pipeline switches when draws of one variant follow each other.
         draws.sort_by_key(|d| d.variant);
 
-        let objects: Vec<GpuObject> = scene.objects.iter().map(|o| GpuObject::new(o.transform)).collect();
+        let objects: Vec<GpuObject> = scene
+            .objects
+            .iter()
+            .map(|o| GpuObject::new(o.transform))
+            .collect();
         let materials: Vec<GpuMaterial> = scene.materials.iter().map(GpuMaterial::from).collect();
         let uniforms = host_buffer(
             ctx,
@@ -120,8 +124,18 @@ impl GpuScene {
             vk::BufferUsageFlags::UNIFORM_BUFFER,
             std::slice::from_ref(uniforms),
         )?;
-        let objects = host_buffer(ctx, "objects", vk::BufferUsageFlags::STORAGE_BUFFER, &objects)?;
-        let materials = host_buffer(ctx, "materials", vk::BufferUsageFlags::STORAGE_BUFFER, &materials)?;
+        let objects = host_buffer(
+            ctx,
+            "objects",
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            &objects,
+        )?;
+        let materials = host_buffer(
+            ctx,
+            "materials",
+            vk::BufferUsageFlags::STORAGE_BUFFER,
+            &materials,
+        )?;
 
         let pool = DescriptorPool::new(
             ctx,
@@ -157,9 +171,13 @@ impl GpuScene {
             rec.copy_buffer(&mesh.staged_indices, &mesh.indices);
         }
         rec.memory_barrier(
-            (vk::PipelineStageFlags2::COPY, vk::AccessFlags2::TRANSFER_WRITE),
             (
-                vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT | vk::PipelineStageFlags2::INDEX_INPUT,
+                vk::PipelineStageFlags2::COPY,
+                vk::AccessFlags2::TRANSFER_WRITE,
+            ),
+            (
+                vk::PipelineStageFlags2::VERTEX_ATTRIBUTE_INPUT
+                    | vk::PipelineStageFlags2::INDEX_INPUT,
                 vk::AccessFlags2::VERTEX_ATTRIBUTE_READ | vk::AccessFlags2::INDEX_READ,
             ),
         );
@@ -189,8 +207,18 @@ impl GpuMesh {
         let dst = vk::BufferUsageFlags::TRANSFER_DST;
         let src = vk::BufferUsageFlags::TRANSFER_SRC;
         Ok(GpuMesh {
-            vertices: device_local(ctx, "vertices", vertex_bytes.len(), vk::BufferUsageFlags::VERTEX_BUFFER | dst)?,
-            indices: device_local(ctx, "indices", index_bytes.len(), vk::BufferUsageFlags::INDEX_BUFFER | dst)?,
+            vertices: device_local(
+                ctx,
+                "vertices",
+                vertex_bytes.len(),
+                vk::BufferUsageFlags::VERTEX_BUFFER | dst,
+            )?,
+            indices: device_local(
+                ctx,
+                "indices",
+                index_bytes.len(),
+                vk::BufferUsageFlags::INDEX_BUFFER | dst,
+            )?,
             index_count: mesh.indices.len() as u32,
             staged_vertices: GpuBuffer::with_data(ctx, "staging vertices", src, vertex_bytes)?,
             staged_indices: GpuBuffer::with_data(ctx, "staging indices", src, index_bytes)?,
@@ -198,10 +226,20 @@ impl GpuMesh {
     }
 }
 
-fn device_local(ctx: &Arc<Context>, name: &str, size: usize, usage: vk::BufferUsageFlags) -> Result<GpuBuffer> {
+fn device_local(
+    ctx: &Arc<Context>,
+    name: &str,
+    size: usize,
+    usage: vk::BufferUsageFlags,
+) -> Result<GpuBuffer> {
     GpuBuffer::new(ctx, name, size as u64, usage, MemoryLocation::GpuOnly)
 }
 
-fn host_buffer<T: Pod>(ctx: &Arc<Context>, name: &str, usage: vk::BufferUsageFlags, items: &[T]) -> Result<GpuBuffer> {
+fn host_buffer<T: Pod>(
+    ctx: &Arc<Context>,
+    name: &str,
+    usage: vk::BufferUsageFlags,
+    items: &[T],
+) -> Result<GpuBuffer> {
     GpuBuffer::with_data(ctx, name, usage, cast_slice(items))
 }

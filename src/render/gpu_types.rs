@@ -194,7 +194,10 @@ mod tests {
     #[test]
     fn sizes_match_the_glsl_layouts() {
         assert_eq!(std::mem::size_of::<GpuLight>(), 64);
-        assert_eq!(std::mem::size_of::<FrameUniforms>(), 2 * 64 + 7 * 16 + 64 * MAX_LIGHTS);
+        assert_eq!(
+            std::mem::size_of::<FrameUniforms>(),
+            2 * 64 + 7 * 16 + 64 * MAX_LIGHTS
+        );
         assert_eq!(std::mem::size_of::<GpuObject>(), 128);
         assert_eq!(std::mem::size_of::<GpuMaterial>(), 64);
         assert_eq!(std::mem::size_of::<DrawConstants>(), 8);

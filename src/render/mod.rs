@@ -15,4 +15,4 @@ mod renderer;
 pub mod targets;
 
 pub use image::{Image, PixelFormat, Pixels};
-pub use renderer::{Renderer, RendererOptions};
+pub use renderer::{Renderer, RendererOptions, default_cache_dir};

@@ -81,6 +81,7 @@ pub struct Renderer {
     /// True when pipelines were built since the cache was last saved.
     cache_dirty: bool,
     pipelines_built: usize,
+    pipelines_from_cache: usize,
     pipeline_layout: PipelineLayout,
     set_layout: DescriptorSetLayout,
     commands: CommandPool,
@@ -127,6 +128,7 @@ impl Renderer {
             pipeline_cache_file,
             cache_dirty: false,
             pipelines_built: 0,
+            pipelines_from_cache: 0,
             pipeline_layout,
             set_layout,
             commands: CommandPool::new(&ctx)?,
@@ -153,6 +155,11 @@ impl Renderer {
     /// How many pipelines this renderer has built so far.
     pub fn pipelines_built(&self) -> usize {
         self.pipelines_built
+    }
+
+    /// How many of those the driver reports it took from the pipeline cache.
+    pub fn pipelines_from_cache(&self) -> usize {
+        self.pipelines_from_cache
     }
 
     /// The samples per pixel a frame asking for `wanted` gets on this device.
@@ -216,7 +223,12 @@ impl Renderer {
         };
         let passes: Vec<PipelineKey> = sky
             .into_iter()
-            .chain(gpu_scene.draws().iter().map(|d| key(Pass::Mesh(d.variant, settings.component))))
+            .chain(
+                gpu_scene
+                    .draws()
+                    .iter()
+                    .map(|d| key(Pass::Mesh(d.variant, settings.component))),
+            )
             .collect();
         for &pass in &passes {
             self.prepare_pipeline(pass)?;
@@ -274,10 +286,22 @@ impl Renderer {
         let mesh_layout = VertexLayout {
             stride: size_of::<Vertex>() as u32,
             attributes: vec![
-                (0, vk::Format::R32G32B32_SFLOAT, offset_of!(Vertex, position) as u32),
-                (1, vk::Format::R32G32B32_SFLOAT, offset_of!(Vertex, normal) as u32),
+                (
+                    0,
+                    vk::Format::R32G32B32_SFLOAT,
+                    offset_of!(Vertex, position) as u32,
+                ),
+                (
+                    1,
+                    vk::Format::R32G32B32_SFLOAT,
+                    offset_of!(Vertex, normal) as u32,
+                ),
                 (2, vk::Format::R32G32_SFLOAT, offset_of!(Vertex, uv) as u32),
-                (3, vk::Format::R32G32B32A32_SFLOAT, offset_of!(Vertex, tangent) as u32),
+                (
+                    3,
+                    vk::Format::R32G32B32A32_SFLOAT,
+                    offset_of!(Vertex, tangent) as u32,
+                ),
             ],
         };
         let desc = match key.pass {
@@ -311,9 +335,24 @@ impl Renderer {
                 ],
             },
         };
-        let pipeline = GraphicsPipeline::new(&self.ctx, &self.pipeline_layout, &desc, &self.pipeline_cache)?;
-        self.pipelines.insert(key, pipeline);
+        let pipeline = GraphicsPipeline::new(
+            &self.ctx,
+            &self.pipeline_layout,
+            &desc,
+            &self.pipeline_cache,
+        )?;
         self.pipelines_built += 1;
+        self.pipelines_from_cache += usize::from(pipeline.from_cache());
+        log::debug!(
+            "built in {:?}{}",
+            pipeline.creation_time().unwrap_or_default(),
+            if pipeline.from_cache() {
+                " from the cache"
+            } else {
+                ""
+            }
+        );
+        self.pipelines.insert(key, pipeline);
         self.cache_dirty = true;
         Ok(())
     }

@@ -59,7 +59,10 @@ impl Background {
             Background::Color(c) => &[*c],
             Background::Sky(s) => &[s.zenith, s.horizon, s.ground],
         };
-        if colours.iter().all(|c| c.is_finite() && c.min_element() >= 0.0) {
+        if colours
+            .iter()
+            .all(|c| c.is_finite() && c.min_element() >= 0.0)
+        {
             Ok(())
         } else {
             Err("background and sky colours must be finite and not negative".into())

@@ -9,8 +9,8 @@ use glam::{EulerRot, Mat4, Quat, Vec3};
 use serde::Deserialize;
 
 use super::camera::{Camera, DEFAULT_FOV_Y_DEGREES};
-use super::light::{Attenuation, Light, LightKind};
 use super::environment::{Background, Sky};
+use super::light::{Attenuation, Light, LightKind};
 use super::material::{Brdf, Material, ParamValue};
 use super::mesh::Mesh;
 use super::{ImageSettings, Scene, SceneObject};
@@ -129,7 +129,9 @@ impl MaterialTable {
         };
         let mut material = Material::new(name, brdf);
         if let Some(shading) = &self.shading {
-            material.shading = shading.parse().map_err(|e| format!("material `{}`: {e}", material.name))?;
+            material.shading = shading
+                .parse()
+                .map_err(|e| format!("material `{}`: {e}", material.name))?;
         }
         let scalar = |x: Option<f32>| x.map(ParamValue::Scalar);
         let given = [
@@ -192,7 +194,10 @@ pub(crate) fn parse_scene(
         Some(t) => ImageSettings {
             width: t.width.unwrap_or(defaults.width),
             height: t.height.unwrap_or(defaults.height),
-            background: t.background.map(|c| Background::Color(Vec3::from(c))).unwrap_or(defaults.background),
+            background: t
+                .background
+                .map(|c| Background::Color(Vec3::from(c)))
+                .unwrap_or(defaults.background),
             msaa: t.msaa.unwrap_or(defaults.msaa),
             exposure: t.exposure.unwrap_or(defaults.exposure),
             component: match t.component {
@@ -203,7 +208,9 @@ pub(crate) fn parse_scene(
     };
     if let Some(sky) = file.sky {
         if image.background != defaults.background {
-            return Err(file_error("give either [image] background or a [sky], not both".into()));
+            return Err(file_error(
+                "give either [image] background or a [sky], not both".into(),
+            ));
         }
         let d = Sky::default();
         image.background = Background::Sky(Sky {

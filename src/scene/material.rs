@@ -124,7 +124,10 @@ impl Param {
     }
 
     fn is_color(self) -> bool {
-        matches!(self, Param::Ambient | Param::Diffuse | Param::BaseColor | Param::Specular)
+        matches!(
+            self,
+            Param::Ambient | Param::Diffuse | Param::BaseColor | Param::Specular
+        )
     }
 
     /// Every parameter, for parsing.
@@ -171,12 +174,22 @@ impl Brdf {
         match self {
             Brdf::Lambert => "ideal diffuse: f = ρ/π",
             Brdf::Phong => "classic Phong: kd·max(n·s,0) + ks·max(r·v,0)^p",
-            Brdf::BlinnPhong => "classic Blinn-Phong: kd·max(n·s,0) + ks·max(n·h,0)^p (OpenGL fixed function)",
-            Brdf::PhongNormalized => "energy-normalised Phong: f = kd/π + ks·(p+2)/(2π)·max(r·v,0)^p",
-            Brdf::BlinnPhongNormalized => "energy-normalised Blinn-Phong: f = kd/π + ks·(p+8)/(8π)·max(n·h,0)^p",
+            Brdf::BlinnPhong => {
+                "classic Blinn-Phong: kd·max(n·s,0) + ks·max(n·h,0)^p (OpenGL fixed function)"
+            }
+            Brdf::PhongNormalized => {
+                "energy-normalised Phong: f = kd/π + ks·(p+2)/(2π)·max(r·v,0)^p"
+            }
+            Brdf::BlinnPhongNormalized => {
+                "energy-normalised Blinn-Phong: f = kd/π + ks·(p+8)/(8π)·max(n·h,0)^p"
+            }
             Brdf::OrenNayar => "Oren-Nayar rough diffuse; Lambert at σ = 0",
-            Brdf::CookTorrance => "microfacet: GGX D, height-correlated Smith G, Schlick F, Lambert diffuse",
-            Brdf::CookTorranceBeckmann => "the original Cook-Torrance: Beckmann D, V-cavity G, Fresnel equation",
+            Brdf::CookTorrance => {
+                "microfacet: GGX D, height-correlated Smith G, Schlick F, Lambert diffuse"
+            }
+            Brdf::CookTorranceBeckmann => {
+                "the original Cook-Torrance: Beckmann D, V-cavity G, Fresnel equation"
+            }
             Brdf::AnisoGgx => "anisotropic GGX: αx along the tangent, αy along the bitangent",
             Brdf::Ward => "Ward's anisotropic Gaussian lobe",
             Brdf::Mirror => "ideal mirror: the reflected view ray sees the environment",
@@ -201,7 +214,9 @@ impl Brdf {
                 &[Ambient, Diffuse, Specular, Shininess]
             }
             Brdf::OrenNayar => &[Ambient, Diffuse, Sigma],
-            Brdf::CookTorrance | Brdf::CookTorranceBeckmann => &[Ambient, BaseColor, Metallic, Roughness, F0],
+            Brdf::CookTorrance | Brdf::CookTorranceBeckmann => {
+                &[Ambient, BaseColor, Metallic, Roughness, F0]
+            }
             Brdf::AnisoGgx => &[Ambient, BaseColor, Metallic, AlphaX, AlphaY, F0],
             Brdf::Ward => &[Ambient, Diffuse, Specular, AlphaX, AlphaY],
             Brdf::Mirror => &[Ambient, Specular],
@@ -224,10 +239,13 @@ impl FromStr for Brdf {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, String> {
-        ALL_BRDFS.into_iter().find(|b| b.name() == s).ok_or_else(|| {
-            let names: Vec<&str> = ALL_BRDFS.iter().map(|b| b.name()).collect();
-            format!("unknown BRDF `{s}`; the models are {}", names.join(", "))
-        })
+        ALL_BRDFS
+            .into_iter()
+            .find(|b| b.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = ALL_BRDFS.iter().map(|b| b.name()).collect();
+                format!("unknown BRDF `{s}`; the models are {}", names.join(", "))
+            })
     }
 }
 
@@ -392,7 +410,10 @@ impl Material {
             } = color;
         } else {
             let ParamValue::Scalar(x) = value else {
-                return Err(format!("material `{}`: `{key}` must be a number", self.name));
+                return Err(format!(
+                    "material `{}`: `{key}` must be a number",
+                    self.name
+                ));
             };
             *match param {
                 Param::Shininess => &mut self.shininess,
@@ -410,7 +431,11 @@ impl Material {
     /// The reason this material cannot be rendered, if any.
     pub fn check(&self) -> Result<(), String> {
         let fail = |what: String| Err(format!("material `{}`: {what}", self.name));
-        for (key, c) in [("ambient", self.ambient), ("diffuse", self.diffuse), ("specular", self.specular)] {
+        for (key, c) in [
+            ("ambient", self.ambient),
+            ("diffuse", self.diffuse),
+            ("specular", self.specular),
+        ] {
             if !c.is_finite() || c.min_element() < 0.0 {
                 return fail(format!("`{key}` must be finite and not negative"));
             }

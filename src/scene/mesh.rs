@@ -240,9 +240,13 @@ impl Mesh {
     pub fn faceted(&self) -> Mesh {
         let mut vertices = Vec::with_capacity(self.indices.len());
         for triangle in self.indices.chunks_exact(3) {
-            let corners = [triangle[0], triangle[1], triangle[2]].map(|i| self.vertices[i as usize]);
+            let corners =
+                [triangle[0], triangle[1], triangle[2]].map(|i| self.vertices[i as usize]);
             let [pa, pb, pc] = corners.map(|v| Vec3::from(v.position));
-            let face_normal = (pb - pa).cross(pc - pa).try_normalize().unwrap_or(Vec3::from(corners[0].normal));
+            let face_normal = (pb - pa)
+                .cross(pc - pa)
+                .try_normalize()
+                .unwrap_or(Vec3::from(corners[0].normal));
             for mut v in corners {
                 let tangent = Vec3::new(v.tangent[0], v.tangent[1], v.tangent[2]);
                 let bitangent = Vec3::from(v.normal).cross(tangent) * v.tangent[3];
@@ -262,8 +266,14 @@ impl Mesh {
 /// any orthogonal unit vector (handedness +1) when `du` gives no direction.
 pub fn tangent_frame(normal: Vec3, du: Vec3, dv: Vec3) -> [f32; 4] {
     let orthogonal = du - normal * normal.dot(du);
-    let tangent = orthogonal.try_normalize().unwrap_or_else(|| normal.any_orthonormal_vector());
-    let handedness = if normal.cross(tangent).dot(dv) < 0.0 { -1.0 } else { 1.0 };
+    let tangent = orthogonal
+        .try_normalize()
+        .unwrap_or_else(|| normal.any_orthonormal_vector());
+    let handedness = if normal.cross(tangent).dot(dv) < 0.0 {
+        -1.0
+    } else {
+        1.0
+    };
     [tangent.x, tangent.y, tangent.z, handedness]
 }
 
@@ -332,19 +342,33 @@ mod tests {
             indices: vec![0, 1, 2],
         };
         mesh.compute_tangents();
-        assert!(mesh.vertices.iter().all(|v| v.tangent == [1.0, 0.0, 0.0, -1.0]), "{:?}", mesh.vertices);
+        assert!(
+            mesh.vertices
+                .iter()
+                .all(|v| v.tangent == [1.0, 0.0, 0.0, -1.0]),
+            "{:?}",
+            mesh.vertices
+        );
         // Without texture coordinates the tangent is still a unit vector in the plane.
         for v in &mut mesh.vertices {
             v.uv = [0.0, 0.0];
         }
         mesh.compute_tangents();
-        let t = Vec3::new(mesh.vertices[0].tangent[0], mesh.vertices[0].tangent[1], mesh.vertices[0].tangent[2]);
+        let t = Vec3::new(
+            mesh.vertices[0].tangent[0],
+            mesh.vertices[0].tangent[1],
+            mesh.vertices[0].tangent[2],
+        );
         assert!((t.length() - 1.0).abs() < 1e-6 && t.z.abs() < 1e-6);
     }
 
     #[test]
     fn faceted_meshes_carry_face_normals() {
-        let mut mesh = crate::scene::Shape::Sphere { stacks: 4, slices: 6 }.mesh();
+        let mut mesh = crate::scene::Shape::Sphere {
+            stacks: 4,
+            slices: 6,
+        }
+        .mesh();
         mesh.compute_vertex_normals();
         let faceted = mesh.faceted();
         assert_eq!(faceted.vertices.len(), mesh.indices.len());

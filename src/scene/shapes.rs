@@ -15,10 +15,18 @@ pub enum Shape {
         /// Segments around the equator (at least 3).
         slices: u32,
     },
+    /// A square in the XZ plane at y = 0 facing +Y, centred on the origin, of edge
+    /// `size`, cut into `segments` × `segments` quads.
+    Plane {
+        /// Edge length.
+        size: f32,
+        /// Quads along each edge (at least 1).
+        segments: u32,
+    },
 }
 
 /// The shape names `Shape::parse` knows, for help texts.
-pub const SHAPE_NAMES: &[&str] = &["sphere"];
+pub const SHAPE_NAMES: &[&str] = &["sphere", "plane"];
 
 impl Shape {
     /// Parses `NAME[:KEY=VALUE,...]`. `Ok(None)` when NAME is no shape (then the text is
@@ -28,39 +36,19 @@ impl Shape {
         if !SHAPE_NAMES.contains(&name) {
             return Ok(None);
         }
-        let mut values = Vec::new();
-        for pair in params.split(',').filter(|p| !p.is_empty()) {
-            let (key, value) = pair
-                .split_once('=')
-                .ok_or_else(|| format!("shape `{spec}`: `{pair}` is not KEY=VALUE"))?;
-            let value: u32 = value.parse().map_err(|_| {
-                format!("shape `{spec}`: `{key}` must be a whole number, not `{value}`")
-            })?;
-            values.push((key, value));
-        }
-        let mut take = |key: &str, default: u32, min: u32, max: u32| -> Result<u32, String> {
-            let value = match values.iter().position(|(k, _)| *k == key) {
-                Some(i) => values.remove(i).1,
-                None => default,
-            };
-            if (min..=max).contains(&value) {
-                Ok(value)
-            } else {
-                Err(format!(
-                    "shape `{spec}`: `{key}` must be in {min}..={max}, not {value}"
-                ))
-            }
-        };
+        let mut params = Params::parse(spec, params)?;
         let shape = match name {
             "sphere" => Shape::Sphere {
-                stacks: take("stacks", 32, 2, 4096)?,
-                slices: take("slices", 64, 3, 8192)?,
+                stacks: params.count("stacks", 32, 2, 4096)?,
+                slices: params.count("slices", 64, 3, 8192)?,
+            },
+            "plane" => Shape::Plane {
+                size: params.number("size", 2.0, 1e-6, 1e6)? as f32,
+                segments: params.count("segments", 1, 1, 4096)?,
             },
             _ => unreachable!("every name in SHAPE_NAMES has a branch"),
         };
-        if let Some((key, _)) = values.first() {
-            return Err(format!("shape `{spec}`: unknown parameter `{key}`"));
-        }
+        params.finish()?;
         Ok(Some(shape))
     }
 
@@ -68,8 +56,100 @@ impl Shape {
     pub fn mesh(&self) -> Mesh {
         match *self {
             Shape::Sphere { stacks, slices } => uv_sphere(stacks, slices),
+            Shape::Plane { size, segments } => plane(size, segments),
         }
     }
+}
+
+/// The `KEY=VALUE` list of a shape, consumed key by key.
+struct Params<'a> {
+    spec: &'a str,
+    values: Vec<(&'a str, f64)>,
+}
+
+impl<'a> Params<'a> {
+    fn parse(spec: &'a str, list: &'a str) -> Result<Self, String> {
+        let mut values = Vec::new();
+        for pair in list.split(',').filter(|p| !p.is_empty()) {
+            let (key, value) = pair
+                .split_once('=')
+                .ok_or_else(|| format!("shape `{spec}`: `{pair}` is not KEY=VALUE"))?;
+            let number = value
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    format!("shape `{spec}`: `{key}` must be a number, not `{value}`")
+                })?;
+            values.push((key, number));
+        }
+        Ok(Params { spec, values })
+    }
+
+    fn number(&mut self, key: &str, default: f64, min: f64, max: f64) -> Result<f64, String> {
+        let value = match self.values.iter().position(|(k, _)| *k == key) {
+            Some(i) => self.values.remove(i).1,
+            None => default,
+        };
+        if (min..=max).contains(&value) {
+            Ok(value)
+        } else {
+            Err(format!(
+                "shape `{}`: `{key}` must be in {min}..={max}, not {value}",
+                self.spec
+            ))
+        }
+    }
+
+    fn count(&mut self, key: &str, default: u32, min: u32, max: u32) -> Result<u32, String> {
+        let value = self.number(key, f64::from(default), f64::from(min), f64::from(max))?;
+        if value.fract() == 0.0 {
+            Ok(value as u32)
+        } else {
+            Err(format!(
+                "shape `{}`: `{key}` must be a whole number, not {value}",
+                self.spec
+            ))
+        }
+    }
+
+    /// Refuses keys no shape parameter took.
+    fn finish(self) -> Result<(), String> {
+        match self.values.first() {
+            Some((key, _)) => Err(format!("shape `{}`: unknown parameter `{key}`", self.spec)),
+            None => Ok(()),
+        }
+    }
+}
+
+/// A square in the XZ plane facing +Y: u along +X, v along +Z, tangent +X; seen from
+/// above with −Z up the image, v grows down it as texture rows do.
+fn plane(size: f32, segments: u32) -> Mesh {
+    let row = segments + 1;
+    let mut vertices = Vec::with_capacity((row * row) as usize);
+    for j in 0..=segments {
+        for i in 0..=segments {
+            let (u, v) = (i as f32 / segments as f32, j as f32 / segments as f32);
+            vertices.push(Vertex {
+                position: [(u - 0.5) * size, 0.0, (v - 0.5) * size],
+                normal: [0.0, 1.0, 0.0],
+                uv: [u, v],
+                // n × t = Y × X = −Z, and v grows along +Z: handedness −1.
+                tangent: [1.0, 0.0, 0.0, -1.0],
+            });
+        }
+    }
+    let mut indices = Vec::with_capacity((segments * segments * 6) as usize);
+    for j in 0..segments {
+        for i in 0..segments {
+            // a = (i, j), b one step along +Z, c diagonal, d one step along +X;
+            // counter-clockwise seen from +Y.
+            let a = j * row + i;
+            let (b, c, d) = (a + row, a + row + 1, a + 1);
+            indices.extend([a, b, c, a, c, d]);
+        }
+    }
+    Mesh { vertices, indices }
 }
 
 /// A unit sphere, +Y at the top, texture u running with longitude (0 at +Z, rising
@@ -147,11 +227,23 @@ mod tests {
                 .contains("radius")
         );
         assert!(Shape::parse("sphere:stacks=x").is_err());
+        assert!(Shape::parse("sphere:stacks=2.5").is_err());
+        assert_eq!(
+            Shape::parse("plane:size=4,segments=8"),
+            Ok(Some(Shape::Plane {
+                size: 4.0,
+                segments: 8
+            }))
+        );
     }
 
     #[test]
     fn sphere_tangents_match_the_uv_derived_ones() {
-        let analytic = Shape::Sphere { stacks: 16, slices: 32 }.mesh();
+        let analytic = Shape::Sphere {
+            stacks: 16,
+            slices: 32,
+        }
+        .mesh();
         let mut derived = analytic.clone();
         derived.compute_tangents();
         // Away from the poles, where the uv-derived ones are averaged over fewer faces.
@@ -164,6 +256,25 @@ mod tests {
             assert!(ta.dot(td) > 0.99, "{ta} vs {td} at {:?}", a.position);
             assert_eq!(a.tangent[3], d.tangent[3]);
         }
+    }
+
+    #[test]
+    fn plane_faces_up_with_uv_derived_tangents() {
+        let mesh = Shape::Plane {
+            size: 2.0,
+            segments: 3,
+        }
+        .mesh();
+        assert_eq!(mesh.validate(), Ok(()));
+        assert_eq!(mesh.triangle_count(), 18);
+        for t in mesh.indices.chunks_exact(3) {
+            let [a, b, c] =
+                [t[0], t[1], t[2]].map(|i| Vec3::from(mesh.vertices[i as usize].position));
+            assert!((b - a).cross(c - a).y > 0.0);
+        }
+        let mut derived = mesh.clone();
+        derived.compute_tangents();
+        assert_eq!(derived.vertices, mesh.vertices);
     }
 
     #[test]

@@ -318,8 +318,11 @@ impl Recorder<'_> {
     pub fn bind_pipeline(&self, pipeline: &GraphicsPipeline) {
         // SAFETY: recording; the pipeline is alive until the submission completes.
         unsafe {
-            self.device
-                .cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.handle())
+            self.device.cmd_bind_pipeline(
+                self.cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                pipeline.handle(),
+            )
         };
     }
 

@@ -27,7 +27,9 @@ pub use debug::{ValidationLog, ValidationReport};
 pub use descriptors::{DescriptorPool, DescriptorSetLayout};
 pub use image::GpuImage;
 pub use instance::{Instance, Validation};
-pub use pipeline::{GraphicsPipeline, GraphicsPipelineDesc, PipelineCache, PipelineLayout, VertexLayout};
+pub use pipeline::{
+    GraphicsPipeline, GraphicsPipelineDesc, PipelineCache, PipelineLayout, VertexLayout,
+};
 
 use crate::error::{Error, Result};
 use ash::vk;

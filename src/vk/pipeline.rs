@@ -116,6 +116,7 @@ pub struct GraphicsPipelineDesc<'a> {
 /// A graphics `VkPipeline` for dynamic rendering; viewport and scissor are dynamic.
 pub struct GraphicsPipeline {
     pipeline: vk::Pipeline,
+    feedback: vk::PipelineCreationFeedback,
     ctx: Arc<Context>,
 }
 
@@ -172,12 +173,14 @@ impl GraphicsPipeline {
                 layout
                     .attributes
                     .iter()
-                    .map(|&(location, format, offset)| vk::VertexInputAttributeDescription {
-                        location,
-                        binding: 0,
-                        format,
-                        offset,
-                    })
+                    .map(
+                        |&(location, format, offset)| vk::VertexInputAttributeDescription {
+                            location,
+                            binding: 0,
+                            format,
+                            offset,
+                        },
+                    )
                     .collect::<Vec<_>>(),
             ),
         };
@@ -213,6 +216,10 @@ impl GraphicsPipeline {
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
             .color_attachment_formats(&color_formats)
             .depth_attachment_format(desc.depth_format);
+        // Creation feedback (core in 1.3) says whether the cache supplied the pipeline.
+        let mut feedback = vk::PipelineCreationFeedback::default();
+        let mut feedback_info = vk::PipelineCreationFeedbackCreateInfo::default()
+            .pipeline_creation_feedback(&mut feedback);
 
         let info = vk::GraphicsPipelineCreateInfo::default()
             .stages(&stages)
@@ -225,7 +232,8 @@ impl GraphicsPipeline {
             .color_blend_state(&color_blend)
             .dynamic_state(&dynamic)
             .layout(layout.handle())
-            .push_next(&mut rendering);
+            .push_next(&mut rendering)
+            .push_next(&mut feedback_info);
         // SAFETY: every pointer in `info` refers to locals alive for the call, and the
         // modules are alive until after it.
         let pipelines = unsafe {
@@ -236,12 +244,28 @@ impl GraphicsPipeline {
         .call("vkCreateGraphicsPipelines")?;
         Ok(GraphicsPipeline {
             pipeline: pipelines[0],
+            feedback,
             ctx: Arc::clone(ctx),
         })
     }
 
     pub(crate) fn handle(&self) -> vk::Pipeline {
         self.pipeline
+    }
+
+    /// True when the driver reports it took the pipeline from the pipeline cache.
+    pub fn from_cache(&self) -> bool {
+        let flags = self.feedback.flags;
+        flags.contains(vk::PipelineCreationFeedbackFlags::VALID)
+            && flags.contains(vk::PipelineCreationFeedbackFlags::APPLICATION_PIPELINE_CACHE_HIT)
+    }
+
+    /// How long the driver took to build the pipeline, when it says.
+    pub fn creation_time(&self) -> Option<std::time::Duration> {
+        self.feedback
+            .flags
+            .contains(vk::PipelineCreationFeedbackFlags::VALID)
+            .then(|| std::time::Duration::from_nanos(self.feedback.duration))
     }
 }
 
@@ -271,11 +295,15 @@ impl PipelineCache {
     pub fn new(ctx: &Arc<Context>, data: &[u8]) -> Result<Self> {
         let usable = cache_header_matches(data, ctx.adapter());
         if !data.is_empty() && !usable {
-            log::info!("the pipeline cache was written by another device or driver; starting afresh");
+            log::info!(
+                "the pipeline cache was written by another device or driver; starting afresh"
+            );
         }
-        let info = vk::PipelineCacheCreateInfo::default().initial_data(if usable { data } else { &[] });
+        let info =
+            vk::PipelineCacheCreateInfo::default().initial_data(if usable { data } else { &[] });
         // SAFETY: the initial data, when given, carries this device's header (checked).
-        let cache = unsafe { ctx.device().create_pipeline_cache(&info, None) }.call("vkCreatePipelineCache")?;
+        let cache = unsafe { ctx.device().create_pipeline_cache(&info, None) }
+            .call("vkCreatePipelineCache")?;
         Ok(PipelineCache {
             cache,
             ctx: Arc::clone(ctx),
@@ -285,7 +313,8 @@ impl PipelineCache {
     /// The cache's contents, to be written to disk.
     pub fn data(&self) -> Result<Vec<u8>> {
         // SAFETY: the cache is alive; access is serialised by `&self` use in one thread.
-        unsafe { self.ctx.device().get_pipeline_cache_data(self.cache) }.call("vkGetPipelineCacheData")
+        unsafe { self.ctx.device().get_pipeline_cache_data(self.cache) }
+            .call("vkGetPipelineCacheData")
     }
 }
 

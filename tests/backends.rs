@@ -1,0 +1,304 @@
+//! Every reflection model under every shading mode, rendered on the GPU (lavapipe)
+//! and by the CPU reference; the two pictures must agree.
+
+mod common;
+
+use std::sync::Arc;
+
+use common::{gpu, point_light, save_failure, sphere_hit};
+use glam::{Mat4, Vec3};
+use shadelab::scene::{
+    ALL_BRDFS, ALL_COMPONENTS, ALL_SHADINGS, Attenuation, Background, Brdf, Camera, Component,
+    ImageSettings, Light, LightKind, Material, SceneObject, Shading, Shape, Sky,
+};
+use shadelab::{Image, PixelFormat, Scene};
+
+const SIZE: u32 = 80;
+
+/// A moderately tessellated sphere, so flat and Gouraud shading differ visibly from
+/// Phong shading, under a sky and three kinds of light.
+fn matrix_scene(brdf: Brdf, shading: Shading) -> Scene {
+    let mut material = Material::new("m", brdf);
+    material.shading = shading;
+    material.diffuse = Vec3::new(0.75, 0.45, 0.25);
+    material.ambient = Vec3::new(0.6, 0.5, 0.4);
+    material.specular = if brdf == Brdf::Mirror {
+        Vec3::new(0.9, 0.85, 0.8)
+    } else {
+        Vec3::new(0.4, 0.45, 0.5)
+    };
+    material.shininess = 24.0;
+    material.roughness = 0.45;
+    material.metallic = if brdf == Brdf::CookTorrance { 0.3 } else { 0.0 };
+    material.alpha_x = 0.35;
+    material.alpha_y = 0.12;
+    material.sigma = 0.5;
+    Scene {
+        image: ImageSettings {
+            width: SIZE,
+            height: SIZE,
+            background: Background::Sky(Sky::default()),
+            msaa: 1,
+            exposure: 1.0,
+            component: Component::All,
+        },
+        camera: Some(Camera {
+            position: Vec3::new(0.0, 0.0, 3.5),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y_degrees: 40.0,
+            near: 0.5,
+            far: 10.0,
+        }),
+        ambient_light: Vec3::new(0.06, 0.07, 0.09),
+        lights: Some(vec![
+            point_light(
+                Vec3::new(2.5, 3.0, 4.0),
+                Vec3::new(1.0, 0.95, 0.9),
+                1.8,
+                Attenuation {
+                    k0: 1.0,
+                    k1: 0.05,
+                    k2: 0.02,
+                },
+            ),
+            Light {
+                kind: LightKind::Spot {
+                    position: Vec3::new(-3.0, 0.5, 2.5),
+                    direction: Vec3::new(1.0, -0.1, -0.9),
+                    cutoff_degrees: 18.0,
+                    exponent: 6.0,
+                },
+                color: Vec3::new(0.4, 0.6, 1.0),
+                intensity: 2.0,
+                attenuation: Attenuation::NONE,
+            },
+            Light {
+                kind: LightKind::Directional {
+                    direction: Vec3::new(0.2, 1.0, -0.3),
+                },
+                color: Vec3::new(0.9, 0.5, 0.3),
+                intensity: 0.4,
+                attenuation: Attenuation::NONE,
+            },
+        ]),
+        materials: vec![material],
+        objects: vec![SceneObject {
+            name: "sphere".into(),
+            mesh: Arc::new(
+                Shape::Sphere {
+                    stacks: 24,
+                    slices: 48,
+                }
+                .mesh(),
+            ),
+            transform: Mat4::IDENTITY,
+            material: 0,
+        }],
+    }
+}
+
+/// Pixels whose 3×3 neighbourhood is all sphere, well inside the silhouette, or all
+/// background: the silhouette itself may differ by rasterisation rules.
+fn interior(scene: &Scene) -> Vec<(u32, u32)> {
+    let class = |x: i32, y: i32| {
+        let (x, y) = (
+            x.clamp(0, SIZE as i32 - 1) as u32,
+            y.clamp(0, SIZE as i32 - 1) as u32,
+        );
+        match sphere_hit(scene, x, y) {
+            Some((_, cos_view)) if cos_view > 0.25 => 1,
+            Some(_) => 2,
+            None => 0,
+        }
+    };
+    let mut pixels = Vec::new();
+    for y in 0..SIZE as i32 {
+        for x in 0..SIZE as i32 {
+            let c = class(x, y);
+            if c != 2 && (-1..=1).all(|dy| (-1..=1).all(|dx| class(x + dx, y + dy) == c)) {
+                pixels.push((x as u32, y as u32));
+            }
+        }
+    }
+    pixels
+}
+
+struct Agreement {
+    mean: f32,
+    p995: f32,
+    worst: f32,
+}
+
+fn agreement(a: &Image, b: &Image, pixels: &[(u32, u32)]) -> Agreement {
+    let mut errors: Vec<f32> = pixels
+        .iter()
+        .map(|&(x, y)| {
+            let (pa, pb) = (a.linear(x, y), b.linear(x, y));
+            (0..3).map(|c| (pa[c] - pb[c]).abs()).fold(0.0, f32::max)
+        })
+        .collect();
+    errors.sort_by(f32::total_cmp);
+    let mean = errors.iter().sum::<f32>() / errors.len() as f32;
+    let p995 = errors[((errors.len() as f32 * 0.995) as usize).min(errors.len() - 1)];
+    Agreement {
+        mean,
+        p995,
+        worst: *errors.last().unwrap(),
+    }
+}
+
+/// The agreement the two backends must reach over interior pixels, in linear radiance
+/// (the pictures peak near 1.5), per pixel the largest channel difference: mean
+/// ≤ 1e-4, 99.5th percentile ≤ 1e-3. That is some 15 to 40 times tighter than 1/255
+/// and 4/255, because the backends agree that closely (seen on lavapipe: means below
+/// 3e-5, 99.5th percentiles below 5e-4, worst pixels below 1e-3) and a looser bound
+/// lets slips through: Schlick's exponent 4 instead of 5 moves the 99.5th percentile
+/// of Cook-Torrance to 2e-3, Oren-Nayar's B = 0.5σ²/(σ²+0.09) instead of 0.45σ²/… to 5e-3.
+const MEAN_TOLERANCE: f32 = 1e-4;
+const P995_TOLERANCE: f32 = 1e-3;
+
+/// Renders `scene` on both backends into `format` and checks that they agree.
+fn assert_backends_agree(
+    gpu: &mut common::TestGpu,
+    scene: &Scene,
+    format: PixelFormat,
+    name: &str,
+) -> Image {
+    let actual = gpu.render(scene, format);
+    let expected = shadelab::reference::render(scene, format).unwrap();
+    let a = agreement(&actual, &expected, &interior(scene));
+    assert!(
+        a.mean <= MEAN_TOLERANCE && a.p995 <= P995_TOLERANCE,
+        "{name}: mean {} (≤ {MEAN_TOLERANCE}), p99.5 {} (≤ {P995_TOLERANCE}), worst {}; {}",
+        a.mean,
+        a.p995,
+        a.worst,
+        save_failure(name, &actual, Some(&expected))
+    );
+    actual
+}
+
+#[test]
+fn every_model_and_shading_mode_agrees_with_the_cpu_reference() {
+    let mut gpu = gpu();
+    for brdf in ALL_BRDFS {
+        let mut pictures = Vec::new();
+        for shading in ALL_SHADINGS {
+            let scene = matrix_scene(brdf, shading);
+            pictures.push(assert_backends_agree(
+                &mut gpu,
+                &scene,
+                PixelFormat::LinearF32,
+                &format!("matrix-{brdf}-{shading}"),
+            ));
+        }
+        // The modes must really differ, or the comparison above proves little: flat
+        // from both others everywhere, Gouraud from Phong where a highlight falls
+        // between vertices (a diffuse lobe, or a mirror of a smooth sky, interpolates
+        // almost exactly).
+        let pixels = interior(&matrix_scene(brdf, Shading::Phong));
+        let [flat, gouraud, phong] = [&pictures[0], &pictures[1], &pictures[2]];
+        for other in [gouraud, phong] {
+            let a = agreement(flat, other, &pixels);
+            assert!(
+                a.mean > 2e-3,
+                "{brdf}: flat shading looks like smooth shading (mean {})",
+                a.mean
+            );
+        }
+        if !matches!(brdf, Brdf::Lambert | Brdf::OrenNayar | Brdf::Mirror) {
+            let a = agreement(gouraud, phong, &pixels);
+            assert!(
+                a.worst > 0.02,
+                "{brdf}: Gouraud and Phong shading look alike (worst {})",
+                a.worst
+            );
+        }
+    }
+}
+
+#[test]
+fn every_component_and_debug_view_agrees_with_the_cpu_reference() {
+    let mut gpu = gpu();
+    for brdf in [Brdf::BlinnPhong, Brdf::CookTorrance, Brdf::Mirror] {
+        for component in ALL_COMPONENTS {
+            for shading in ALL_SHADINGS {
+                let mut scene = matrix_scene(brdf, shading);
+                scene.image.component = component;
+                let name = format!("component-{brdf}-{}-{shading}", component.name());
+                assert_backends_agree(&mut gpu, &scene, PixelFormat::LinearF32, &name);
+            }
+        }
+    }
+}
+
+#[test]
+fn models_differ_from_each_other() {
+    // Every model draws its own picture: no two share one by accident (say, a model
+    // falling through to the default branch of the shader's switch).
+    let mut gpu = gpu();
+    let pictures: Vec<Image> = ALL_BRDFS
+        .iter()
+        .map(|&b| gpu.render(&matrix_scene(b, Shading::Phong), PixelFormat::LinearF32))
+        .collect();
+    let pixels = interior(&matrix_scene(Brdf::Lambert, Shading::Phong));
+    for i in 0..pictures.len() {
+        for j in i + 1..pictures.len() {
+            let a = agreement(&pictures[i], &pictures[j], &pixels);
+            assert!(
+                a.worst > 0.01,
+                "{} and {} render alike",
+                ALL_BRDFS[i],
+                ALL_BRDFS[j]
+            );
+        }
+    }
+}
+
+#[test]
+fn eight_bit_output_agrees_including_clamped_gouraud_vertices() {
+    // The classic models saturate here: Gouraud clamps each vertex colour to [0, 1]
+    // on an 8-bit target, on both backends, before interpolating.
+    let mut gpu = gpu();
+    for brdf in [Brdf::BlinnPhong, Brdf::Phong, Brdf::CookTorrance] {
+        for shading in ALL_SHADINGS {
+            let mut scene = matrix_scene(brdf, shading);
+            scene.lights.as_mut().unwrap()[0].intensity = 4.0;
+            let name = format!("srgb-{brdf}-{shading}");
+            let actual = gpu.render(&scene, PixelFormat::Srgb8);
+            let expected = shadelab::reference::render(&scene, PixelFormat::Srgb8).unwrap();
+            // Codes, not radiance: the GPU encodes sRGB in hardware, the reference in
+            // Rust; one code of rounding apart at most, but for 0.5% of the pixels.
+            let mut codes: Vec<u8> = interior(&scene)
+                .iter()
+                .map(|&(x, y)| {
+                    let (a, b) = (actual.srgb8(x, y), expected.srgb8(x, y));
+                    (0..3).map(|c| a[c].abs_diff(b[c])).max().unwrap()
+                })
+                .collect();
+            codes.sort();
+            let p995 = codes[(codes.len() as f32 * 0.995) as usize];
+            assert!(
+                p995 <= 1,
+                "{name}: p99.5 {p995} codes; {}",
+                save_failure(&name, &actual, Some(&expected))
+            );
+            if brdf == Brdf::BlinnPhong && shading == Shading::Gouraud {
+                // Clamping before interpolating shows: the float picture, clamped after
+                // interpolation, is brighter around the saturated vertices.
+                let float = gpu.render(&scene, PixelFormat::LinearF32);
+                let brighter = interior(&scene)
+                    .iter()
+                    .filter(|&&(x, y)| {
+                        float.srgb8(x, y)[1] >= actual.srgb8(x, y)[1].saturating_add(3)
+                    })
+                    .count();
+                assert!(
+                    brighter > 20,
+                    "only {brighter} pixels show the per-vertex clamp"
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,75 @@
+//! The on-disk pipeline cache: written when pipelines were built, read back by the
+//! next renderer on the same device, ignored when it belongs to another device.
+
+mod common;
+
+use shadelab::scene::{Brdf, Shading};
+use shadelab::{PixelFormat, Renderer, RendererOptions, Validation};
+
+fn renderer(dir: &std::path::Path) -> Renderer {
+    Renderer::new(&RendererOptions {
+        validation: Validation::Auto,
+        pipeline_cache_dir: Some(dir.to_owned()),
+        ..RendererOptions::default()
+    })
+    .unwrap()
+}
+
+fn scene() -> shadelab::Scene {
+    let mut scene = common::sphere_scene(16, vec![]);
+    scene.materials[0].brdf = Brdf::CookTorrance;
+    scene.materials[0].shading = Shading::Gouraud;
+    scene
+}
+
+#[test]
+fn pipelines_are_built_lazily_and_cached_on_disk() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("pipeline-cache");
+    let _ = std::fs::remove_dir_all(&dir);
+    let scene = scene();
+
+    let mut first = renderer(&dir);
+    assert_eq!(
+        first.pipelines_built(),
+        0,
+        "no pipeline is built before a frame needs it"
+    );
+    first.render(&scene, PixelFormat::Srgb8).unwrap();
+    first.render(&scene, PixelFormat::Srgb8).unwrap();
+    assert_eq!(first.pipelines_built(), 1, "one variant, built once");
+    let log = first.validation_log();
+    drop(first);
+    assert!(log.report().is_clean(), "{:?}", log.report().messages);
+
+    let files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    let data = std::fs::read(&files[0]).unwrap();
+    assert!(
+        data.len() >= 32,
+        "a pipeline cache starts with a 32-byte header"
+    );
+
+    // The next renderer starts from the file; the driver decides what it reuses.
+    let mut second = renderer(&dir);
+    second.render(&scene, PixelFormat::Srgb8).unwrap();
+    assert_eq!(second.pipelines_built(), 1);
+    eprintln!(
+        "pipelines the driver took from the cache: {}",
+        second.pipelines_from_cache()
+    );
+    drop(second);
+
+    // Data from another device (here: a corrupted header) is ignored, not fed to the driver.
+    let mut foreign = data.clone();
+    foreign[8] ^= 0xff;
+    std::fs::write(&files[0], &foreign).unwrap();
+    let mut third = renderer(&dir);
+    third.render(&scene, PixelFormat::Srgb8).unwrap();
+    assert_eq!(third.pipelines_from_cache(), 0);
+    let log = third.validation_log();
+    drop(third);
+    assert!(log.report().is_clean(), "{:?}", log.report().messages);
+}
