@@ -122,11 +122,12 @@ fn render_without_arguments_draws_the_default_scene() {
     assert_eq!(files_in(&dir), ["render.png"]);
     let image = image::open(dir.join("render.png")).unwrap().into_rgba8();
     assert_eq!(image.dimensions(), (160, 90));
-    // The bunny is in the middle of the frame, lit: brighter than the background.
+    // The gold bunny is in the middle of the frame (red well above blue), before a
+    // neutral sky.
     let centre = image.get_pixel(80, 50).0;
     let corner = image.get_pixel(2, 2).0;
     assert!(
-        centre[0] > corner[0] + 60,
+        centre[0] > centre[2] + 20 && corner[0].abs_diff(corner[2]) < 10,
         "centre {centre:?}, corner {corner:?}"
     );
 }

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use glam::Vec3;
 use shadelab::Scene;
-use shadelab::scene::{Attenuation, LightKind};
+use shadelab::scene::{Attenuation, Background, Brdf, LightKind, Shading};
 
 fn parse(text: &str) -> Result<Scene, String> {
     Scene::from_toml(text, Path::new("assets/scenes/test.toml")).map_err(|e| e.to_string())
@@ -34,7 +34,7 @@ fn the_documented_example_means_what_the_documentation_says() {
         (30.0, 0.1, 100.0)
     );
     let lights = scene.lights.as_ref().unwrap();
-    assert_eq!(lights.len(), 2);
+    assert_eq!(lights.len(), 3);
     assert_eq!(
         lights[0].kind,
         LightKind::Point {
@@ -52,8 +52,27 @@ fn the_documented_example_means_what_the_documentation_says() {
     assert_eq!(lights[0].radiance(), Vec3::new(1.0, 0.92, 0.8) * 1.4);
     assert!(matches!(lights[1].kind, LightKind::Directional { .. }));
     assert_eq!(lights[1].attenuation, Attenuation::NONE);
+    assert_eq!(
+        lights[2].kind,
+        LightKind::Spot {
+            position: Vec3::new(-3.0, 4.0, 2.0),
+            direction: Vec3::new(0.5, -1.0, -0.4),
+            cutoff_degrees: 25.0,
+            exponent: 8.0
+        }
+    );
+    assert_eq!(scene.image.component, shadelab::scene::Component::All);
     let glossy = &scene.materials[scene.objects[0].material];
     assert_eq!((glossy.name.as_str(), glossy.shininess), ("glossy", 256.0));
+    assert_eq!(
+        (glossy.brdf, glossy.shading),
+        (Brdf::BlinnPhong, Shading::Phong)
+    );
+    let gold = scene.materials.iter().find(|m| m.name == "gold").unwrap();
+    assert_eq!(
+        (gold.brdf, gold.diffuse, gold.metallic, gold.roughness),
+        (Brdf::CookTorrance, Vec3::new(1.0, 0.76, 0.38), 1.0, 0.3)
+    );
     // Scale, then rotation about Y by 30°, then translation: +X ends at (2.4 + cos 30°, 0, -sin 30°).
     let moved = scene.objects[0].transform.transform_point3(Vec3::X);
     let expected = Vec3::new(
@@ -79,12 +98,28 @@ fn defaults_fill_what_a_minimal_scene_leaves_out() {
 }
 
 #[test]
-fn the_default_scene_is_the_bunny_at_1280_by_720() {
+fn the_default_scene_is_the_metallic_bunny_at_1280_by_720() {
     let scene = Scene::default_scene().unwrap();
     assert_eq!((scene.image.width, scene.image.height), (1280, 720));
     assert_eq!(scene.objects.len(), 1);
     assert_eq!(scene.objects[0].mesh.triangle_count(), 3674);
-    // One point light: the key light.
+    let gold = &scene.materials[scene.objects[0].material];
+    assert_eq!(
+        (gold.brdf, gold.shading, gold.metallic),
+        (Brdf::CookTorrance, Shading::Phong, 1.0)
+    );
+    assert!(matches!(scene.image.background, Background::Sky(_)));
+    assert_eq!(scene.lights.as_ref().map(Vec::len), Some(3));
+}
+
+#[test]
+fn the_blinn_phong_bunny_scene_is_the_classic_model_under_one_key_light() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/scenes/bunny-blinn-phong.toml"
+    );
+    let scene = Scene::load(path).unwrap();
+    assert_eq!(scene.materials[0].brdf, Brdf::BlinnPhong);
     let lights = scene.resolved_lights(&scene.resolved_camera());
     assert!(matches!(
         lights[..],
@@ -142,6 +177,40 @@ fn mistakes_are_refused_naming_the_file_and_the_key() {
             "material `gold`",
         ),
         ("[image]\nwidth = 64\n".into(), "no [[mesh]]"),
+        (
+            format!("[material.m]\nbrdf = \"cook-torrance\"\nshininess = 3\n{sphere}"),
+            "`shininess` is not a parameter of cook-torrance",
+        ),
+        (
+            format!("[material.m]\nbrdf = \"lambert\"\nroughness = 0.5\n{sphere}"),
+            "not a parameter of lambert",
+        ),
+        (
+            format!("[material.m]\nbrdf = \"velvet\"\n{sphere}"),
+            "unknown BRDF `velvet`",
+        ),
+        (
+            format!("[material.m]\nshading = \"smooth\"\n{sphere}"),
+            "unknown shading `smooth`",
+        ),
+        (
+            format!("[material.m]\nbrdf = \"cook-torrance\"\nroughness = 1.5\n{sphere}"),
+            "`roughness` must be in [0, 1]",
+        ),
+        (
+            format!("[image]\ncomponent = \"glow\"\n{sphere}"),
+            "unknown component `glow`",
+        ),
+        (
+            format!("[image]\nbackground = [0, 0, 0]\n[sky]\n{sphere}"),
+            "either [image] background or a [sky]",
+        ),
+        (
+            format!(
+                "[[light]]\ntype = \"spot\"\nposition = [0, 1, 0]\ndirection = [0, -1, 0]\ncutoff = 120\n{sphere}"
+            ),
+            "cutoff must be in (0, 90]",
+        ),
         (format!("[image]\nexposure = 0\n{sphere}"), "exposure"),
         (
             format!("[camera]\nposition = [0, 0, 0]\ntarget = [0, 0, 0]\n{sphere}"),

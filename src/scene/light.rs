@@ -111,14 +111,36 @@ impl Light {
                 "attenuation k0, k1, k2 must be >= 0 and not all zero, not [{k0}, {k1}, {k2}]"
             ));
         }
+        let aimed = |d: Vec3| d.is_finite() && d.length_squared() > 0.0;
         match self.kind {
             LightKind::Point { position } if !position.is_finite() => {
                 Err("light position must be finite".into())
             }
-            LightKind::Directional { direction }
-                if !direction.is_finite() || direction.length_squared() == 0.0 =>
-            {
+            LightKind::Directional { direction } if !aimed(direction) => {
                 Err("a directional light needs a finite, non-zero direction".into())
+            }
+            LightKind::Spot {
+                position,
+                direction,
+                cutoff_degrees,
+                exponent,
+            } => {
+                if !position.is_finite() || !aimed(direction) {
+                    Err(
+                        "a spot light needs a finite position and a finite, non-zero direction"
+                            .into(),
+                    )
+                } else if !(cutoff_degrees > 0.0 && cutoff_degrees <= 90.0) {
+                    Err(format!(
+                        "spot cutoff must be in (0, 90] degrees, not {cutoff_degrees}"
+                    ))
+                } else if !(exponent.is_finite() && exponent >= 0.0) {
+                    Err(format!(
+                        "spot exponent must be a finite number >= 0, not {exponent}"
+                    ))
+                } else {
+                    Ok(())
+                }
             }
             _ => Ok(()),
         }

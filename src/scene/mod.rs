@@ -172,8 +172,8 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// The embedded default scene: the Stanford bunny, per-fragment Blinn-Phong, one
-    /// point light, 1280×720.
+    /// The embedded default scene: the lecture's metallic bunny (the Stanford bunny in
+    /// gold, Cook-Torrance, per fragment) under three lights, 1280×720.
     pub fn default_scene() -> Result<Scene> {
         file::parse_scene(
             DEFAULT_SCENE_TOML,
