@@ -239,14 +239,24 @@ impl FromStr for Brdf {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, String> {
-        ALL_BRDFS
-            .into_iter()
-            .find(|b| b.name() == s)
-            .ok_or_else(|| {
-                let names: Vec<&str> = ALL_BRDFS.iter().map(|b| b.name()).collect();
-                format!("unknown BRDF `{s}`; the models are {}", names.join(", "))
-            })
+        by_name(&ALL_BRDFS, Brdf::name, s, "BRDF")
     }
+}
+
+/// The item of `all` whose name is `wanted`, or an error naming `what` and the choices.
+pub(crate) fn by_name<T: Copy>(
+    all: &[T],
+    name: fn(T) -> &'static str,
+    wanted: &str,
+    what: &str,
+) -> Result<T, String> {
+    all.iter()
+        .copied()
+        .find(|&item| name(item) == wanted)
+        .ok_or_else(|| {
+            let names: Vec<&str> = all.iter().map(|&item| name(item)).collect();
+            format!("unknown {what} `{wanted}`; use {}", names.join(", "))
+        })
 }
 
 /// Where the reflection model is evaluated. The discriminant is the `SHADING`
@@ -292,10 +302,7 @@ impl FromStr for Shading {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, String> {
-        ALL_SHADINGS
-            .into_iter()
-            .find(|m| m.name() == s)
-            .ok_or_else(|| format!("unknown shading `{s}`; use flat, gouraud or phong"))
+        by_name(&ALL_SHADINGS, Shading::name, s, "shading")
     }
 }
 

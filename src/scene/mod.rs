@@ -97,9 +97,7 @@ impl std::str::FromStr for Component {
     type Err = String;
 
     fn from_str(s: &str) -> std::result::Result<Self, String> {
-        ALL_COMPONENTS.into_iter().find(|c| c.name() == s).ok_or_else(|| {
-            format!("unknown component `{s}`; use all, ambient, diffuse, specular, normal, depth or uv")
-        })
+        material::by_name(&ALL_COMPONENTS, Component::name, s, "component")
     }
 }
 
