@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Context as _, Result, bail};
 use clap::{Parser, Subcommand};
 use shadelab::scene::shapes::SHAPE_NAMES;
-use shadelab::scene::{ALL_BRDFS, Brdf, Family, ParamValue, Shading};
+use shadelab::scene::{ALL_BRDFS, Brdf, Family, Normals, ParamValue, Shading};
 use shadelab::vk::adapter::format_uuid;
 use shadelab::{
     AdapterInfo, DeviceSelector, PixelFormat, Renderer, RendererOptions, Scene, Validation,
@@ -63,10 +63,17 @@ struct RenderArgs {
     #[arg(long, value_name = "FILE")]
     scene: Option<PathBuf>,
 
-    /// Render this mesh instead of the scene's meshes: an OBJ file, or a shape
-    /// (sphere[:stacks=N,slices=N]). Example: --mesh assets/bunny.obj
+    /// Render this mesh instead of the scene's meshes: an OBJ file, or a shape (sphere,
+    /// icosphere, plane, cube, torus, cylinder, with parameters as in
+    /// sphere:stacks=16,slices=32). Example: --mesh cylinder:segments=12
     #[arg(long, value_name = "FILE|SHAPE")]
     mesh: Option<String>,
+
+    /// Recompute the vertex normals of every mesh: smooth (averaged over the faces at
+    /// each position), faces (one per face), crease=DEGREES (averaged, but split at
+    /// edges sharper than that), or given (from the file or shape). Example: --normals crease=30
+    #[arg(long, value_name = "MODE")]
+    normals: Option<Normals>,
 
     /// Output file; .png is 8-bit sRGB, .exr linear float. Example: --out bunny.exr
     #[arg(short, long, value_name = "FILE", default_value = "render.png")]
@@ -249,6 +256,11 @@ fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> 
             )
         })?;
         scene = scene.with_mesh(spec.clone(), mesh);
+    }
+    if let Some(mode) = args.normals {
+        for object in &mut scene.objects {
+            std::sync::Arc::make_mut(&mut object.mesh).recompute_normals(mode);
+        }
     }
     if let Some((width, height)) = args.size {
         scene.image.width = width;

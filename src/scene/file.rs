@@ -13,6 +13,7 @@ use super::environment::{Background, Sky};
 use super::light::{Attenuation, Light, LightKind};
 use super::material::{Brdf, Material, ParamValue};
 use super::mesh::Mesh;
+use super::normals::Normals;
 use super::{ImageSettings, Scene, SceneObject};
 use crate::error::{Error, Result};
 
@@ -161,6 +162,7 @@ impl MaterialTable {
 struct MeshTable {
     file: Option<String>,
     shape: Option<String>,
+    normals: Option<String>,
     material: Option<String>,
     translate: Option<[f32; 3]>,
     rotate: Option<[f32; 3]>,
@@ -237,7 +239,11 @@ pub(crate) fn parse_scene(
                 )));
             }
         };
-        let mesh = read_mesh(&source)?;
+        let mut mesh = read_mesh(&source)?;
+        if let Some(normals) = &table.normals {
+            let mode: Normals = normals.parse().map_err(|e| file_error(format!("mesh {}: {e}", i + 1)))?;
+            mesh.recompute_normals(mode);
+        }
         let material = match &table.material {
             Some(name) => materials
                 .iter()

@@ -183,23 +183,11 @@ impl Mesh {
         self.indices.len() / 3
     }
 
-    /// Replaces every vertex normal with the area-weighted average of the normals of
-    /// the triangles that share the vertex: each triangle adds its unnormalised cross
-    /// product, whose length is twice its area. A vertex no triangle gives a direction
-    /// (only degenerate ones touch it) gets +Y. Indices must be in range.
-    pub fn compute_vertex_normals(&mut self) {
-        let mut sums = vec![Vec3::ZERO; self.vertices.len()];
-        for triangle in self.indices.chunks_exact(3) {
-            let [a, b, c] = [triangle[0], triangle[1], triangle[2]].map(|i| i as usize);
-            let [pa, pb, pc] = [a, b, c].map(|i| Vec3::from(self.vertices[i].position));
-            let weighted_normal = (pb - pa).cross(pc - pa);
-            for i in [a, b, c] {
-                sums[i] += weighted_normal;
-            }
-        }
-        for (vertex, sum) in self.vertices.iter_mut().zip(sums) {
-            vertex.normal = sum.try_normalize().unwrap_or(Vec3::Y).to_array();
-        }
+    /// Adds `other`'s triangles to this mesh.
+    pub fn append(&mut self, other: &Mesh) {
+        let base = self.vertices.len() as u32;
+        self.vertices.extend_from_slice(&other.vertices);
+        self.indices.extend(other.indices.iter().map(|i| base + i));
     }
 }
 
@@ -298,30 +286,10 @@ mod tests {
             ],
             indices: vec![0, 1, 2],
         };
-        mesh.compute_vertex_normals();
+        mesh.recompute_normals(crate::scene::Normals::Smooth);
         for v in &mesh.vertices {
             assert_eq!(v.normal, [0.0, 0.0, 1.0]);
         }
-    }
-
-    #[test]
-    fn vertex_normals_weight_faces_by_area() {
-        // Two triangles meet at vertex 0: a large one facing +Z, a small one facing +X.
-        let mut mesh = Mesh {
-            vertices: vec![
-                vertex([0.0, 0.0, 0.0]),
-                vertex([3.0, 0.0, 0.0]),
-                vertex([0.0, 3.0, 0.0]),
-                vertex([0.0, 0.0, -1.0]),
-                vertex([0.0, 1.0, 0.0]),
-            ],
-            indices: vec![0, 1, 2, 0, 3, 4],
-        };
-        mesh.compute_vertex_normals();
-        let n = Vec3::from(mesh.vertices[0].normal);
-        // Cross products: (0,0,9) and (1,0,0); the sum normalised.
-        let expected = Vec3::new(1.0, 0.0, 9.0).normalize();
-        assert!((n - expected).length() < 1e-6, "{n} != {expected}");
     }
 
     #[test]
@@ -364,12 +332,11 @@ mod tests {
 
     #[test]
     fn faceted_meshes_carry_face_normals() {
-        let mut mesh = crate::scene::Shape::Sphere {
+        let mesh = crate::scene::Shape::Sphere {
             stacks: 4,
             slices: 6,
         }
         .mesh();
-        mesh.compute_vertex_normals();
         let faceted = mesh.faceted();
         assert_eq!(faceted.vertices.len(), mesh.indices.len());
         assert_eq!(faceted.validate(), Ok(()));

@@ -8,6 +8,7 @@ mod file;
 pub mod light;
 pub mod material;
 pub mod mesh;
+pub mod normals;
 pub mod obj;
 pub mod shapes;
 
@@ -22,6 +23,7 @@ use file::MeshRef;
 pub use light::{Attenuation, Light, LightKind, MAX_LIGHTS};
 pub use material::{ALL_BRDFS, ALL_SHADINGS, Brdf, Family, Material, Param, ParamValue, Shading};
 pub use mesh::{Aabb, Mesh, MeshError, Vertex};
+pub use normals::Normals;
 pub use shapes::Shape;
 
 use crate::error::{Error, Result};

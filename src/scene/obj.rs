@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use super::mesh::{Mesh, Vertex};
+use super::normals::Normals;
 use crate::error::{Error, Result};
 
 /// Loads the OBJ file at `path`.
@@ -15,7 +16,7 @@ pub fn load_obj(path: &Path) -> Result<Mesh> {
 /// Parses OBJ text; `path` names it in errors. Material libraries are not read here.
 ///
 /// Normals come from the file when every vertex has one, else they are computed
-/// (area-weighted, see [`Mesh::compute_vertex_normals`]); tangents are derived from
+/// (smooth, see [`Normals::Smooth`]); tangents are derived from
 /// the texture coordinates ([`Mesh::compute_tangents`]). OBJ texture coordinates have
 /// v pointing up; they are flipped to Vulkan's v-down convention.
 pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
@@ -72,17 +73,18 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
         source_name: path.display().to_string(),
         error,
     })?;
-    if !all_have_normals {
-        mesh.compute_vertex_normals();
-    } else {
+    if all_have_normals {
         for v in &mut mesh.vertices {
             v.normal = glam::Vec3::from(v.normal)
                 .try_normalize()
                 .unwrap_or(glam::Vec3::Y)
                 .to_array();
         }
+        mesh.compute_tangents();
+    } else {
+        // Also derives the tangents.
+        mesh.recompute_normals(Normals::Smooth);
     }
-    mesh.compute_tangents();
     Ok(mesh)
 }
 

@@ -1,0 +1,101 @@
+//! Vertex normals (averaged, or cloned at sharp edges) on the lecture's examples, a
+//! cube and a cylinder, and subdivision as the cure for Gouraud's missed highlight.
+
+mod common;
+
+use std::path::Path;
+
+use glam::Vec3;
+use shadelab::scene::obj::parse_obj;
+use shadelab::scene::{Mesh, Normals, Shape};
+
+/// A cube as OBJ files usually hold it: eight shared corners, six quads, no normals.
+const CUBE_OBJ: &str = "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n\
+f 1 4 3 2\nf 5 6 7 8\nf 1 5 8 4\nf 2 3 7 6\nf 4 8 7 3\nf 1 2 6 5\n";
+
+fn normals_at(mesh: &Mesh, position: Vec3) -> Vec<Vec3> {
+    let mut found: Vec<Vec3> = Vec::new();
+    for v in &mesh.vertices {
+        let n = Vec3::from(v.normal);
+        if Vec3::from(v.position) == position && !found.iter().any(|m| (*m - n).length() < 1e-6) {
+            found.push(n);
+        }
+    }
+    found
+}
+
+#[test]
+fn a_cube_of_shared_corners_is_smooth_until_its_edges_are_creased() {
+    let smooth = parse_obj(CUBE_OBJ.as_bytes(), Path::new("cube.obj")).unwrap();
+    // No normals in the file: averaged at each corner, with equal weight for the three
+    // faces (by angle, so the quads' triangulation does not tilt it): the diagonal.
+    assert_eq!(smooth.vertices.len(), 8);
+    assert_eq!(smooth.normals_per_position(), vec![1; 8]);
+    for v in &smooth.vertices {
+        let expected = Vec3::from(v.position).normalize();
+        assert!((Vec3::from(v.normal) - expected).length() < 1e-6, "{:?}", v);
+    }
+    // A crease below 90°: every edge of the cube is sharper, so each corner is cloned
+    // into three vertices, one per face, each with that face's normal.
+    for mode in [Normals::Crease(30.0), Normals::Crease(89.0), Normals::Faces] {
+        let mut sharp = smooth.clone();
+        sharp.recompute_normals(mode);
+        assert_eq!(sharp.vertices.len(), 24, "{mode}");
+        assert_eq!(sharp.normals_per_position(), vec![3; 8], "{mode}");
+        let corner = normals_at(&sharp, Vec3::ONE);
+        for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
+            assert!(corner.iter().any(|n| (*n - axis).length() < 1e-6), "{mode}: {corner:?}");
+        }
+    }
+    // Above 90° the edges count as smooth again.
+    let mut again = smooth.clone();
+    again.recompute_normals(Normals::Crease(91.0));
+    assert_eq!(again.vertices.len(), 8);
+}
+
+#[test]
+fn a_cylinder_keeps_one_normal_for_its_side_and_another_for_its_ends() {
+    let segments = 12;
+    let cylinder = Shape::Cylinder { radius: 1.0, height: 2.0, segments, caps: true }.mesh();
+    // As built: the rim's positions carry two normals (the lecture's vertex D), the
+    // cap centres and the seam one each.
+    let rim = Vec3::new(0.0, 1.0, 1.0);
+    let normals = normals_at(&cylinder, rim);
+    assert_eq!(normals.len(), 2, "{normals:?}");
+    assert!(normals.iter().any(|n| (*n - Vec3::Z).length() < 1e-6));
+    assert!(normals.iter().any(|n| (*n - Vec3::Y).length() < 1e-6));
+    assert_eq!(normals_at(&cylinder, Vec3::new(0.0, 1.0, 0.0)), vec![Vec3::Y]);
+
+    // Averaged everywhere: the rim's side and cap corners get one normal between the
+    // side's and the end's. Each face counts by the angle it makes at the rim: the two
+    // side facets 90° each, their normals 15° either side of +Z (12 segments), and the
+    // cap's two fan triangles 75° each, facing +Y.
+    let mut smooth = cylinder.clone();
+    smooth.recompute_normals(Normals::Smooth);
+    let averaged = normals_at(&smooth, rim);
+    assert_eq!(averaged.len(), 1, "{averaged:?}");
+    let (side, cap) = (std::f32::consts::PI * 15f32.to_radians().cos(), 150f32.to_radians());
+    let expected = Vec3::new(0.0, cap, side).normalize();
+    assert!((averaged[0] - expected).length() < 1e-5, "{averaged:?} != {expected}");
+    // Along the side the facets meet at 30°: a crease of 45° keeps them smooth while
+    // the 90° rim is cloned again.
+    let mut creased = smooth.clone();
+    creased.recompute_normals(Normals::Crease(45.0));
+    assert_eq!(normals_at(&creased, rim).len(), 2);
+    let side = normals_at(&creased, Vec3::new(0.0, 0.0, 1.0));
+    assert_eq!(side.len(), 0, "no vertex is half-way down the side");
+    let count = |m: &Mesh| m.normals_per_position().iter().filter(|&&c| c == 2).count();
+    assert_eq!(count(&creased), 2 * segments as usize, "every rim position, top and bottom");
+    // A crease below the facets' 30° makes the side faceted too.
+    let mut faceted = smooth.clone();
+    faceted.recompute_normals(Normals::Crease(20.0));
+    assert!(normals_at(&faceted, Vec3::new(0.0, -1.0, 1.0)).len() == 3);
+}
+
+#[test]
+fn normals_modes_parse() {
+    assert_eq!("smooth".parse(), Ok(Normals::Smooth));
+    assert_eq!("crease=30".parse(), Ok(Normals::Crease(30.0)));
+    assert!("crease=200".parse::<Normals>().is_err());
+    assert!("sharp".parse::<Normals>().unwrap_err().contains("crease=DEGREES"));
+}
