@@ -109,6 +109,7 @@ fn sphere(material: Material) -> Scene {
             msaa: 4,
             exposure: 1.0,
             component: Component::All,
+            ..ImageSettings::default()
         },
         camera: Some(Camera {
             position: Vec3::new(0.0, 0.6, 3.4),
@@ -127,6 +128,7 @@ fn sphere(material: Material) -> Scene {
                 color: Vec3::new(1.0, 0.96, 0.9),
                 intensity: 1.3,
                 attenuation: Attenuation::NONE,
+                shadows: false,
             },
             Light {
                 kind: LightKind::Point {
@@ -135,6 +137,7 @@ fn sphere(material: Material) -> Scene {
                 color: Vec3::new(0.5, 0.6, 0.9),
                 intensity: 0.5,
                 attenuation: Attenuation::NONE,
+                shadows: false,
             },
             Light {
                 kind: LightKind::Directional {
@@ -143,6 +146,7 @@ fn sphere(material: Material) -> Scene {
                 color: Vec3::ONE,
                 intensity: 0.6,
                 attenuation: Attenuation::NONE,
+                shadows: false,
             },
         ]),
         materials: vec![material],
@@ -193,6 +197,7 @@ fn cut_off_plane(brdf: Brdf) -> Scene {
         color: Vec3::ONE,
         intensity: 1.0,
         attenuation: Attenuation::NONE,
+        shadows: false,
     }]);
     scene
 }

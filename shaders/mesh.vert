@@ -2,8 +2,10 @@
 // Transforms a vertex to clip space. Under Phong shading it hands the fragment shader
 // the world-space position, normal, tangent and texture coordinates to light each
 // fragment; under Gouraud and flat shading it lights the vertex itself and hands on
-// the colour: interpolated across the triangle (Gouraud), or the first vertex's for
-// the whole triangle (flat; the mesh is faceted so that vertex carries the face normal).
+// the light: interpolated across the triangle (Gouraud), or the first vertex's for the
+// whole triangle (flat; the mesh is faceted so that vertex carries the face normal).
+// The ambient and diffuse light and the specular light travel apart, so an albedo
+// texture can colour the one and not the other.
 #include "lighting.glsl"
 
 layout(location = 0) in vec3 in_position;
@@ -15,8 +17,14 @@ layout(location = 0) out vec3 out_world_position;
 layout(location = 1) out vec3 out_world_normal;
 layout(location = 2) out vec2 out_uv;
 layout(location = 3) out vec4 out_world_tangent;
-layout(location = 4) out vec3 out_vertex_color;
-layout(location = 5) flat out vec3 out_face_color;
+layout(location = 4) out vec3 out_vertex_base;
+layout(location = 5) out vec3 out_vertex_specular;
+layout(location = 6) flat out vec3 out_face_base;
+layout(location = 7) flat out vec3 out_face_specular;
+
+// The same position as the wireframe pass computes, to the bit, so its depth test can
+// find the surface's own fragments.
+invariant gl_Position;
 
 void main() {
     Object object = objects[draw.object_index];
@@ -29,20 +37,31 @@ void main() {
     out_world_normal = normal;
     out_uv = in_uv;
     out_world_tangent = tangent;
-    out_vertex_color = vec3(0.0);
-    out_face_color = vec3(0.0);
+    out_vertex_base = vec3(0.0);
+    out_vertex_specular = vec3(0.0);
+    out_face_base = vec3(0.0);
+    out_face_specular = vec3(0.0);
     if (SHADING != SHADING_PHONG) {
         Surface surface = make_surface(world.xyz, normal, tangent, in_uv);
         vec3 v = normalize(frame.camera_position - world.xyz);
-        vec3 color = shade(materials[draw.material_index], surface, v);
-        // As OpenGL clamps vertex colours for a fixed-point framebuffer (GL_FIXED_ONLY).
+        Material m = materials[draw.material_index];
+        Shaded lit = shade(m, surface, v);
+        // As OpenGL clamps vertex colours for a fixed-point framebuffer (GL_FIXED_ONLY):
+        // the one colour, or the primary and the secondary (specular) colour apart when
+        // an albedo texture keeps them apart (GL_SEPARATE_SPECULAR_COLOR).
         if (frame.clamp_vertex_color != 0u) {
-            color = clamp(color, 0.0, 1.0);
+            if (m.diffuse_texture >= 0 && m.blend == TEXTURE_BLEND_ALBEDO) {
+                lit = Shaded(clamp(lit.base, 0.0, 1.0), clamp(lit.specular, 0.0, 1.0));
+            } else {
+                lit = Shaded(clamp(lit.base + lit.specular, 0.0, 1.0), vec3(0.0));
+            }
         }
         if (SHADING == SHADING_FLAT) {
-            out_face_color = color;
+            out_face_base = lit.base;
+            out_face_specular = lit.specular;
         } else {
-            out_vertex_color = color;
+            out_vertex_base = lit.base;
+            out_vertex_specular = lit.specular;
         }
     }
 }

@@ -96,6 +96,15 @@ pub enum Error {
         error: MeshError,
     },
 
+    /// A texture could not be read or is unusable.
+    #[error("{}: {message}", path.display())]
+    Texture {
+        /// The image file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
+
     /// A scene file could not be parsed, or names something that does not exist.
     #[error("{}: {message}", path.display())]
     SceneFile {

@@ -307,6 +307,7 @@ fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> 
         } else {
             shadelab::render::default_cache_dir()
         },
+        wireframe: shadelab::render::WireframeMethod::Auto,
     })?;
     warn_if_software(renderer.adapter());
     let started = Instant::now();
@@ -369,7 +370,7 @@ fn list_brdfs() {
         let family = match brdf.family() {
             Family::Classic => "classic equation",
             Family::Physical => "BRDF",
-            Family::Mirror => "environment",
+            Family::Environment => "environment",
         };
         say!("\n{:<24} {} [{family}]", brdf.name(), brdf.summary());
         for param in brdf.params() {

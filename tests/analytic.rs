@@ -230,7 +230,7 @@ fn a_mirror_sphere_shows_the_sky_it_reflects() {
     });
     scene.image.background = Background::Sky(sky);
     let ks = scene.materials[0].specular;
-    let environment = scene.image.background;
+    let environment = scene.image.background.clone();
     assert_matches("analytic-mirror", &scene, 2e-3, |_, n, _, v, _| {
         // The reflected view ray r = 2(n·v)n − v, and the sky along it.
         let r = 2.0 * n.dot(v) * n - v;

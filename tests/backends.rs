@@ -41,6 +41,7 @@ fn matrix_scene(brdf: Brdf, shading: Shading) -> Scene {
             msaa: 1,
             exposure: 1.0,
             component: Component::All,
+            ..ImageSettings::default()
         },
         camera: Some(Camera {
             position: Vec3::new(0.0, 0.0, 3.5),
@@ -72,6 +73,7 @@ fn matrix_scene(brdf: Brdf, shading: Shading) -> Scene {
                 color: Vec3::new(0.4, 0.6, 1.0),
                 intensity: 2.0,
                 attenuation: Attenuation::NONE,
+                shadows: false,
             },
             Light {
                 kind: LightKind::Directional {
@@ -80,6 +82,7 @@ fn matrix_scene(brdf: Brdf, shading: Shading) -> Scene {
                 color: Vec3::new(0.9, 0.5, 0.3),
                 intensity: 0.4,
                 attenuation: Attenuation::NONE,
+                shadows: false,
             },
         ]),
         materials: vec![material],
@@ -195,7 +198,8 @@ fn every_model_and_shading_mode_agrees_with_the_cpu_reference() {
         }
         // The modes must really differ, or the comparison above proves little: flat
         // from both others everywhere, Gouraud from Phong where a highlight falls
-        // between vertices (a diffuse lobe, or a mirror of a smooth sky, interpolates
+        // between vertices (a diffuse lobe, or a mirror or glass seeing a smooth sky,
+        // interpolates
         // almost exactly).
         let pixels = interior(&matrix_scene(brdf, Shading::Phong));
         let [flat, gouraud, phong] = [&pictures[0], &pictures[1], &pictures[2]];
@@ -207,7 +211,9 @@ fn every_model_and_shading_mode_agrees_with_the_cpu_reference() {
                 a.mean
             );
         }
-        if !matches!(brdf, Brdf::Lambert | Brdf::OrenNayar | Brdf::Mirror) {
+        if !matches!(brdf, Brdf::Lambert | Brdf::OrenNayar)
+            && brdf.family() != shadelab::scene::Family::Environment
+        {
             let a = agreement(gouraud, phong, &pixels);
             assert!(
                 a.worst > 0.02,

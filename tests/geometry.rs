@@ -44,7 +44,10 @@ fn a_cube_of_shared_corners_is_smooth_until_its_edges_are_creased() {
         assert_eq!(sharp.normals_per_position(), vec![3; 8], "{mode}");
         let corner = normals_at(&sharp, Vec3::ONE);
         for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
-            assert!(corner.iter().any(|n| (*n - axis).length() < 1e-6), "{mode}: {corner:?}");
+            assert!(
+                corner.iter().any(|n| (*n - axis).length() < 1e-6),
+                "{mode}: {corner:?}"
+            );
         }
     }
     // Above 90° the edges count as smooth again.
@@ -56,7 +59,13 @@ fn a_cube_of_shared_corners_is_smooth_until_its_edges_are_creased() {
 #[test]
 fn a_cylinder_keeps_one_normal_for_its_side_and_another_for_its_ends() {
     let segments = 12;
-    let cylinder = Shape::Cylinder { radius: 1.0, height: 2.0, segments, caps: true }.mesh();
+    let cylinder = Shape::Cylinder {
+        radius: 1.0,
+        height: 2.0,
+        segments,
+        caps: true,
+    }
+    .mesh();
     // As built: the rim's positions carry two normals (the lecture's vertex D), the
     // cap centres and the seam one each.
     let rim = Vec3::new(0.0, 1.0, 1.0);
@@ -64,7 +73,10 @@ fn a_cylinder_keeps_one_normal_for_its_side_and_another_for_its_ends() {
     assert_eq!(normals.len(), 2, "{normals:?}");
     assert!(normals.iter().any(|n| (*n - Vec3::Z).length() < 1e-6));
     assert!(normals.iter().any(|n| (*n - Vec3::Y).length() < 1e-6));
-    assert_eq!(normals_at(&cylinder, Vec3::new(0.0, 1.0, 0.0)), vec![Vec3::Y]);
+    assert_eq!(
+        normals_at(&cylinder, Vec3::new(0.0, 1.0, 0.0)),
+        vec![Vec3::Y]
+    );
 
     // Averaged everywhere: the rim's side and cap corners get one normal between the
     // side's and the end's. Each face counts by the angle it makes at the rim: the two
@@ -74,9 +86,15 @@ fn a_cylinder_keeps_one_normal_for_its_side_and_another_for_its_ends() {
     smooth.recompute_normals(Normals::Smooth);
     let averaged = normals_at(&smooth, rim);
     assert_eq!(averaged.len(), 1, "{averaged:?}");
-    let (side, cap) = (std::f32::consts::PI * 15f32.to_radians().cos(), 150f32.to_radians());
+    let (side, cap) = (
+        std::f32::consts::PI * 15f32.to_radians().cos(),
+        150f32.to_radians(),
+    );
     let expected = Vec3::new(0.0, cap, side).normalize();
-    assert!((averaged[0] - expected).length() < 1e-5, "{averaged:?} != {expected}");
+    assert!(
+        (averaged[0] - expected).length() < 1e-5,
+        "{averaged:?} != {expected}"
+    );
     // Along the side the facets meet at 30°: a crease of 45° keeps them smooth while
     // the 90° rim is cloned again.
     let mut creased = smooth.clone();
@@ -85,7 +103,11 @@ fn a_cylinder_keeps_one_normal_for_its_side_and_another_for_its_ends() {
     let side = normals_at(&creased, Vec3::new(0.0, 0.0, 1.0));
     assert_eq!(side.len(), 0, "no vertex is half-way down the side");
     let count = |m: &Mesh| m.normals_per_position().iter().filter(|&&c| c == 2).count();
-    assert_eq!(count(&creased), 2 * segments as usize, "every rim position, top and bottom");
+    assert_eq!(
+        count(&creased),
+        2 * segments as usize,
+        "every rim position, top and bottom"
+    );
     // A crease below the facets' 30° makes the side faceted too.
     let mut faceted = smooth.clone();
     faceted.recompute_normals(Normals::Crease(20.0));
@@ -97,5 +119,10 @@ fn normals_modes_parse() {
     assert_eq!("smooth".parse(), Ok(Normals::Smooth));
     assert_eq!("crease=30".parse(), Ok(Normals::Crease(30.0)));
     assert!("crease=200".parse::<Normals>().is_err());
-    assert!("sharp".parse::<Normals>().unwrap_err().contains("crease=DEGREES"));
+    assert!(
+        "sharp"
+            .parse::<Normals>()
+            .unwrap_err()
+            .contains("crease=DEGREES")
+    );
 }

@@ -51,6 +51,7 @@ fn scene() -> Scene {
             msaa: 1,
             exposure: 1.0,
             component: Component::All,
+            ..ImageSettings::default()
         },
         camera: Some(Camera {
             position: Vec3::new(0.5, 1.5, 4.0),
@@ -73,6 +74,7 @@ fn scene() -> Scene {
                     k1: 0.1,
                     k2: 0.05,
                 },
+                shadows: false,
             },
             Light {
                 kind: LightKind::Spot {
@@ -88,6 +90,7 @@ fn scene() -> Scene {
                     k1: 0.1,
                     k2: 0.0,
                 },
+                shadows: false,
             },
             Light {
                 kind: LightKind::Directional {
@@ -96,6 +99,7 @@ fn scene() -> Scene {
                 color: Vec3::new(0.9, 0.6, 0.3),
                 intensity: 0.3,
                 attenuation: Attenuation::NONE,
+                shadows: false,
             },
         ]),
         materials: vec![material],

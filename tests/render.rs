@@ -43,6 +43,7 @@ fn analytic_lights() -> Vec<Light> {
             color: Vec3::new(0.3, 0.4, 1.0),
             intensity: 0.5,
             attenuation: Attenuation::NONE,
+            shadows: false,
         },
     ]
 }

@@ -25,6 +25,7 @@
 #define MODEL_ANISO_GGX 8u
 #define MODEL_WARD 9u
 #define MODEL_MIRROR 10u
+#define MODEL_GLASS 11u
 
 const float PI = 3.14159265358979;
 // The smallest microfacet α (MIN_ALPHA in src/scene/material.rs).

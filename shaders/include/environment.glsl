@@ -5,12 +5,24 @@
 
 #include "scene.glsl"
 
+const float ENVIRONMENT_PI = 3.14159265358979;
+
+// Where direction `d` lands in an equirectangular image: u = 0.5 + atan2(x, −z)/2π,
+// v = acos(y)/π (equirect_uv in src/scene/environment.rs).
+vec2 equirect_uv(vec3 d) {
+    d = normalize(d);
+    return vec2(0.5 + atan(d.x, -d.z) / (2.0 * ENVIRONMENT_PI), acos(clamp(d.y, -1.0, 1.0)) / ENVIRONMENT_PI);
+}
+
 // Linear radiance arriving from `direction` (any non-zero length). A sky depends on
 // elevation only: with y the up component of the unit direction,
 // horizon + (zenith − horizon)·y above the horizon, horizon + (ground − horizon)·(−y) below.
 vec3 environment(vec3 direction) {
     if (frame.background_kind == BACKGROUND_COLOR) {
         return frame.background_color;
+    }
+    if (frame.background_kind == BACKGROUND_MAP) {
+        return textureLod(environment_map, equirect_uv(direction), 0.0).rgb * frame.environment_intensity;
     }
     float y = normalize(direction).y;
     return y >= 0.0 ? mix(frame.sky_horizon, frame.sky_zenith, y)

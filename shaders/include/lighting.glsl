@@ -1,8 +1,14 @@
 // The lecture's discrete lighting sum, for whichever model the pipeline was built for:
-//   L = ka·La + Σj attj·spotj·Lj ⊙ (diffuse lobe + specular lobe)
+//   L = ka·La + Σj attj·spotj·shadowj·Lj ⊙ (diffuse lobe + specular lobe)
 // with att = 1 / (k0 + k1·d + k2·d²) for point and spot lights (1 for directional
-// ones) and spot = (cos γ)^exponent inside a spot light's cone, 0 outside. The lobes
-// come from brdf.glsl. A mirror reflects the environment instead of the lights.
+// ones), spot = (cos γ)^exponent inside a spot light's cone and 0 outside, and shadow
+// the lit fraction from the light's shadow map (1 without one). The lobes come from
+// brdf.glsl. A mirror and glass see the environment instead of the lights. Then the
+// texture: the lecture's Cf = F2(Cm, Ct).
+//
+// A shader that includes this in its fragment stage defines FRAGMENT_STAGE first:
+// textures are then sampled with the level of detail the derivatives give, and at
+// level 0 in the vertex stage, which has none.
 #ifndef LIGHTING_GLSL
 #define LIGHTING_GLSL
 
@@ -11,6 +17,11 @@
 #include "brdf.glsl"
 #include "environment.glsl"
 
+#define TEXTURE_BLEND_MODULATE 0u
+#define TEXTURE_BLEND_REPLACE 1u
+#define TEXTURE_BLEND_DECAL 2u
+#define TEXTURE_BLEND_ALBEDO 3u
+
 // A point being lit: position, unit normal, unit tangent and bitangent, texture coordinates.
 struct Surface {
     vec3 position;
@@ -18,6 +29,13 @@ struct Surface {
     vec3 tangent;
     vec3 bitangent;
     vec2 uv;
+};
+
+// The lighting at a point before texturing: the ambient and diffuse light (what an
+// albedo texture colours), and the specular light.
+struct Shaded {
+    vec3 base;
+    vec3 specular;
 };
 
 // A surface from interpolated or per-vertex attributes: the normal renormalised, the
@@ -31,6 +49,48 @@ Surface make_surface(vec3 position, vec3 normal, vec4 tangent, vec2 uv) {
                         : normalize(abs(n.x) < 0.9 ? cross(n, vec3(1, 0, 0)) : cross(n, vec3(0, 1, 0)));
     vec3 b = (tangent.w < 0.0 ? -1.0 : 1.0) * cross(n, t);
     return Surface(position, n, t, b, uv);
+}
+
+// Texture slot `slot` at `uv`.
+vec4 sample_texture(int slot, vec2 uv) {
+#ifdef FRAGMENT_STAGE
+    return texture(textures[slot], uv);
+#else
+    return textureLod(textures[slot], uv, 0.0);
+#endif
+}
+
+// The fraction of `light` that reaches `p` (normal `n`, light direction `s`) past
+// the shadow casters, from its shadow map: 3×3 percentage-closer taps, each itself
+// the bilinear blend of four depth comparisons (LESS_OR_EQUAL). The point is moved
+// off the surface towards the light by 1.5 shadow-map texels (a normal offset), and
+// compared 1e-4 of the depth range nearer, so a surface does not shadow itself. Seen
+// from the light, outside the map is lit. `shadow_factor` in src/reference/ is the same.
+float shadow_factor(Light light, vec3 p, vec3 n, vec3 s) {
+    if (light.shadow_layer < 0) {
+        return 1.0;
+    }
+    mat4 m = light.shadow_matrix;
+    vec4 clip = m * vec4(p, 1.0);
+    // World size of a texel at this point: the map spans 2·w/|row 0| across.
+    float texel = 2.0 * clip.w / (length(vec3(m[0][0], m[1][0], m[2][0])) * frame.shadow_map_size);
+    vec3 lifted = p + (dot(n, s) >= 0.0 ? n : -n) * (1.5 * texel);
+    clip = m * vec4(lifted, 1.0);
+    vec3 ndc = clip.xyz / clip.w;
+    vec2 uv = ndc.xy * 0.5 + 0.5;
+    if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0))) || ndc.z < 0.0 || ndc.z > 1.0) {
+        return 1.0;
+    }
+    float reference = ndc.z - 1e-4;
+    float lit = 0.0;
+    for (int y = -1; y <= 1; ++y) {
+        for (int x = -1; x <= 1; ++x) {
+            vec2 tap = uv + vec2(x, y) / frame.shadow_map_size;
+            // textureGrad with zero gradients: level 0 in every stage.
+            lit += textureGrad(shadow_maps, vec4(tap, float(light.shadow_layer), reference), vec2(0.0), vec2(0.0));
+        }
+    }
+    return lit / 9.0;
 }
 
 // Direction towards `light` from `p`, and the light's attenuation times its spot factor.
@@ -70,41 +130,77 @@ Lobes model_lobes(Material m, Surface surface, vec3 s, vec3 v) {
 }
 
 // What the pipeline's COMPONENT shows at `surface` seen along `v` (unit, towards the
-// eye): linear radiance scaled by the exposure, or a debug view of the inputs.
-vec3 shade(Material m, Surface surface, vec3 v) {
+// eye), before texturing: linear radiance scaled by the exposure, or a debug view of
+// the inputs (in `base`).
+Shaded shade(Material m, Surface surface, vec3 v) {
     switch (COMPONENT) {
-        case COMPONENT_NORMAL: return 0.5 + 0.5 * surface.normal;
-        case COMPONENT_UV: return vec3(surface.uv, 0.0);
+        case COMPONENT_NORMAL: return Shaded(0.5 + 0.5 * surface.normal, vec3(0.0));
+        case COMPONENT_UV: return Shaded(vec3(surface.uv, 0.0), vec3(0.0));
         case COMPONENT_DEPTH: {
             float depth = dot(surface.position - frame.camera_position, frame.camera_forward);
-            return vec3(clamp(1.0 - (depth - frame.near) / (frame.far - frame.near), 0.0, 1.0));
+            return Shaded(vec3(clamp(1.0 - (depth - frame.near) / (frame.far - frame.near), 0.0, 1.0)), vec3(0.0));
         }
         default: break;
     }
+    if (m.specular_texture >= 0) {
+        m.specular *= sample_texture(m.specular_texture, surface.uv).rgb;
+    }
+    vec3 n = surface.normal;
     vec3 ambient = m.ambient * frame.ambient_light;
     Lobes total = Lobes(vec3(0.0), vec3(0.0));
     if (MODEL == MODEL_MIRROR) {
-        vec3 reflected = reflect(-v, surface.normal);
-        total.specular = m.specular * environment(reflected);
+        total.specular = m.specular * environment(reflect(-v, n));
+    } else if (MODEL == MODEL_GLASS) {
+        // Snell's law at the front face (the object is treated as solid glass of
+        // unbounded depth: the exit is not traced), weighted by the Fresnel equation.
+        float eta = m.ior;
+        float f0 = (eta - 1.0) * (eta - 1.0) / ((eta + 1.0) * (eta + 1.0));
+        float f = fresnel_dielectric(vec3(f0), max(dot(n, v), 0.0)).x;
+        vec3 reflected = environment(reflect(-v, n));
+        vec3 refracted = environment(refract(-v, n, 1.0 / eta));
+        total.specular = m.specular * (f * reflected + (1.0 - f) * refracted);
     } else {
         for (uint j = 0u; j < frame.light_count; ++j) {
+            Light light = frame.lights[j];
             vec3 s;
             float weight;
-            light_incidence(frame.lights[j], surface.position, s, weight);
+            light_incidence(light, surface.position, s, weight);
             Lobes lobes = model_lobes(m, surface, s, v);
-            vec3 incident = weight * frame.lights[j].radiance;
+            if (lobes.diffuse == vec3(0.0) && lobes.specular == vec3(0.0)) {
+                continue;
+            }
+            vec3 incident = weight * shadow_factor(light, surface.position, n, s) * light.radiance;
             total.diffuse += incident * lobes.diffuse;
             total.specular += incident * lobes.specular;
         }
     }
-    vec3 radiance;
+    Shaded shaded;
     switch (COMPONENT) {
-        case COMPONENT_AMBIENT: radiance = ambient; break;
-        case COMPONENT_DIFFUSE: radiance = total.diffuse; break;
-        case COMPONENT_SPECULAR: radiance = total.specular; break;
-        default: radiance = ambient + total.diffuse + total.specular; break;
+        case COMPONENT_AMBIENT: shaded = Shaded(ambient, vec3(0.0)); break;
+        case COMPONENT_DIFFUSE: shaded = Shaded(total.diffuse, vec3(0.0)); break;
+        case COMPONENT_SPECULAR: shaded = Shaded(vec3(0.0), total.specular); break;
+        default: shaded = Shaded(ambient + total.diffuse, total.specular); break;
     }
-    return radiance * frame.exposure;
+    shaded.base *= frame.exposure;
+    shaded.specular *= frame.exposure;
+    return shaded;
+}
+
+// The lecture's Cf = F2(Cm, Ct): the lit colour joined with the material's diffuse
+// texture as its blend mode says (OpenGL's texture environment modes), and the
+// fragment's alpha. A debug view ignores the texture.
+vec4 compose(Material m, Shaded lit, vec2 uv) {
+    vec3 cm = lit.base + lit.specular;
+    if (m.diffuse_texture < 0 || COMPONENT >= COMPONENT_NORMAL) {
+        return vec4(cm, m.opacity);
+    }
+    vec4 t = sample_texture(m.diffuse_texture, uv);
+    switch (m.blend) {
+        case TEXTURE_BLEND_REPLACE: return vec4(t.rgb * frame.exposure, t.a);
+        case TEXTURE_BLEND_DECAL: return vec4(mix(cm, t.rgb * frame.exposure, t.a), m.opacity);
+        case TEXTURE_BLEND_ALBEDO: return vec4(lit.base * t.rgb + lit.specular, m.opacity * t.a);
+        default: return vec4(cm * t.rgb, m.opacity * t.a);
+    }
 }
 
 #endif

@@ -1,16 +1,19 @@
 // Scene data shared by every shader: the per-frame uniform block, the per-object and
-// per-material storage buffers, and the push constants that index them.
-// The Rust side of these layouts is src/render/gpu_types.rs; keep the two in step.
+// per-material storage buffers, the textures and shadow maps, and the push constants
+// that index them. The Rust side of these layouts is src/render/gpu_types.rs and the
+// bindings are SET_BINDINGS in src/render/gpu_scene.rs; keep them in step.
 #ifndef SCENE_GLSL
 #define SCENE_GLSL
 
 #define MAX_LIGHTS 8
+#define MAX_TEXTURES 16
 #define LIGHT_POINT 0u
 #define LIGHT_DIRECTIONAL 1u
 #define LIGHT_SPOT 2u
 
 #define BACKGROUND_COLOR 0u
 #define BACKGROUND_SKY 1u
+#define BACKGROUND_MAP 2u
 
 struct Light {
     vec3 position;          // world space; point and spot lights
@@ -20,7 +23,8 @@ struct Light {
     vec3 radiance;          // colour × intensity: Lj of the lighting equation
     float spot_exponent;    // falloff towards the spot cone's edge
     vec3 attenuation;       // k0, k1, k2 of att = 1 / (k0 + k1·d + k2·d²)
-    float _pad0;
+    int shadow_layer;       // layer of the shadow-map array, or −1 for no shadows
+    mat4 shadow_matrix;     // world to the light's clip space
 };
 
 layout(set = 0, binding = 0, std140) uniform FrameUniforms {
@@ -39,7 +43,11 @@ layout(set = 0, binding = 0, std140) uniform FrameUniforms {
     vec3 sky_horizon;
     uint clamp_vertex_color;   // 1: per-vertex colours are clamped to [0, 1] (8-bit target)
     vec3 sky_ground;
-    float _pad0;
+    float environment_intensity;  // scale of the environment map (BACKGROUND_MAP)
+    uint has_backdrop;         // 1: the backdrop image is shown behind the objects
+    float shadow_map_size;     // texels along each side of a shadow map
+    uint _pad0;
+    uint _pad1;
     Light lights[MAX_LIGHTS];
 } frame;
 
@@ -64,15 +72,29 @@ struct Material {
     float f0;              // dielectric reflectance at normal incidence
     float alpha_x;         // α along the tangent
     float alpha_y;         // α along the bitangent
+    float ior;             // glass: index of refraction
+    float opacity;         // αm
+    int diffuse_texture;   // slot of `textures`, or −1
+    int specular_texture;  // slot of `textures`, or −1
+    uint blend;            // TEXTURE_BLEND_* of lighting.glsl
+    uint _pad0;
+    uint _pad1;
+    uint _pad2;
 };
 
 layout(set = 0, binding = 2, std430) readonly buffer Materials {
     Material materials[];
 };
 
+layout(set = 0, binding = 3) uniform sampler2D textures[MAX_TEXTURES];
+layout(set = 0, binding = 4) uniform sampler2D environment_map;   // equirectangular
+layout(set = 0, binding = 5) uniform sampler2D backdrop;
+layout(set = 0, binding = 6) uniform sampler2DArrayShadow shadow_maps;
+
 layout(push_constant) uniform DrawConstants {
     uint object_index;
     uint material_index;
+    uint shadow_layer;     // the layer a shadow pass draws into
 } draw;
 
 #endif

@@ -121,7 +121,7 @@ pub fn reflect_light(m: &Material, frame: &Frame, s: Vec3, v: Vec3) -> Lobes {
                 specular: m.specular * (lobe * cos_i),
             }
         }
-        Brdf::Mirror => Lobes::default(),
+        Brdf::Mirror | Brdf::Glass => Lobes::default(),
     }
 }
 
@@ -182,7 +182,7 @@ fn schlick(f0: Vec3, v_dot_h: f32) -> Vec3 {
 
 /// The Fresnel reflectance of unpolarised light on a dielectric whose index of
 /// refraction gives `f0` at normal incidence; 1 for f0 = 1.
-fn fresnel_equation(f0: f32, c: f32) -> f32 {
+pub fn fresnel_equation(f0: f32, c: f32) -> f32 {
     if f0 >= 1.0 {
         return 1.0;
     }

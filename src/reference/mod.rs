@@ -1,31 +1,42 @@
 //! The CPU reference renderer: the oracle the GPU is tested against, and a backend
 //! that needs no Vulkan at all (`shadelab render --backend cpu`).
 //!
-//! It runs the pipeline of the shaders step by step on the CPU: the vertex stage
-//! transforms each vertex (and, for Gouraud and flat shading, lights it); the lecture's
-//! scanline algorithm ([`raster`]) covers each triangle row by row with
-//! perspective-correct attributes and a depth test; the fragment stage lights each
-//! pixel (Phong shading). The reflection models are written again in [`brdf`].
+//! It runs the pipeline of the shaders step by step on the CPU: the shadow maps are
+//! drawn first; the vertex stage transforms each vertex (and, for Gouraud and flat
+//! shading, lights it); the lecture's scanline algorithm ([`raster`]) covers each
+//! triangle row by row with perspective-correct attributes and a depth test; the
+//! fragment stage lights each pixel (Phong shading) and applies the texture
+//! ([`sampling`]); transparent objects follow the opaque ones, back to front, laid over
+//! them by their alpha. The reflection models are written again in [`brdf`].
 //! Antialiasing is by supersampling: `msaa` samples per pixel on a regular grid,
-//! averaged in linear space.
+//! averaged in linear space. The wireframe overlay is not drawn.
 
 pub mod brdf;
 pub mod raster;
+pub mod sampling;
+
+use std::collections::HashMap;
+use std::sync::Arc;
 
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 
 use crate::color;
 use crate::error::{Error, Result};
 use crate::render::{Image, PixelFormat, Pixels};
+use crate::scene::texture::{MipLevel, Texture, TextureMap, Wrap};
 use crate::scene::{
-    Background, Camera, Component, Light, LightKind, Material, Mesh, Scene, Shading,
+    Aabb, Brdf, Camera, Component, Light, LightKind, Material, Mesh, Scene, Shading, TextureBlend,
 };
 use brdf::{Frame, Lobes};
 use raster::{ClipVertex, Fragment, draw_triangle};
+use sampling::TextureSampler;
 
 /// Renders `scene` on the CPU into an image of `format`.
 pub fn render(scene: &Scene, format: PixelFormat) -> Result<Image> {
     scene.check()?;
+    if scene.image.wireframe {
+        log::warn!("the CPU reference draws no wireframe");
+    }
     let camera = scene.resolved_camera();
     camera.check().map_err(Error::InvalidScene)?;
     let lights = scene.resolved_lights(&camera);
@@ -33,16 +44,48 @@ pub fn render(scene: &Scene, format: PixelFormat) -> Result<Image> {
     let (grid_x, grid_y) = sample_grid(settings.msaa);
     let mut target = Target::new(settings.width * grid_x, settings.height * grid_y);
     let view_proj = camera.projection(settings.aspect()) * camera.view();
+    let bounds = scene.bounds().unwrap_or(Aabb {
+        min: Vec3::splat(-1.0),
+        max: Vec3::splat(1.0),
+    });
     let context = ShadeContext {
         scene,
         camera: &camera,
         lights: &lights,
+        shadows: lights
+            .iter()
+            .map(|l| ShadowMap::draw(scene, l, &bounds, settings.shadow_map_size))
+            .collect(),
+        textures: Textures::new(scene),
         // As on the GPU: per-vertex colours are clamped only for a fixed-point target.
         clamp_vertex_color: format == PixelFormat::Srgb8,
     };
 
     target.fill_background(&context, view_proj);
-    for object in &scene.objects {
+    // Opaque objects, then transparent ones from the farthest to the nearest, as the
+    // GPU draws them.
+    let mut order: Vec<(usize, bool, f32)> = scene
+        .objects
+        .iter()
+        .enumerate()
+        .map(|(i, o)| {
+            let centre = o
+                .mesh
+                .bounds()
+                .map_or(Vec3::ZERO, |b| o.transform.transform_point3(b.center()));
+            (
+                i,
+                scene.materials[o.material].is_transparent(),
+                (centre - camera.position).length(),
+            )
+        })
+        .collect();
+    order.sort_by(|a, b| match (a.1, b.1) {
+        (true, true) => b.2.total_cmp(&a.2),
+        (x, y) => x.cmp(&y),
+    });
+    for (index, _, _) in order {
+        let object = &scene.objects[index];
         let material = &scene.materials[object.material];
         let faceted;
         let mesh: &Mesh = if material.shading == Shading::Flat {
@@ -52,10 +95,13 @@ pub fn render(scene: &Scene, format: PixelFormat) -> Result<Image> {
             &object.mesh
         };
         let vertices = vertex_stage(mesh, object.transform, view_proj);
+        let blend = material.is_transparent();
         match material.shading {
-            Shading::Phong => draw_phong(&mut target, &context, material, mesh, &vertices),
-            Shading::Gouraud => draw_gouraud(&mut target, &context, material, mesh, &vertices),
-            Shading::Flat => draw_flat(&mut target, &context, material, mesh, &vertices),
+            Shading::Phong => draw_phong(&mut target, &context, material, mesh, &vertices, blend),
+            Shading::Gouraud => {
+                draw_gouraud(&mut target, &context, material, mesh, &vertices, blend)
+            }
+            Shading::Flat => draw_flat(&mut target, &context, material, mesh, &vertices, blend),
         }
     }
     target.resolve(settings.width, settings.height, grid_x, grid_y, format)
@@ -90,23 +136,28 @@ impl Target {
         }
     }
 
-    /// The background: black for debug views, the environment seen through each
-    /// sample otherwise.
+    /// The background: black for debug views; the backdrop stretched over the frame;
+    /// else the environment seen through each sample.
     fn fill_background(&mut self, context: &ShadeContext<'_>, view_proj: Mat4) {
         let settings = &context.scene.image;
         if settings.component.is_debug_view() {
             return;
         }
         let inverse = view_proj.inverse();
+        let backdrop = settings.backdrop.as_ref().map(|t| level_zero(t));
         for y in 0..self.height {
             for x in 0..self.width {
-                let radiance = match settings.background {
-                    Background::Color(c) => c,
-                    Background::Sky(_) => {
-                        let ndc = Vec2::new(
-                            (x as f32 + 0.5) / self.width as f32 * 2.0 - 1.0,
-                            (y as f32 + 0.5) / self.height as f32 * 2.0 - 1.0,
-                        );
+                let ndc = Vec2::new(
+                    (x as f32 + 0.5) / self.width as f32 * 2.0 - 1.0,
+                    (y as f32 + 0.5) / self.height as f32 * 2.0 - 1.0,
+                );
+                let radiance = match &backdrop {
+                    Some(level) => {
+                        let [r, g, b, _] =
+                            level.bilinear(ndc * 0.5 + 0.5, Wrap::ClampToEdge, Wrap::ClampToEdge);
+                        Vec3::new(r, g, b)
+                    }
+                    None => {
                         let far = inverse.project_point3(ndc.extend(1.0));
                         settings.background.radiance(far - context.camera.position)
                     }
@@ -116,12 +167,25 @@ impl Target {
         }
     }
 
-    /// Writes `color` at the fragment if it passes the depth test (LESS).
-    fn write<const N: usize>(&mut self, fragment: &Fragment<N>, color: impl FnOnce() -> Vec3) {
+    /// Writes `color` (with alpha) at the fragment if it passes the depth test (LESS):
+    /// replacing what is there and its depth, or, when `blend`, laid over it by its
+    /// alpha (the over operator) without writing depth.
+    fn write<const N: usize>(
+        &mut self,
+        fragment: &Fragment<N>,
+        blend: bool,
+        color: impl FnOnce() -> Vec4,
+    ) {
         let i = (fragment.y * self.width + fragment.x) as usize;
-        if fragment.depth < self.depth[i] {
+        if fragment.depth >= self.depth[i] {
+            return;
+        }
+        let c = color();
+        if blend {
+            self.color[i] = c.truncate() * c.w + self.color[i] * (1.0 - c.w);
+        } else {
             self.depth[i] = fragment.depth;
-            self.color[i] = color();
+            self.color[i] = c.truncate();
         }
     }
 
@@ -169,6 +233,131 @@ impl Target {
     }
 }
 
+fn level_zero(texture: &Texture) -> MipLevel {
+    texture.mip_chain().swap_remove(0)
+}
+
+/// A light's shadow map: the depth of the nearest surface seen from the light.
+struct ShadowMap {
+    size: u32,
+    depth: Vec<f32>,
+    matrix: Mat4,
+}
+
+impl ShadowMap {
+    /// The map of `light`, drawn as the GPU's shadow pass draws it; `None` for lights
+    /// that cast no shadows.
+    fn draw(scene: &Scene, light: &Light, bounds: &Aabb, size: u32) -> Option<ShadowMap> {
+        let matrix = light.shadow_view_projection(bounds)?;
+        let mut depth = vec![1.0f32; (size * size) as usize];
+        for object in &scene.objects {
+            let clip: Vec<Vec4> = object
+                .mesh
+                .vertices
+                .iter()
+                .map(|v| {
+                    matrix
+                        * object
+                            .transform
+                            .transform_point3(Vec3::from(v.position))
+                            .extend(1.0)
+                })
+                .collect();
+            for t in object.mesh.indices.chunks_exact(3) {
+                let corners = [t[0], t[1], t[2]].map(|i| ClipVertex {
+                    clip: clip[i as usize],
+                    attributes: [],
+                });
+                draw_triangle(corners, size, size, |f| {
+                    let i = (f.y * size + f.x) as usize;
+                    depth[i] = depth[i].min(f.depth);
+                });
+            }
+        }
+        Some(ShadowMap {
+            size,
+            depth,
+            matrix,
+        })
+    }
+
+    /// The lit fraction at `p` (normal `n`, unit vector `s` to the light), as
+    /// `shadow_factor` in shaders/include/lighting.glsl computes it.
+    fn lit_fraction(&self, p: Vec3, n: Vec3, s: Vec3) -> f32 {
+        let m = self.matrix;
+        let size = self.size as f32;
+        let clip = m * p.extend(1.0);
+        let row0 = Vec3::new(m.x_axis.x, m.y_axis.x, m.z_axis.x);
+        let texel = 2.0 * clip.w / (row0.length() * size);
+        let lifted = p + if n.dot(s) >= 0.0 { n } else { -n } * (1.5 * texel);
+        let clip = m * lifted.extend(1.0);
+        let ndc = clip.truncate() / clip.w;
+        let uv = Vec2::new(ndc.x, ndc.y) * 0.5 + 0.5;
+        if uv.x < 0.0 || uv.y < 0.0 || uv.x > 1.0 || uv.y > 1.0 || ndc.z < 0.0 || ndc.z > 1.0 {
+            return 1.0;
+        }
+        let reference = ndc.z - 1e-4;
+        let mut lit = 0.0;
+        for y in -1..=1 {
+            for x in -1..=1 {
+                lit += self.compare(uv + Vec2::new(x as f32, y as f32) / size, reference);
+            }
+        }
+        lit / 9.0
+    }
+
+    /// A linear-filtered depth comparison: the four texels around `uv` each compared
+    /// (reference ≤ stored depth: lit), the results blended bilinearly; clamped at the
+    /// edges.
+    fn compare(&self, uv: Vec2, reference: f32) -> f32 {
+        let size = self.size as f32;
+        let (x, y) = (uv.x * size - 0.5, uv.y * size - 0.5);
+        let (x0, y0) = (x.floor(), y.floor());
+        let (tx, ty) = (x - x0, y - y0);
+        let at = |x: i64, y: i64| {
+            let (x, y) = (
+                x.clamp(0, i64::from(self.size) - 1),
+                y.clamp(0, i64::from(self.size) - 1),
+            );
+            if reference <= self.depth[(y as u32 * self.size + x as u32) as usize] {
+                1.0
+            } else {
+                0.0
+            }
+        };
+        let (x0, y0) = (x0 as i64, y0 as i64);
+        let top = at(x0, y0) * (1.0 - tx) + at(x0 + 1, y0) * tx;
+        let bottom = at(x0, y0 + 1) * (1.0 - tx) + at(x0 + 1, y0 + 1) * tx;
+        top * (1.0 - ty) + bottom * ty
+    }
+}
+
+/// Every texture the scene's materials sample, with its mip chain.
+struct Textures {
+    chains: HashMap<*const Texture, Arc<Vec<MipLevel>>>,
+}
+
+impl Textures {
+    fn new(scene: &Scene) -> Self {
+        let mut chains = HashMap::new();
+        for m in &scene.materials {
+            for map in [&m.diffuse_map, &m.specular_map].into_iter().flatten() {
+                chains
+                    .entry(Arc::as_ptr(&map.texture))
+                    .or_insert_with(|| TextureSampler::chain(&map.texture));
+            }
+        }
+        Textures { chains }
+    }
+
+    fn sampler(&self, map: &TextureMap) -> TextureSampler {
+        TextureSampler::new(
+            Arc::clone(&self.chains[&Arc::as_ptr(&map.texture)]),
+            map.sampling,
+        )
+    }
+}
+
 /// A vertex after the vertex stage, in world space.
 #[derive(Debug, Clone, Copy)]
 struct WorldVertex {
@@ -211,6 +400,7 @@ fn draw_phong(
     material: &Material,
     mesh: &Mesh,
     vertices: &[WorldVertex],
+    blend: bool,
 ) {
     let (width, height) = (target.width, target.height);
     for triangle in triangles(mesh) {
@@ -227,65 +417,99 @@ fn draw_phong(
             }
         });
         draw_triangle(corners, width, height, |f| {
-            target.write(&f, || {
+            target.write(&f, blend, || {
                 let a = f.attributes;
                 let position = Vec3::new(a[0], a[1], a[2]);
                 let normal = Vec3::new(a[3], a[4], a[5]);
                 // Two-sided, as mesh.frag: a back face is lit with the flipped normal.
                 let normal = if f.front_facing { normal } else { -normal };
-                let surface = Surface::new(
-                    position,
-                    normal,
-                    Vec4::new(a[8], a[9], a[10], a[11]),
-                    Vec2::new(a[6], a[7]),
-                );
-                context.shade(material, &surface)
+                let uv = Vec2::new(a[6], a[7]);
+                let surface =
+                    Surface::new(position, normal, Vec4::new(a[8], a[9], a[10], a[11]), uv);
+                let derivatives = (Vec2::new(f.dx[6], f.dx[7]), Vec2::new(f.dy[6], f.dy[7]));
+                let lit = context.shade(material, &surface, Some(derivatives));
+                context.compose(material, lit, uv, derivatives.0, derivatives.1)
             })
         });
     }
 }
 
-/// Gouraud shading: every vertex is lit; the colours are interpolated.
+/// Gouraud shading: every vertex is lit; the two parts of its light and the texture
+/// coordinates are interpolated.
 fn draw_gouraud(
     target: &mut Target,
     context: &ShadeContext<'_>,
     material: &Material,
     mesh: &Mesh,
     vertices: &[WorldVertex],
+    blend: bool,
 ) {
-    let colors: Vec<Vec3> = vertices
+    let lit: Vec<Shaded> = vertices
         .iter()
         .map(|v| context.shade_vertex(material, v))
         .collect();
     let (width, height) = (target.width, target.height);
     for triangle in triangles(mesh) {
-        let corners = triangle.map(|i| ClipVertex {
-            clip: vertices[i].clip,
-            attributes: colors[i].to_array(),
+        let corners = triangle.map(|i| {
+            let mut a = [0.0; 8];
+            a[0..3].copy_from_slice(&lit[i].base.to_array());
+            a[3..6].copy_from_slice(&lit[i].specular.to_array());
+            a[6..8].copy_from_slice(&vertices[i].uv.to_array());
+            ClipVertex {
+                clip: vertices[i].clip,
+                attributes: a,
+            }
         });
         draw_triangle(corners, width, height, |f| {
-            target.write(&f, || Vec3::from(f.attributes))
+            target.write(&f, blend, || {
+                let a = f.attributes;
+                let shaded = Shaded {
+                    base: Vec3::new(a[0], a[1], a[2]),
+                    specular: Vec3::new(a[3], a[4], a[5]),
+                };
+                let uv = Vec2::new(a[6], a[7]);
+                context.compose(
+                    material,
+                    shaded,
+                    uv,
+                    Vec2::new(f.dx[6], f.dx[7]),
+                    Vec2::new(f.dy[6], f.dy[7]),
+                )
+            })
         });
     }
 }
 
 /// Flat shading: each triangle is lit once, at its first (provoking) vertex with the
-/// face normal the faceted mesh carries there, and takes that one colour.
+/// face normal the faceted mesh carries there, and takes that light; the texture
+/// coordinates are interpolated.
 fn draw_flat(
     target: &mut Target,
     context: &ShadeContext<'_>,
     material: &Material,
     mesh: &Mesh,
     vertices: &[WorldVertex],
+    blend: bool,
 ) {
     let (width, height) = (target.width, target.height);
     for triangle in triangles(mesh) {
-        let color = context.shade_vertex(material, &vertices[triangle[0]]);
+        let lit = context.shade_vertex(material, &vertices[triangle[0]]);
         let corners = triangle.map(|i| ClipVertex {
             clip: vertices[i].clip,
-            attributes: [],
+            attributes: vertices[i].uv.to_array(),
         });
-        draw_triangle(corners, width, height, |f| target.write(&f, || color));
+        draw_triangle(corners, width, height, |f| {
+            target.write(&f, blend, || {
+                let uv = Vec2::from(f.attributes);
+                context.compose(
+                    material,
+                    lit,
+                    uv,
+                    Vec2::new(f.dx[0], f.dx[1]),
+                    Vec2::new(f.dy[0], f.dy[1]),
+                )
+            })
+        });
     }
 }
 
@@ -318,65 +542,166 @@ impl Surface {
     }
 }
 
+/// The light at a point before texturing: ambient and diffuse, and specular.
+#[derive(Debug, Clone, Copy, Default)]
+struct Shaded {
+    base: Vec3,
+    specular: Vec3,
+}
+
 /// What lighting a point needs besides the material.
 struct ShadeContext<'a> {
     scene: &'a Scene,
     camera: &'a Camera,
     lights: &'a [Light],
+    shadows: Vec<Option<ShadowMap>>,
+    textures: Textures,
     clamp_vertex_color: bool,
 }
 
 impl ShadeContext<'_> {
     /// Lights a vertex (Gouraud and flat shading), clamping for a fixed-point target.
-    fn shade_vertex(&self, material: &Material, v: &WorldVertex) -> Vec3 {
-        let color = self.shade(
+    fn shade_vertex(&self, material: &Material, v: &WorldVertex) -> Shaded {
+        let lit = self.shade(
             material,
             &Surface::new(v.position, v.normal, v.tangent, v.uv),
+            None,
         );
-        if self.clamp_vertex_color {
-            color.clamp(Vec3::ZERO, Vec3::ONE)
-        } else {
-            color
+        let unit = |c: Vec3| c.clamp(Vec3::ZERO, Vec3::ONE);
+        match (self.clamp_vertex_color, material.blend) {
+            (false, _) => lit,
+            // The primary and the secondary colour apart, as with
+            // GL_SEPARATE_SPECULAR_COLOR, when an albedo texture keeps them apart.
+            (true, TextureBlend::Albedo) if material.diffuse_map.is_some() => Shaded {
+                base: unit(lit.base),
+                specular: unit(lit.specular),
+            },
+            (true, _) => Shaded {
+                base: unit(lit.base + lit.specular),
+                specular: Vec3::ZERO,
+            },
         }
     }
 
-    /// The component the scene asks for at `surface`: linear radiance times the
-    /// exposure, or a debug view.
-    fn shade(&self, m: &Material, surface: &Surface) -> Vec3 {
+    /// The component the scene asks for at `surface`, before texturing: linear
+    /// radiance times the exposure, or a debug view (in `base`). `derivatives` are the
+    /// texture coordinates' (fragment stage); without them textures are read at level
+    /// 0, as a vertex shader reads them.
+    fn shade(
+        &self,
+        material: &Material,
+        surface: &Surface,
+        derivatives: Option<(Vec2, Vec2)>,
+    ) -> Shaded {
         let settings = &self.scene.image;
         let n = surface.frame.n;
         let v = (self.camera.position - surface.position).normalize();
+        let debug = |base: Vec3| Shaded {
+            base,
+            specular: Vec3::ZERO,
+        };
         match settings.component {
-            Component::Normal => return Vec3::splat(0.5) + 0.5 * n,
-            Component::Uv => return surface.uv.extend(0.0),
+            Component::Normal => return debug(Vec3::splat(0.5) + 0.5 * n),
+            Component::Uv => return debug(surface.uv.extend(0.0)),
             Component::Depth => {
                 let forward = (self.camera.target - self.camera.position).normalize();
                 let depth = (surface.position - self.camera.position).dot(forward);
                 let (near, far) = (self.camera.near, self.camera.far);
-                return Vec3::splat((1.0 - (depth - near) / (far - near)).clamp(0.0, 1.0));
+                return debug(Vec3::splat(
+                    (1.0 - (depth - near) / (far - near)).clamp(0.0, 1.0),
+                ));
             }
             _ => {}
         }
+        let mut m = material.clone();
+        if let Some(map) = &material.specular_map {
+            let sampler = self.textures.sampler(map);
+            let [r, g, b, _] = match derivatives {
+                Some((dx, dy)) => sampler.sample(surface.uv, dx, dy),
+                None => sampler.sample_level_zero(surface.uv),
+            };
+            m.specular *= Vec3::new(r, g, b);
+        }
         let ambient = m.ambient * self.scene.ambient_light;
         let mut total = Lobes::default();
-        if m.brdf == crate::scene::Brdf::Mirror {
-            total.specular = m.specular * settings.background.radiance((-v).reflect(n));
-        } else {
-            for light in self.lights {
-                let (s, weight) = incidence(light, surface.position);
-                let lobes = brdf::reflect_light(m, &surface.frame, s, v);
-                let incident = light.radiance() * weight;
-                total.diffuse += incident * lobes.diffuse;
-                total.specular += incident * lobes.specular;
+        let environment = |d: Vec3| settings.background.radiance(d);
+        match m.brdf {
+            Brdf::Mirror => total.specular = m.specular * environment((-v).reflect(n)),
+            Brdf::Glass => {
+                let eta = m.ior;
+                let f0 = ((eta - 1.0) / (eta + 1.0)).powi(2);
+                let f = brdf::fresnel_equation(f0, n.dot(v).max(0.0));
+                let reflected = environment((-v).reflect(n));
+                let refracted = environment(refract(-v, n, 1.0 / eta));
+                total.specular = m.specular * (f * reflected + (1.0 - f) * refracted);
+            }
+            _ => {
+                for (light, shadow) in self.lights.iter().zip(&self.shadows) {
+                    let (s, weight) = incidence(light, surface.position);
+                    let lobes = brdf::reflect_light(&m, &surface.frame, s, v);
+                    if lobes == Lobes::default() {
+                        continue;
+                    }
+                    let lit = shadow
+                        .as_ref()
+                        .map_or(1.0, |map| map.lit_fraction(surface.position, n, s));
+                    let incident = light.radiance() * weight * lit;
+                    total.diffuse += incident * lobes.diffuse;
+                    total.specular += incident * lobes.specular;
+                }
             }
         }
-        let radiance = match settings.component {
-            Component::Ambient => ambient,
-            Component::Diffuse => total.diffuse,
-            Component::Specular => total.specular,
-            _ => ambient + total.diffuse + total.specular,
+        let shaded = match settings.component {
+            Component::Ambient => debug(ambient),
+            Component::Diffuse => debug(total.diffuse),
+            Component::Specular => Shaded {
+                base: Vec3::ZERO,
+                specular: total.specular,
+            },
+            _ => Shaded {
+                base: ambient + total.diffuse,
+                specular: total.specular,
+            },
         };
-        radiance * settings.exposure
+        Shaded {
+            base: shaded.base * settings.exposure,
+            specular: shaded.specular * settings.exposure,
+        }
+    }
+
+    /// The lecture's Cf = F2(Cm, Ct) and the fragment's alpha, as `compose` in
+    /// shaders/include/lighting.glsl; `dx` and `dy` are the texture coordinates'
+    /// derivatives, for the level of detail.
+    fn compose(&self, m: &Material, lit: Shaded, uv: Vec2, dx: Vec2, dy: Vec2) -> Vec4 {
+        let cm = lit.base + lit.specular;
+        let Some(map) = m
+            .diffuse_map
+            .as_ref()
+            .filter(|_| !self.scene.image.component.is_debug_view())
+        else {
+            return cm.extend(m.opacity);
+        };
+        let [r, g, b, a] = self.textures.sampler(map).sample(uv, dx, dy);
+        let t = Vec3::new(r, g, b);
+        let exposure = self.scene.image.exposure;
+        match m.blend {
+            TextureBlend::Modulate => (cm * t).extend(m.opacity * a),
+            TextureBlend::Replace => (t * exposure).extend(a),
+            TextureBlend::Decal => cm.lerp(t * exposure, a).extend(m.opacity),
+            TextureBlend::Albedo => (lit.base * t + lit.specular).extend(m.opacity * a),
+        }
+    }
+}
+
+/// GLSL's refract: the direction `i` takes through a surface of normal `n` with the
+/// ratio of indices `eta`; zero at total internal reflection.
+fn refract(i: Vec3, n: Vec3, eta: f32) -> Vec3 {
+    let cos = n.dot(i);
+    let k = 1.0 - eta * eta * (1.0 - cos * cos);
+    if k < 0.0 {
+        Vec3::ZERO
+    } else {
+        eta * i - (eta * cos + k.sqrt()) * n
     }
 }
 

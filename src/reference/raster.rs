@@ -32,6 +32,10 @@ pub struct Fragment<const N: usize> {
     pub depth: f32,
     /// The attributes, interpolated perspective-correctly at the pixel centre.
     pub attributes: [f32; N],
+    /// Their rates of change per pixel to the right, exactly at the centre.
+    pub dx: [f32; N],
+    /// Their rates of change per pixel downwards, exactly at the centre.
+    pub dy: [f32; N],
     /// Whether the triangle is front-facing (counter-clockwise on screen).
     pub front_facing: bool,
 }
@@ -176,6 +180,27 @@ fn scan_triangle<const N: usize>(
     if bottom.position.y == top.position.y {
         return;
     }
+    // Screen-space gradients of 1/w and of each a/w: constant over the triangle. With
+    // a = (a/w)/(1/w), da/dx = (∂(a/w)/∂x − a·∂(1/w)/∂x)/(1/w), and so for y.
+    let gradient = |q: [f64; 3]| {
+        let [p0, p1, p2] = [top.position, middle.position, bottom.position];
+        let det = (p1.x - p0.x) * (p2.y - p0.y) - (p2.x - p0.x) * (p1.y - p0.y);
+        if det == 0.0 {
+            return DVec2::ZERO;
+        }
+        DVec2::new(
+            ((q[1] - q[0]) * (p2.y - p0.y) - (q[2] - q[0]) * (p1.y - p0.y)) / det,
+            ((q[2] - q[0]) * (p1.x - p0.x) - (q[1] - q[0]) * (p2.x - p0.x)) / det,
+        )
+    };
+    let inv_w_gradient = gradient([top.linear.inv_w, middle.linear.inv_w, bottom.linear.inv_w]);
+    let over_w_gradients: [DVec2; N] = std::array::from_fn(|k| {
+        gradient([
+            top.linear.over_w[k],
+            middle.linear.over_w[k],
+            bottom.linear.over_w[k],
+        ])
+    });
     // Rows whose centre y + 0.5 lies in [top, bottom): a centre on the top edge is in.
     let first_row = (top.position.y - 0.5).ceil().max(0.0) as i64;
     let end_row = ((bottom.position.y - 0.5).ceil() as i64).min(i64::from(height));
@@ -208,11 +233,19 @@ fn scan_triangle<const N: usize>(
                 },
             );
             let w = 1.0 / at.inv_w;
+            let attributes = at.over_w.map(|a| a * w);
+            let derivative = |k: usize, axis: usize| {
+                let (g, gw) = (over_w_gradients[k], inv_w_gradient);
+                let (g, gw) = if axis == 0 { (g.x, gw.x) } else { (g.y, gw.y) };
+                ((g - attributes[k] * gw) * w) as f32
+            };
             fragment(Fragment {
                 x: col as u32,
                 y: row as u32,
                 depth: at.depth as f32,
-                attributes: at.over_w.map(|a| (a * w) as f32),
+                attributes: attributes.map(|a| a as f32),
+                dx: std::array::from_fn(|k| derivative(k, 0)),
+                dy: std::array::from_fn(|k| derivative(k, 1)),
                 front_facing,
             });
         }
@@ -303,6 +336,29 @@ mod tests {
         assert!(
             got < 0.3,
             "linear interpolation would give about 0.5, not {got}"
+        );
+    }
+
+    #[test]
+    fn derivatives_match_finite_differences() {
+        let tri = [
+            vertex(-1.0, -1.0, 0.5, 1.0, 0.0),
+            vertex(1.0, -1.0, 0.5, 3.0, 1.0),
+            vertex(-1.0, 1.0, 0.5, 1.0, 0.0),
+        ];
+        let mut values = std::collections::HashMap::new();
+        let mut derivatives = std::collections::HashMap::new();
+        draw_triangle(tri, 64, 64, |f| {
+            values.insert((f.x, f.y), f.attributes[0]);
+            derivatives.insert((f.x, f.y), (f.dx[0], f.dy[0]));
+        });
+        let (dx, dy) = derivatives[&(10, 10)];
+        // Central differences of the interpolated values around the pixel.
+        let cx = (values[&(11, 10)] - values[&(9, 10)]) / 2.0;
+        let cy = (values[&(10, 11)] - values[&(10, 9)]) / 2.0;
+        assert!(
+            (dx - cx).abs() < 1e-3 && (dy - cy).abs() < 1e-3,
+            "({dx}, {dy}) vs ({cx}, {cy})"
         );
     }
 

@@ -9,25 +9,53 @@ use ash::vk;
 use bytemuck::{Pod, cast_slice};
 use gpu_allocator::MemoryLocation;
 
-use super::gpu_types::{DrawConstants, FrameUniforms, GpuMaterial, GpuObject};
-use crate::error::Result;
-use crate::scene::{Brdf, Mesh, Scene, Shading};
-use crate::vk::descriptors::DescriptorSet;
-use crate::vk::{Context, DescriptorPool, DescriptorSetLayout, GpuBuffer, Recorder};
+use glam::Vec3;
 
-/// The bindings of descriptor set 0, as `shaders/include/scene.glsl` declares them.
-pub const SET_BINDINGS: [(u32, vk::DescriptorType, vk::ShaderStageFlags); 3] = [
-    (0, vk::DescriptorType::UNIFORM_BUFFER, STAGES),
-    (1, vk::DescriptorType::STORAGE_BUFFER, STAGES),
-    (2, vk::DescriptorType::STORAGE_BUFFER, STAGES),
+use super::gpu_types::{DrawConstants, FrameUniforms, GpuMaterial, GpuObject};
+use super::textures::{GpuTextures, MAX_TEXTURES};
+use crate::error::Result;
+use crate::scene::{Brdf, Mesh, Scene, Shading, TextureMap};
+use crate::vk::descriptors::DescriptorSet;
+use crate::vk::{
+    Binding, Context, DescriptorPool, DescriptorSetLayout, GpuBuffer, Recorder, Write,
+};
+
+/// The bindings of descriptor set 0, as `shaders/include/scene.glsl` declares them:
+/// frame uniforms, objects, materials, the texture array, the environment map, the
+/// backdrop and the shadow maps.
+pub const SET_BINDINGS: [Binding; 7] = [
+    binding(0, vk::DescriptorType::UNIFORM_BUFFER, 1),
+    binding(1, vk::DescriptorType::STORAGE_BUFFER, 1),
+    binding(2, vk::DescriptorType::STORAGE_BUFFER, 1),
+    binding(
+        3,
+        vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+        MAX_TEXTURES as u32,
+    ),
+    binding(4, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 1),
+    binding(5, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 1),
+    binding(6, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 1),
 ];
+
+const fn binding(binding: u32, kind: vk::DescriptorType, count: u32) -> Binding {
+    Binding {
+        binding,
+        kind,
+        count,
+        stages: STAGES,
+    }
+}
 const STAGES: vk::ShaderStageFlags = vk::ShaderStageFlags::from_raw(
     vk::ShaderStageFlags::VERTEX.as_raw() | vk::ShaderStageFlags::FRAGMENT.as_raw(),
 );
 
-/// Which model and shading mode a draw's pipeline computes.
+/// Which model and shading mode a draw's pipeline computes, and whether it is laid
+/// over what is behind it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ShaderVariant {
+    /// Whether the material lets what is behind show through (blending on, depth
+    /// writes off, drawn after the opaque objects, back to front).
+    pub transparent: bool,
     /// The reflection model (`MODEL`).
     pub brdf: Brdf,
     /// Where it is evaluated (`SHADING`).
@@ -51,6 +79,10 @@ pub struct Draw {
     /// Its push constants.
     pub constants: DrawConstants,
     mesh: usize,
+    /// The mesh the wireframe pass draws: faceted for barycentric edges.
+    wireframe: usize,
+    /// From the eye to the object's centre, to order transparent draws.
+    distance: f32,
 }
 
 /// Everything the GPU needs to draw a scene once.
@@ -64,60 +96,112 @@ pub struct GpuScene {
     meshes: Vec<GpuMesh>,
 }
 
+/// What a [`GpuScene`] is made from.
+pub struct FrameInputs<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// Where the camera is, to order transparent draws.
+    pub eye: Vec3,
+    /// The frame's uniforms.
+    pub uniforms: &'a FrameUniforms,
+    /// The scene's textures, for the materials' texture slots.
+    pub textures: &'a GpuTextures,
+    /// The texture and shadow-map bindings of the descriptor set.
+    pub images: Vec<Write<'a>>,
+    /// Whether the wireframe pass draws faceted meshes (barycentric edges).
+    pub faceted_wireframe: bool,
+}
+
 impl GpuScene {
-    /// Creates the buffers for `scene`, filled except for the device-local mesh
-    /// buffers, which [`GpuScene::record_uploads`] fills.
+    /// Creates the buffers for a frame, filled except for the device-local mesh
+    /// buffers, which [`GpuScene::record_uploads`] fills, and the descriptor set
+    /// pointing at them and at the images.
     pub fn new(
         ctx: &Arc<Context>,
         set_layout: &DescriptorSetLayout,
-        scene: &Scene,
-        uniforms: &FrameUniforms,
+        inputs: FrameInputs<'_>,
     ) -> Result<Self> {
+        let FrameInputs {
+            scene,
+            eye,
+            uniforms,
+            textures,
+            images,
+            faceted_wireframe,
+        } = inputs;
         // Objects that share a mesh (the same `Arc`) and a need for facets share buffers.
-        let mut unique: Vec<(&Arc<Mesh>, bool)> = Vec::new();
+        let mut unique: Vec<(*const Mesh, bool)> = Vec::new();
         let mut meshes = Vec::new();
+        let mut upload = |mesh: &Arc<Mesh>, faceted: bool| -> Result<usize> {
+            let key = (Arc::as_ptr(mesh), faceted);
+            if let Some(i) = unique.iter().position(|k| *k == key) {
+                return Ok(i);
+            }
+            let data = if faceted {
+                Cow::Owned(mesh.faceted())
+            } else {
+                Cow::Borrowed(mesh.as_ref())
+            };
+            meshes.push(GpuMesh::new(ctx, &data)?);
+            unique.push(key);
+            Ok(unique.len() - 1)
+        };
         let mut draws = Vec::with_capacity(scene.objects.len());
         for (object_index, object) in scene.objects.iter().enumerate() {
             let material = &scene.materials[object.material];
             // Flat shading reads the face normal from each triangle's first vertex.
-            let faceted = material.shading == Shading::Flat;
-            let mesh = match unique
-                .iter()
-                .position(|(m, f)| Arc::ptr_eq(m, &object.mesh) && *f == faceted)
-            {
-                Some(i) => i,
-                None => {
-                    let data = if faceted {
-                        Cow::Owned(object.mesh.faceted())
-                    } else {
-                        Cow::Borrowed(object.mesh.as_ref())
-                    };
-                    meshes.push(GpuMesh::new(ctx, &data)?);
-                    unique.push((&object.mesh, faceted));
-                    unique.len() - 1
-                }
+            let mesh = upload(&object.mesh, material.shading == Shading::Flat)?;
+            // Barycentric edges need each triangle's vertices to be its own.
+            let wireframe = if faceted_wireframe {
+                upload(&object.mesh, true)?
+            } else {
+                mesh
             };
+            let centre = object.mesh.bounds().map_or(Vec3::ZERO, |b| {
+                object.transform.transform_point3(b.center())
+            });
             draws.push(Draw {
                 variant: ShaderVariant {
+                    transparent: material.is_transparent(),
                     brdf: material.brdf,
                     shading: material.shading,
                 },
                 constants: DrawConstants {
                     object_index: object_index as u32,
                     material_index: object.material as u32,
+                    shadow_layer: 0,
                 },
                 mesh,
+                wireframe,
+                distance: (centre - eye).length(),
             });
         }
-        // Fewer pipeline switches when draws of one variant follow each other.
-        draws.sort_by_key(|d| d.variant);
+        // Opaque draws first, grouped by variant for fewer pipeline switches; then the
+        // transparent ones from the farthest to the nearest, so each is laid over what
+        // is behind it.
+        draws.sort_by(
+            |a, b| match (a.variant.transparent, b.variant.transparent) {
+                (false, false) => a.variant.cmp(&b.variant),
+                (true, true) => b.distance.total_cmp(&a.distance),
+                (a_transparent, _) => a_transparent.cmp(&b.variant.transparent),
+            },
+        );
 
         let objects: Vec<GpuObject> = scene
             .objects
             .iter()
             .map(|o| GpuObject::new(o.transform))
             .collect();
-        let materials: Vec<GpuMaterial> = scene.materials.iter().map(GpuMaterial::from).collect();
+        let slot = |map: &Option<TextureMap>| {
+            map.as_ref()
+                .and_then(|m| textures.slot_of(&m.texture, m.sampling))
+                .map_or(-1, |s| s as i32)
+        };
+        let materials: Vec<GpuMaterial> = scene
+            .materials
+            .iter()
+            .map(|m| GpuMaterial::new(m, slot(&m.diffuse_map), slot(&m.specular_map)))
+            .collect();
         let uniforms = host_buffer(
             ctx,
             "frame uniforms",
@@ -143,16 +227,32 @@ impl GpuScene {
             &[
                 (vk::DescriptorType::UNIFORM_BUFFER, 1),
                 (vk::DescriptorType::STORAGE_BUFFER, 2),
+                (
+                    vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+                    MAX_TEXTURES as u32 + 3,
+                ),
             ],
         )?;
-        let set = pool.allocate(
-            set_layout,
-            &[
-                (0, vk::DescriptorType::UNIFORM_BUFFER, &uniforms),
-                (1, vk::DescriptorType::STORAGE_BUFFER, &objects),
-                (2, vk::DescriptorType::STORAGE_BUFFER, &materials),
-            ],
-        )?;
+        let storage = vk::DescriptorType::STORAGE_BUFFER;
+        let mut writes = vec![
+            Write::Buffer {
+                binding: 0,
+                kind: vk::DescriptorType::UNIFORM_BUFFER,
+                buffer: &uniforms,
+            },
+            Write::Buffer {
+                binding: 1,
+                kind: storage,
+                buffer: &objects,
+            },
+            Write::Buffer {
+                binding: 2,
+                kind: storage,
+                buffer: &materials,
+            },
+        ];
+        writes.extend(images);
+        let set = pool.allocate(set_layout, &writes)?;
         Ok(GpuScene {
             descriptor_set: set,
             _descriptor_pool: pool,
@@ -196,6 +296,12 @@ impl GpuScene {
     /// Records `draw` (its pipeline and push constants already set).
     pub fn record_draw(&self, rec: &Recorder<'_>, draw: &Draw) {
         let mesh = &self.meshes[draw.mesh];
+        rec.draw_indexed(&mesh.vertices, &mesh.indices, mesh.index_count);
+    }
+
+    /// Records `draw`'s triangles for the wireframe pass.
+    pub fn record_wireframe(&self, rec: &Recorder<'_>, draw: &Draw) {
+        let mesh = &self.meshes[draw.wireframe];
         rec.draw_indexed(&mesh.vertices, &mesh.indices, mesh.index_count);
     }
 }

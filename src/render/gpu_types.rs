@@ -7,7 +7,7 @@ use glam::{Mat3, Mat4};
 use super::image::PixelFormat;
 use crate::scene::{Background, Camera, Light, LightKind, MAX_LIGHTS, Material, Scene};
 
-/// `Light` in scene.glsl (std140, 64 bytes).
+/// `Light` in scene.glsl (std140, 128 bytes).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct GpuLight {
@@ -18,19 +18,34 @@ pub struct GpuLight {
     radiance: [f32; 3],
     spot_exponent: f32,
     attenuation: [f32; 3],
-    _pad0: f32,
+    shadow_layer: i32,
+    shadow_matrix: [f32; 16],
 }
 
 const LIGHT_POINT: u32 = 0;
 const LIGHT_DIRECTIONAL: u32 = 1;
 const LIGHT_SPOT: u32 = 2;
 
-impl From<&Light> for GpuLight {
-    fn from(light: &Light) -> Self {
+/// Where a light's shadow map is, when it casts shadows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShadowSlot {
+    /// The layer of the shadow-map array.
+    pub layer: u32,
+    /// World to the light's clip space.
+    pub view_projection: Mat4,
+}
+
+impl GpuLight {
+    /// The light as the shaders see it, with its shadow map if it has one.
+    pub fn new(light: &Light, shadow: Option<ShadowSlot>) -> Self {
         let a = light.attenuation;
         let mut gpu = GpuLight {
             radiance: light.radiance().to_array(),
             attenuation: [a.k0, a.k1, a.k2],
+            shadow_layer: shadow.map_or(-1, |s| s.layer as i32),
+            shadow_matrix: shadow
+                .map_or(Mat4::IDENTITY, |s| s.view_projection)
+                .to_cols_array(),
             ..GpuLight::zeroed()
         };
         match light.kind {
@@ -61,6 +76,7 @@ impl From<&Light> for GpuLight {
 
 const BACKGROUND_COLOR: u32 = 0;
 const BACKGROUND_SKY: u32 = 1;
+const BACKGROUND_MAP: u32 = 2;
 
 /// `FrameUniforms` in scene.glsl (std140).
 #[repr(C)]
@@ -81,14 +97,24 @@ pub struct FrameUniforms {
     sky_horizon: [f32; 3],
     clamp_vertex_color: u32,
     sky_ground: [f32; 3],
-    _pad0: f32,
+    environment_intensity: f32,
+    has_backdrop: u32,
+    shadow_map_size: f32,
+    _pad0: [u32; 2],
     lights: [GpuLight; MAX_LIGHTS],
 }
 
 impl FrameUniforms {
     /// The uniforms of one frame of `scene` seen by `camera` under `lights` (at most
-    /// [`MAX_LIGHTS`] are taken), rendered into `format`.
-    pub fn new(scene: &Scene, camera: &Camera, lights: &[Light], format: PixelFormat) -> Self {
+    /// [`MAX_LIGHTS`] are taken, `shadows[i]` the shadow map of light i), rendered
+    /// into `format`.
+    pub fn new(
+        scene: &Scene,
+        camera: &Camera,
+        lights: &[Light],
+        shadows: &[Option<ShadowSlot>],
+        format: PixelFormat,
+    ) -> Self {
         let settings = &scene.image;
         let view_proj = camera.projection(settings.aspect()) * camera.view();
         let mut uniforms = FrameUniforms {
@@ -104,9 +130,12 @@ impl FrameUniforms {
             // Per-vertex colours are clamped only for a fixed-point target, as OpenGL
             // does by default (GL_FIXED_ONLY): a float target keeps the full range.
             clamp_vertex_color: u32::from(format == PixelFormat::Srgb8),
+            environment_intensity: 1.0,
+            has_backdrop: u32::from(settings.backdrop.is_some()),
+            shadow_map_size: settings.shadow_map_size as f32,
             ..FrameUniforms::zeroed()
         };
-        match settings.background {
+        match &settings.background {
             Background::Color(c) => {
                 uniforms.background_kind = BACKGROUND_COLOR;
                 uniforms.background_color = c.to_array();
@@ -117,9 +146,13 @@ impl FrameUniforms {
                 uniforms.sky_horizon = sky.horizon.to_array();
                 uniforms.sky_ground = sky.ground.to_array();
             }
+            Background::Map(map) => {
+                uniforms.background_kind = BACKGROUND_MAP;
+                uniforms.environment_intensity = map.intensity;
+            }
         }
-        for (slot, light) in uniforms.lights.iter_mut().zip(lights) {
-            *slot = GpuLight::from(light);
+        for (i, (slot, light)) in uniforms.lights.iter_mut().zip(lights).enumerate() {
+            *slot = GpuLight::new(light, shadows.get(i).copied().flatten());
         }
         uniforms
     }
@@ -144,7 +177,7 @@ impl GpuObject {
     }
 }
 
-/// `Material` in scene.glsl (std430, 64 bytes).
+/// `Material` in scene.glsl (std430, 96 bytes).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct GpuMaterial {
@@ -158,10 +191,18 @@ pub struct GpuMaterial {
     f0: f32,
     alpha_x: f32,
     alpha_y: f32,
+    ior: f32,
+    opacity: f32,
+    diffuse_texture: i32,
+    specular_texture: i32,
+    blend: u32,
+    _pad0: [u32; 3],
 }
 
-impl From<&Material> for GpuMaterial {
-    fn from(m: &Material) -> Self {
+impl GpuMaterial {
+    /// The material with its textures in slots `diffuse_texture` and
+    /// `specular_texture` of the texture array (−1: none).
+    pub fn new(m: &Material, diffuse_texture: i32, specular_texture: i32) -> Self {
         GpuMaterial {
             ambient: m.ambient.to_array(),
             shininess: m.shininess,
@@ -173,18 +214,26 @@ impl From<&Material> for GpuMaterial {
             f0: m.f0,
             alpha_x: m.alpha_x,
             alpha_y: m.alpha_y,
+            ior: m.ior,
+            opacity: m.opacity,
+            diffuse_texture,
+            specular_texture,
+            blend: m.blend as u32,
+            _pad0: [0; 3],
         }
     }
 }
 
 /// `DrawConstants` in scene.glsl: the push constants of one draw.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq, Eq)]
 pub struct DrawConstants {
     /// Index into the objects buffer.
     pub object_index: u32,
     /// Index into the materials buffer.
     pub material_index: u32,
+    /// The shadow-map layer a shadow pass draws into.
+    pub shadow_layer: u32,
 }
 
 #[cfg(test)]
@@ -193,13 +242,13 @@ mod tests {
 
     #[test]
     fn sizes_match_the_glsl_layouts() {
-        assert_eq!(std::mem::size_of::<GpuLight>(), 64);
+        assert_eq!(std::mem::size_of::<GpuLight>(), 128);
         assert_eq!(
             std::mem::size_of::<FrameUniforms>(),
-            2 * 64 + 7 * 16 + 64 * MAX_LIGHTS
+            2 * 64 + 8 * 16 + 128 * MAX_LIGHTS
         );
         assert_eq!(std::mem::size_of::<GpuObject>(), 128);
-        assert_eq!(std::mem::size_of::<GpuMaterial>(), 64);
-        assert_eq!(std::mem::size_of::<DrawConstants>(), 8);
+        assert_eq!(std::mem::size_of::<GpuMaterial>(), 96);
+        assert_eq!(std::mem::size_of::<DrawConstants>(), 12);
     }
 }

@@ -12,7 +12,9 @@ pub mod gpu_scene;
 pub mod gpu_types;
 pub mod image;
 mod renderer;
+pub mod shadows;
 pub mod targets;
+pub mod textures;
 
 pub use image::{Image, PixelFormat, Pixels};
-pub use renderer::{Renderer, RendererOptions, default_cache_dir};
+pub use renderer::{Renderer, RendererOptions, WireframeMethod, default_cache_dir};

@@ -8,10 +8,12 @@ use std::time::Duration;
 
 use ash::vk;
 
-use super::gpu_scene::{GpuScene, SET_BINDINGS, ShaderVariant};
+use super::gpu_scene::{FrameInputs, GpuScene, SET_BINDINGS, ShaderVariant};
 use super::gpu_types::{DrawConstants, FrameUniforms};
 use super::image::{Image, PixelFormat, write_atomically};
+use super::shadows::{SHADOW_FORMAT, ShadowMaps};
 use super::targets::{DEPTH_FORMAT, RenderTargets, color_format};
+use super::textures::GpuTextures;
 use crate::error::{Error, Result};
 use crate::scene::{Background, Component, Scene, Vertex};
 use crate::shaders;
@@ -20,6 +22,7 @@ use crate::vk::{
     AdapterInfo, CommandPool, Context, DescriptorSetLayout, DeviceSelector, GraphicsPipeline,
     GraphicsPipelineDesc, PipelineCache, PipelineLayout, Validation, ValidationLog, VertexLayout,
 };
+use crate::vk::{Sampler, SamplerDesc, Write};
 
 /// How to create a [`Renderer`].
 #[derive(Debug, Clone)]
@@ -33,6 +36,22 @@ pub struct RendererOptions {
     /// Folder for the on-disk pipeline cache, or `None` to keep compiled pipelines in
     /// memory only. The default is [`default_cache_dir`].
     pub pipeline_cache_dir: Option<PathBuf>,
+    /// How `--wireframe` draws edges.
+    pub wireframe: WireframeMethod,
+}
+
+/// How the triangles' edges are drawn over the picture.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum WireframeMethod {
+    /// As lines where the device can draw polygons as lines (`fillModeNonSolid`), else
+    /// from barycentric coordinates.
+    #[default]
+    Auto,
+    /// The triangles drawn a second time as lines (`VK_POLYGON_MODE_LINE`).
+    Lines,
+    /// The faceted triangles drawn a second time; the fragment shader keeps the
+    /// fragments within a pixel of an edge, found from barycentric coordinates.
+    Barycentric,
 }
 
 impl Default for RendererOptions {
@@ -42,6 +61,7 @@ impl Default for RendererOptions {
             validation: Validation::Off,
             timeout: Duration::from_secs(60),
             pipeline_cache_dir: default_cache_dir(),
+            wireframe: WireframeMethod::Auto,
         }
     }
 }
@@ -58,18 +78,22 @@ pub fn default_cache_dir() -> Option<PathBuf> {
 /// What distinguishes one graphics pipeline from another.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 struct PipelineKey {
-    color_format: vk::Format,
+    color_format: Option<vk::Format>,
     samples: u32,
     pass: Pass,
 }
 
-/// The two kinds of pipeline a frame uses.
+/// The kinds of pipeline a frame uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum Pass {
-    /// The background of a scene with a sky.
-    Sky,
+    /// The background: a sky, an environment map or a backdrop image.
+    Background,
     /// Meshes, for one model, shading mode and component.
     Mesh(ShaderVariant, Component),
+    /// The triangles' edges, drawn over the picture.
+    Wireframe(WireframeMethod),
+    /// Depth alone, seen from a light, into a shadow map.
+    Shadow,
 }
 
 /// Renders scenes offscreen on one Vulkan device. Pipelines are built the first time
@@ -82,10 +106,13 @@ pub struct Renderer {
     cache_dirty: bool,
     pipelines_built: usize,
     pipelines_from_cache: usize,
+    environment_sampler: Sampler,
+    backdrop_sampler: Sampler,
     pipeline_layout: PipelineLayout,
     set_layout: DescriptorSetLayout,
     commands: CommandPool,
     timeout: Duration,
+    wireframe: WireframeMethod,
     ctx: Arc<Context>,
 }
 
@@ -129,10 +156,25 @@ impl Renderer {
             cache_dirty: false,
             pipelines_built: 0,
             pipelines_from_cache: 0,
+            environment_sampler: Sampler::new(
+                &ctx,
+                &image_sampler(vk::SamplerAddressMode::REPEAT),
+            )?,
+            backdrop_sampler: Sampler::new(
+                &ctx,
+                &image_sampler(vk::SamplerAddressMode::CLAMP_TO_EDGE),
+            )?,
             pipeline_layout,
             set_layout,
             commands: CommandPool::new(&ctx)?,
             timeout: options.timeout,
+            wireframe: match options.wireframe {
+                WireframeMethod::Auto if ctx.adapter().features.fill_mode_non_solid => {
+                    WireframeMethod::Lines
+                }
+                WireframeMethod::Auto => WireframeMethod::Barycentric,
+                chosen => chosen,
+            },
             ctx,
         })
     }
@@ -182,7 +224,7 @@ impl Renderer {
             return Err(Error::DeviceLost);
         }
         scene.check()?;
-        let settings = scene.image;
+        let settings = &scene.image;
         let max = self.ctx.adapter().limits.max_image_dimension_2d;
         if settings.width > max || settings.height > max {
             return Err(Error::ImageSize {
@@ -202,27 +244,66 @@ impl Renderer {
         let camera = scene.resolved_camera();
         camera.check().map_err(Error::InvalidScene)?;
         let lights = scene.resolved_lights(&camera);
-        let uniforms = FrameUniforms::new(scene, &camera, &lights, format);
-        let gpu_scene = GpuScene::new(&self.ctx, &self.set_layout, scene, &uniforms)?;
+        let bounds = scene.bounds().unwrap_or(crate::scene::Aabb {
+            min: glam::Vec3::splat(-1.0),
+            max: glam::Vec3::splat(1.0),
+        });
+        let shadows = ShadowMaps::new(&self.ctx, &lights, &bounds, settings.shadow_map_size)?;
+        let uniforms = FrameUniforms::new(scene, &camera, &lights, shadows.slots(), format);
+        let textures = GpuTextures::new(&self.ctx, scene)?;
+        let mut images: Vec<Write<'_>> = textures
+            .writes(&self.environment_sampler, &self.backdrop_sampler)
+            .into();
+        images.push(shadows.write());
+        let gpu_scene = GpuScene::new(
+            &self.ctx,
+            &self.set_layout,
+            FrameInputs {
+                scene,
+                eye: camera.position,
+                uniforms: &uniforms,
+                textures: &textures,
+                images,
+                faceted_wireframe: settings.wireframe
+                    && self.wireframe == WireframeMethod::Barycentric,
+            },
+        )?;
         let extent = vk::Extent2D {
             width: settings.width,
             height: settings.height,
         };
         let targets = RenderTargets::new(&self.ctx, extent, format, samples)?;
 
-        // Debug views show their values over black; a sky is drawn, a colour cleared to.
+        // Debug views show their values over black; a colour is cleared to; a sky, an
+        // environment map or a backdrop is drawn.
         let key = |pass| PipelineKey {
-            color_format: color_format(format),
+            color_format: Some(color_format(format)),
             samples,
             pass,
         };
-        let (clear, sky) = match settings.background {
-            _ if settings.component.is_debug_view() => (glam::Vec3::ZERO, None),
-            Background::Color(c) => (c * settings.exposure, None),
-            Background::Sky(_) => (glam::Vec3::ZERO, Some(key(Pass::Sky))),
+        let drawn_background = !settings.component.is_debug_view()
+            && (settings.backdrop.is_some()
+                || !matches!(settings.background, Background::Color(_)));
+        let clear = match &settings.background {
+            Background::Color(c) if !settings.component.is_debug_view() && !drawn_background => {
+                *c * settings.exposure
+            }
+            _ => glam::Vec3::ZERO,
         };
-        let passes: Vec<PipelineKey> = sky
+        let background = drawn_background.then(|| key(Pass::Background));
+        let wireframe = settings
+            .wireframe
+            .then(|| key(Pass::Wireframe(self.wireframe)));
+        let shadow = PipelineKey {
+            color_format: None,
+            samples: 1,
+            pass: Pass::Shadow,
+        };
+        let needs_shadow_pass = shadows.slots().iter().any(Option::is_some);
+        let passes: Vec<PipelineKey> = background
             .into_iter()
+            .chain(wireframe)
+            .chain(needs_shadow_pass.then_some(shadow))
             .chain(
                 gpu_scene
                     .draws()
@@ -240,10 +321,14 @@ impl Renderer {
         // than destroyed as they go out of scope (see `vk::Context`).
         self.commands.run_once(self.timeout, |rec| {
             gpu_scene.record_uploads(rec);
-            targets.begin(rec, [clear.x, clear.y, clear.z, 1.0]);
+            textures.record_uploads(rec);
             rec.bind_descriptor_set(layout, gpu_scene.descriptor_set());
-            if let Some(sky) = sky {
-                rec.bind_pipeline(&pipelines[&sky]);
+            // The shadow pipeline only ever draws into layers it has; without a
+            // shadow-casting light the one layer is just cleared.
+            shadows.record(rec, pipelines.get(&shadow), layout, &gpu_scene, PUSH_STAGES);
+            targets.begin(rec, [clear.x, clear.y, clear.z, 1.0]);
+            if let Some(background) = background {
+                rec.bind_pipeline(&pipelines[&background]);
                 rec.draw(3);
             }
             let mut bound = None;
@@ -255,6 +340,13 @@ impl Renderer {
                 }
                 rec.push_constants(layout, PUSH_STAGES, bytemuck::bytes_of(&draw.constants));
                 gpu_scene.record_draw(rec, draw);
+            }
+            if let Some(wireframe) = wireframe {
+                rec.bind_pipeline(&pipelines[&wireframe]);
+                for draw in gpu_scene.draws() {
+                    rec.push_constants(layout, PUSH_STAGES, bytemuck::bytes_of(&draw.constants));
+                    gpu_scene.record_wireframe(rec, draw);
+                }
             }
             targets.end_and_copy(rec);
             Ok(())
@@ -283,56 +375,94 @@ impl Renderer {
             return Ok(());
         }
         log::debug!("building the pipeline for {key:?}");
-        let mesh_layout = VertexLayout {
-            stride: size_of::<Vertex>() as u32,
-            attributes: vec![
-                (
-                    0,
-                    vk::Format::R32G32B32_SFLOAT,
-                    offset_of!(Vertex, position) as u32,
-                ),
-                (
-                    1,
-                    vk::Format::R32G32B32_SFLOAT,
-                    offset_of!(Vertex, normal) as u32,
-                ),
-                (2, vk::Format::R32G32_SFLOAT, offset_of!(Vertex, uv) as u32),
-                (
-                    3,
-                    vk::Format::R32G32B32A32_SFLOAT,
-                    offset_of!(Vertex, tangent) as u32,
-                ),
-            ],
+        let attributes = |all: bool| {
+            let mut attributes = vec![(
+                0,
+                vk::Format::R32G32B32_SFLOAT,
+                offset_of!(Vertex, position) as u32,
+            )];
+            if all {
+                attributes.extend([
+                    (
+                        1,
+                        vk::Format::R32G32B32_SFLOAT,
+                        offset_of!(Vertex, normal) as u32,
+                    ),
+                    (2, vk::Format::R32G32_SFLOAT, offset_of!(Vertex, uv) as u32),
+                    (
+                        3,
+                        vk::Format::R32G32B32A32_SFLOAT,
+                        offset_of!(Vertex, tangent) as u32,
+                    ),
+                ]);
+            }
+            Some(VertexLayout {
+                stride: size_of::<Vertex>() as u32,
+                attributes,
+            })
+        };
+        let base = GraphicsPipelineDesc {
+            vertex_spirv: shaders::MESH_VERT,
+            fragment_spirv: Some(shaders::MESH_FRAG),
+            vertex_layout: attributes(true),
+            color_format: key.color_format,
+            depth_format: DEPTH_FORMAT,
+            samples: key.samples,
+            // No culling: open meshes show their inside.
+            cull_mode: vk::CullModeFlags::NONE,
+            polygon_mode: vk::PolygonMode::FILL,
+            depth_test: Some(vk::CompareOp::LESS),
+            depth_write: true,
+            depth_bias: None,
+            blend: false,
+            specialization: Vec::new(),
         };
         let desc = match key.pass {
-            Pass::Sky => GraphicsPipelineDesc {
+            // Drawn first, behind everything: it neither tests nor writes depth.
+            Pass::Background => GraphicsPipelineDesc {
                 vertex_spirv: shaders::SKY_VERT,
-                fragment_spirv: shaders::SKY_FRAG,
+                fragment_spirv: Some(shaders::SKY_FRAG),
                 vertex_layout: None,
-                color_format: key.color_format,
-                depth_format: DEPTH_FORMAT,
-                samples: key.samples,
-                cull_mode: vk::CullModeFlags::NONE,
-                // Drawn first, behind everything: it neither tests nor writes depth.
-                depth: false,
-                specialization: Vec::new(),
+                depth_test: None,
+                depth_write: false,
+                ..base
             },
             Pass::Mesh(variant, component) => GraphicsPipelineDesc {
-                vertex_spirv: shaders::MESH_VERT,
-                fragment_spirv: shaders::MESH_FRAG,
-                vertex_layout: Some(mesh_layout),
-                color_format: key.color_format,
-                depth_format: DEPTH_FORMAT,
-                samples: key.samples,
-                // No culling: open meshes show their inside.
-                cull_mode: vk::CullModeFlags::NONE,
-                depth: true,
+                // A transparent surface is laid over what is behind it and hides nothing.
+                blend: variant.transparent,
+                depth_write: !variant.transparent,
                 // constant_id 0, 1, 2 of shaders/include/variant.glsl.
                 specialization: vec![
                     (0, variant.brdf.id()),
                     (1, variant.shading.id()),
                     (2, component.id()),
                 ],
+                ..base
+            },
+            // Over the picture, where the surface drew: the lines a little in front.
+            Pass::Wireframe(method) => GraphicsPipelineDesc {
+                vertex_spirv: shaders::WIRE_VERT,
+                fragment_spirv: Some(shaders::WIRE_FRAG),
+                vertex_layout: attributes(false),
+                polygon_mode: if method == WireframeMethod::Lines {
+                    vk::PolygonMode::LINE
+                } else {
+                    vk::PolygonMode::FILL
+                },
+                depth_test: Some(vk::CompareOp::LESS_OR_EQUAL),
+                depth_write: false,
+                depth_bias: (method == WireframeMethod::Lines).then_some((-1.0, -1.0)),
+                specialization: vec![(0, u32::from(method == WireframeMethod::Barycentric))],
+                ..base
+            },
+            Pass::Shadow => GraphicsPipelineDesc {
+                vertex_spirv: shaders::SHADOW_VERT,
+                fragment_spirv: None,
+                vertex_layout: attributes(false),
+                color_format: None,
+                depth_format: SHADOW_FORMAT,
+                samples: 1,
+                ..base
             },
         };
         let pipeline = GraphicsPipeline::new(
@@ -355,6 +485,19 @@ impl Renderer {
         self.pipelines.insert(key, pipeline);
         self.cache_dirty = true;
         Ok(())
+    }
+}
+
+/// A sampler for the environment map and the backdrop: bilinear, level 0 only.
+fn image_sampler(address_u: vk::SamplerAddressMode) -> SamplerDesc {
+    SamplerDesc {
+        filter: vk::Filter::LINEAR,
+        mipmap_mode: vk::SamplerMipmapMode::NEAREST,
+        max_lod: 0.0,
+        address_u,
+        address_v: vk::SamplerAddressMode::CLAMP_TO_EDGE,
+        anisotropy: None,
+        compare: None,
     }
 }
 

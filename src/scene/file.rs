@@ -9,11 +9,12 @@ use glam::{EulerRot, Mat4, Quat, Vec3};
 use serde::Deserialize;
 
 use super::camera::{Camera, DEFAULT_FOV_Y_DEGREES};
-use super::environment::{Background, Sky};
+use super::environment::{Background, EnvironmentMap, Sky};
 use super::light::{Attenuation, Light, LightKind};
 use super::material::{Brdf, Material, ParamValue};
 use super::mesh::Mesh;
 use super::normals::Normals;
+use super::texture::{ColorSpace, Sampling, Texture, TextureMap};
 use super::{ImageSettings, Scene, SceneObject};
 use crate::error::{Error, Result};
 
@@ -23,6 +24,7 @@ struct SceneFile {
     ambient: Option<[f32; 3]>,
     image: Option<ImageTable>,
     sky: Option<SkyTable>,
+    environment: Option<EnvironmentTable>,
     camera: Option<CameraTable>,
     light: Option<Vec<LightTable>>,
     #[serde(default)]
@@ -37,9 +39,12 @@ struct ImageTable {
     width: Option<u32>,
     height: Option<u32>,
     background: Option<[f32; 3]>,
+    backdrop: Option<String>,
     msaa: Option<u32>,
     exposure: Option<f32>,
     component: Option<String>,
+    wireframe: Option<bool>,
+    shadow_map_size: Option<u32>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -48,6 +53,13 @@ struct SkyTable {
     zenith: Option<[f32; 3]>,
     horizon: Option<[f32; 3]>,
     ground: Option<[f32; 3]>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EnvironmentTable {
+    file: String,
+    intensity: Option<f32>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -75,6 +87,7 @@ enum LightTable {
         direction: [f32; 3],
         color: Option<[f32; 3]>,
         intensity: Option<f32>,
+        shadows: Option<bool>,
     },
     Spot {
         position: [f32; 3],
@@ -84,6 +97,7 @@ enum LightTable {
         color: Option<[f32; 3]>,
         intensity: Option<f32>,
         attenuation: Option<[f32; 3]>,
+        shadows: Option<bool>,
     },
 }
 
@@ -103,6 +117,14 @@ struct MaterialTable {
     f0: Option<f32>,
     alpha_x: Option<f32>,
     alpha_y: Option<f32>,
+    ior: Option<f32>,
+    opacity: Option<f32>,
+    diffuse_map: Option<String>,
+    specular_map: Option<String>,
+    blend: Option<String>,
+    texture_filter: Option<String>,
+    texture_wrap: Option<String>,
+    anisotropy: Option<f32>,
 }
 
 /// A parameter as written: a number, or an RGB triple.
@@ -123,16 +145,19 @@ impl From<Value> for ParamValue {
 }
 
 impl MaterialTable {
-    fn into_material(self, name: String) -> std::result::Result<Material, String> {
+    fn into_material(
+        self,
+        name: String,
+        sources: &Sources<'_>,
+    ) -> std::result::Result<Material, String> {
         let brdf = match &self.brdf {
             Some(b) => b.parse().map_err(|e| format!("material `{name}`: {e}"))?,
             None => Brdf::BlinnPhong,
         };
-        let mut material = Material::new(name, brdf);
+        let mut material = Material::new(name.clone(), brdf);
+        let named = |e: String| format!("material `{name}`: {e}");
         if let Some(shading) = &self.shading {
-            material.shading = shading
-                .parse()
-                .map_err(|e| format!("material `{}`: {e}", material.name))?;
+            material.shading = shading.parse().map_err(named)?;
         }
         let scalar = |x: Option<f32>| x.map(ParamValue::Scalar);
         let given = [
@@ -147,12 +172,45 @@ impl MaterialTable {
             ("f0", scalar(self.f0)),
             ("alpha_x", scalar(self.alpha_x)),
             ("alpha_y", scalar(self.alpha_y)),
+            ("ior", scalar(self.ior)),
         ];
         for (key, value) in given {
             if let Some(value) = value {
                 material.set(key, value)?;
             }
         }
+        if let Some(opacity) = self.opacity {
+            material.opacity = opacity;
+        }
+        if let Some(blend) = &self.blend {
+            material.blend = blend.parse().map_err(named)?;
+        }
+        let mut sampling = Sampling::default();
+        if let Some(filter) = &self.texture_filter {
+            sampling.filter = filter.parse().map_err(named)?;
+        }
+        if let Some(wrap) = &self.texture_wrap {
+            sampling.wrap = wrap.parse().map_err(named)?;
+        }
+        if let Some(anisotropy) = self.anisotropy {
+            if !(1.0..=16.0).contains(&anisotropy) {
+                return Err(named(format!(
+                    "anisotropy must be in 1..=16, not {anisotropy}"
+                )));
+            }
+            sampling.anisotropy = anisotropy;
+        }
+        let map = |file: &Option<String>| -> std::result::Result<Option<TextureMap>, String> {
+            file.as_ref()
+                .map(|f| {
+                    (sources.read_texture)(f, ColorSpace::Srgb)
+                        .map(|texture| TextureMap { texture, sampling })
+                        .map_err(|e| e.to_string())
+                })
+                .transpose()
+        };
+        material.diffuse_map = map(&self.diffuse_map)?;
+        material.specular_map = map(&self.specular_map)?;
         Ok(material)
     }
 }
@@ -176,13 +234,25 @@ enum Scale {
     PerAxis([f32; 3]),
 }
 
-/// Parses scene-file text. `path` names the file in errors; `read_mesh` turns a mesh
-/// table's `file` or `shape` into a mesh.
-pub(crate) fn parse_scene(
-    text: &str,
-    path: &Path,
-    read_mesh: &dyn Fn(&MeshRef<'_>) -> Result<Mesh>,
-) -> Result<Scene> {
+/// One mesh a `[[mesh]]` table brings: a whole shape, or one object (or material
+/// group) of an OBJ file with the material its MTL library gives it.
+pub(crate) struct MeshPart {
+    pub name: String,
+    pub mesh: Mesh,
+    pub material: Option<Material>,
+}
+
+/// Where a scene file's meshes and images come from.
+pub(crate) struct Sources<'a> {
+    /// A mesh table's `file` or `shape`, as parts.
+    pub read_mesh: &'a dyn Fn(&MeshRef<'_>) -> Result<Vec<MeshPart>>,
+    /// An image the file names.
+    pub read_texture: &'a dyn Fn(&str, ColorSpace) -> Result<Arc<Texture>>,
+}
+
+/// Parses scene-file text. `path` names the file in errors; `sources` read the meshes
+/// and images it names.
+pub(crate) fn parse_scene(text: &str, path: &Path, sources: &Sources<'_>) -> Result<Scene> {
     let file_error = |message: String| Error::SceneFile {
         path: path.to_owned(),
         message,
@@ -191,40 +261,57 @@ pub(crate) fn parse_scene(
         toml::from_str(text).map_err(|e| file_error(e.to_string().trim_end().to_owned()))?;
 
     let defaults = ImageSettings::default();
-    let mut image = match file.image {
-        None => defaults,
-        Some(t) => ImageSettings {
-            width: t.width.unwrap_or(defaults.width),
-            height: t.height.unwrap_or(defaults.height),
-            background: t
-                .background
-                .map(|c| Background::Color(Vec3::from(c)))
-                .unwrap_or(defaults.background),
-            msaa: t.msaa.unwrap_or(defaults.msaa),
-            exposure: t.exposure.unwrap_or(defaults.exposure),
-            component: match t.component {
-                Some(c) => c.parse().map_err(file_error)?,
-                None => defaults.component,
-            },
-        },
-    };
-    if let Some(sky) = file.sky {
-        if image.background != defaults.background {
+    let mut image = ImageSettings::default();
+    if let Some(t) = file.image {
+        image.width = t.width.unwrap_or(defaults.width);
+        image.height = t.height.unwrap_or(defaults.height);
+        if let Some(c) = t.background {
+            image.background = Background::Color(Vec3::from(c));
+        }
+        image.msaa = t.msaa.unwrap_or(defaults.msaa);
+        image.exposure = t.exposure.unwrap_or(defaults.exposure);
+        if let Some(c) = t.component {
+            image.component = c.parse().map_err(file_error)?;
+        }
+        if let Some(backdrop) = t.backdrop {
+            image.backdrop = Some((sources.read_texture)(&backdrop, ColorSpace::Srgb)?);
+        }
+        image.wireframe = t.wireframe.unwrap_or(false);
+        image.shadow_map_size = t.shadow_map_size.unwrap_or(defaults.shadow_map_size);
+    }
+    let explicit_background = image.background != defaults.background;
+    match (file.sky, file.environment) {
+        (Some(_), Some(_)) => {
             return Err(file_error(
-                "give either [image] background or a [sky], not both".into(),
+                "give either a [sky] or an [environment], not both".into(),
             ));
         }
-        let d = Sky::default();
-        image.background = Background::Sky(Sky {
-            zenith: sky.zenith.map(Vec3::from).unwrap_or(d.zenith),
-            horizon: sky.horizon.map(Vec3::from).unwrap_or(d.horizon),
-            ground: sky.ground.map(Vec3::from).unwrap_or(d.ground),
-        });
+        (Some(_), None) | (None, Some(_)) if explicit_background => {
+            return Err(file_error(
+                "give either [image] background or a [sky] or [environment], not both".into(),
+            ));
+        }
+        (Some(sky), None) => {
+            let d = Sky::default();
+            image.background = Background::Sky(Sky {
+                zenith: sky.zenith.map(Vec3::from).unwrap_or(d.zenith),
+                horizon: sky.horizon.map(Vec3::from).unwrap_or(d.horizon),
+                ground: sky.ground.map(Vec3::from).unwrap_or(d.ground),
+            });
+        }
+        (None, Some(environment)) => {
+            let texture = (sources.read_texture)(&environment.file, ColorSpace::Srgb)?;
+            image.background = Background::Map(EnvironmentMap::new(
+                texture,
+                environment.intensity.unwrap_or(1.0),
+            ));
+        }
+        (None, None) => {}
     }
 
     let mut materials = Vec::with_capacity(file.material.len());
     for (name, table) in file.material {
-        materials.push(table.into_material(name).map_err(file_error)?);
+        materials.push(table.into_material(name, sources).map_err(file_error)?);
     }
 
     let mut objects = Vec::with_capacity(file.mesh.len());
@@ -239,40 +326,52 @@ pub(crate) fn parse_scene(
                 )));
             }
         };
-        let mut mesh = read_mesh(&source)?;
-        if let Some(normals) = &table.normals {
-            let mode: Normals = normals.parse().map_err(|e| file_error(format!("mesh {}: {e}", i + 1)))?;
-            mesh.recompute_normals(mode);
-        }
-        let material = match &table.material {
-            Some(name) => materials
-                .iter()
-                .position(|m| &m.name == name)
-                .ok_or_else(|| {
+        let normals: Option<Normals> = match &table.normals {
+            Some(n) => Some(
+                n.parse()
+                    .map_err(|e| file_error(format!("mesh {}: {e}", i + 1)))?,
+            ),
+            None => None,
+        };
+        let named_material = match &table.material {
+            Some(name) => Some(materials.iter().position(|m| &m.name == name).ok_or_else(
+                || {
                     file_error(format!(
                         "mesh {} uses material `{name}`, which no [material.{name}] defines",
                         i + 1
                     ))
-                })?,
-            None => default_material_index(&mut materials),
+                },
+            )?),
+            None => None,
         };
-        let scale = match table.scale {
-            None => Vec3::ONE,
-            Some(Scale::Uniform(s)) => Vec3::splat(s),
-            Some(Scale::PerAxis(s)) => Vec3::from(s),
-        };
-        let [rx, ry, rz] = table.rotate.unwrap_or([0.0; 3]).map(f32::to_radians);
-        let transform = Mat4::from_scale_rotation_translation(
-            scale,
-            Quat::from_euler(EulerRot::ZYX, rz, ry, rx),
-            Vec3::from(table.translate.unwrap_or([0.0; 3])),
-        );
-        objects.push(SceneObject {
-            name: source.to_string(),
-            mesh: Arc::new(mesh),
-            transform,
-            material,
-        });
+        let transform = transform(table);
+        for part in (sources.read_mesh)(&source)? {
+            let mut mesh = part.mesh;
+            if let Some(mode) = normals {
+                mesh.recompute_normals(mode);
+            }
+            // The table's material, else the one the OBJ's library gives, else the default.
+            let material = match (named_material, part.material) {
+                (Some(index), _) => index,
+                (None, Some(mut own)) => {
+                    own.name = format!("{}/{}", source, own.name);
+                    materials
+                        .iter()
+                        .position(|m| m.name == own.name)
+                        .unwrap_or_else(|| {
+                            materials.push(own);
+                            materials.len() - 1
+                        })
+                }
+                (None, None) => default_material_index(&mut materials),
+            };
+            objects.push(SceneObject {
+                name: part.name,
+                mesh: Arc::new(mesh),
+                transform,
+                material,
+            });
+        }
     }
     if objects.is_empty() {
         return Err(file_error("the scene has no [[mesh]]".into()));
@@ -309,6 +408,21 @@ pub(crate) fn parse_scene(
     Ok(scene)
 }
 
+/// Scale, then rotation about X, Y and Z in turn, then translation.
+fn transform(table: &MeshTable) -> Mat4 {
+    let scale = match table.scale {
+        None => Vec3::ONE,
+        Some(Scale::Uniform(s)) => Vec3::splat(s),
+        Some(Scale::PerAxis(s)) => Vec3::from(s),
+    };
+    let [rx, ry, rz] = table.rotate.unwrap_or([0.0; 3]).map(f32::to_radians);
+    Mat4::from_scale_rotation_translation(
+        scale,
+        Quat::from_euler(EulerRot::ZYX, rz, ry, rx),
+        Vec3::from(table.translate.unwrap_or([0.0; 3])),
+    )
+}
+
 /// The index of the material meshes without one use, adding it when needed.
 fn default_material_index(materials: &mut Vec<Material>) -> usize {
     let default = Material::default();
@@ -322,7 +436,7 @@ fn default_material_index(materials: &mut Vec<Material>) -> usize {
 }
 
 fn light_from_table(table: LightTable) -> Light {
-    let (kind, color, intensity, attenuation) = match table {
+    let (kind, color, intensity, attenuation, shadows) = match table {
         LightTable::Point {
             position,
             color,
@@ -335,11 +449,13 @@ fn light_from_table(table: LightTable) -> Light {
             color,
             intensity,
             attenuation,
+            None,
         ),
         LightTable::Directional {
             direction,
             color,
             intensity,
+            shadows,
         } => (
             LightKind::Directional {
                 direction: Vec3::from(direction),
@@ -347,6 +463,7 @@ fn light_from_table(table: LightTable) -> Light {
             color,
             intensity,
             None,
+            shadows,
         ),
         LightTable::Spot {
             position,
@@ -356,6 +473,7 @@ fn light_from_table(table: LightTable) -> Light {
             color,
             intensity,
             attenuation,
+            shadows,
         } => (
             LightKind::Spot {
                 position: Vec3::from(position),
@@ -366,6 +484,7 @@ fn light_from_table(table: LightTable) -> Light {
             color,
             intensity,
             attenuation,
+            shadows,
         ),
     };
     let [k0, k1, k2] = attenuation.unwrap_or([1.0, 0.0, 0.0]);
@@ -374,6 +493,7 @@ fn light_from_table(table: LightTable) -> Light {
         color: color.map(Vec3::from).unwrap_or(Vec3::ONE),
         intensity: intensity.unwrap_or(1.0),
         attenuation: Attenuation { k0, k1, k2 },
+        shadows: shadows.unwrap_or(false),
     }
 }
 

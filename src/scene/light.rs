@@ -2,7 +2,10 @@
 
 use glam::Vec3;
 
+use glam::Mat4;
+
 use super::camera::Camera;
+use super::mesh::Aabb;
 
 /// Where a light is.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -67,8 +70,10 @@ pub struct Light {
     pub color: Vec3,
     /// Scale of `color`.
     pub intensity: f32,
-    /// Distance attenuation (point lights).
+    /// Distance attenuation (point and spot lights).
     pub attenuation: Attenuation,
+    /// Whether the light casts shadows (directional and spot lights, through a shadow map).
+    pub shadows: bool,
 }
 
 /// The most lights a scene may have (`MAX_LIGHTS` in `shaders/include/scene.glsl`).
@@ -93,6 +98,58 @@ impl Light {
             color: Vec3::ONE,
             intensity: 1.0,
             attenuation: Attenuation::NONE,
+            shadows: false,
+        }
+    }
+
+    /// World to the light's clip space, for its shadow map, framing `bounds` (the
+    /// objects that cast and receive shadows); `None` for lights without shadows.
+    /// A directional light looks along its direction with an orthographic projection
+    /// around the bounding sphere; a spot light looks down its cone with a perspective
+    /// projection as wide as the cone. Both are Vulkan clip spaces (depth 0..1, Y down),
+    /// so a shadow map's row 0 is at the top, as an image's.
+    pub fn shadow_view_projection(&self, bounds: &Aabb) -> Option<Mat4> {
+        if !self.shadows {
+            return None;
+        }
+        let (center, radius) = (bounds.center(), bounds.radius().max(1e-4));
+        let up_for = |d: Vec3| {
+            if d.cross(Vec3::Y).length_squared() > 1e-6 {
+                Vec3::Y
+            } else {
+                Vec3::Z
+            }
+        };
+        match self.kind {
+            LightKind::Point { .. } => None,
+            LightKind::Directional { direction } => {
+                let d = direction.normalize();
+                let eye = center - d * (2.0 * radius);
+                let view = glam::camera::rh::view::look_at_mat4(eye, center, up_for(d));
+                let projection = glam::camera::rh::proj::vulkan::orthographic(
+                    -radius,
+                    radius,
+                    -radius,
+                    radius,
+                    radius,
+                    3.0 * radius,
+                );
+                Some(projection * view)
+            }
+            LightKind::Spot {
+                position,
+                direction,
+                cutoff_degrees,
+                ..
+            } => {
+                let d = direction.normalize();
+                let distance = (center - position).length();
+                let far = distance + radius;
+                let near = (distance - radius).max(far * 1e-3);
+                let view = glam::camera::rh::view::look_at_mat4(position, position + d, up_for(d));
+                let fov = (2.0 * cutoff_degrees).min(170.0).to_radians();
+                Some(glam::camera::rh::proj::vulkan::perspective(fov, 1.0, near, far) * view)
+            }
         }
     }
 
@@ -105,6 +162,12 @@ impl Light {
         }
         if self.color.min_element() < 0.0 || self.intensity < 0.0 {
             return Err("light colour and intensity must not be negative".into());
+        }
+        if self.shadows && matches!(self.kind, LightKind::Point { .. }) {
+            return Err(
+                "point lights cast no shadows here (that would take a cube map); use a spot light"
+                    .into(),
+            );
         }
         if k0 < 0.0 || k1 < 0.0 || k2 < 0.0 || k0 + k1 + k2 <= 0.0 {
             return Err(format!(

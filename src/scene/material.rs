@@ -7,6 +7,8 @@ use std::str::FromStr;
 
 use glam::Vec3;
 
+use super::texture::TextureMap;
+
 /// A reflection model. The discriminant is the `MODEL` specialization constant of
 /// the shaders (`MODEL_*` in `shaders/include/brdf.glsl`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -33,10 +35,13 @@ pub enum Brdf {
     Ward = 9,
     /// Ideal mirror reflection of the environment.
     Mirror = 10,
+    /// A dielectric that reflects and refracts the environment (Snell's law), weighted
+    /// by the Fresnel equation.
+    Glass = 11,
 }
 
 /// Every model, in the order `--brdf list` shows them.
-pub const ALL_BRDFS: [Brdf; 11] = [
+pub const ALL_BRDFS: [Brdf; 12] = [
     Brdf::Lambert,
     Brdf::Phong,
     Brdf::BlinnPhong,
@@ -48,6 +53,7 @@ pub const ALL_BRDFS: [Brdf; 11] = [
     Brdf::AnisoGgx,
     Brdf::Ward,
     Brdf::Mirror,
+    Brdf::Glass,
 ];
 
 /// How a model's reflected light is summed over the lights.
@@ -57,8 +63,8 @@ pub enum Family {
     Classic,
     /// A BRDF: L = ka·La + Σ att·Lj ⊙ f_r(s, v)·max(n·s, 0). Lambert's f_r is ρ/π.
     Physical,
-    /// No light sources: L = ka·La + ks ⊙ environment(reflect(−v, n)).
-    Mirror,
+    /// No light sources: the environment seen along reflected (and refracted) rays.
+    Environment,
 }
 
 /// A material parameter: its scene-file key and what it means.
@@ -86,6 +92,8 @@ pub enum Param {
     AlphaX,
     /// α along the bitangent.
     AlphaY,
+    /// Relative index of refraction.
+    Ior,
 }
 
 impl Param {
@@ -103,6 +111,7 @@ impl Param {
             Param::F0 => "f0",
             Param::AlphaX => "alpha_x",
             Param::AlphaY => "alpha_y",
+            Param::Ior => "ior",
         }
     }
 
@@ -120,6 +129,9 @@ impl Param {
             Param::F0 => "dielectric reflectance at normal incidence, [0, 1]; default 0.04",
             Param::AlphaX => "α along the tangent (increasing u), (0, 1]",
             Param::AlphaY => "α along the bitangent (increasing v), (0, 1]",
+            Param::Ior => {
+                "η, index of refraction relative to the surroundings, [1, 4]; default 1.5"
+            }
         }
     }
 
@@ -131,7 +143,7 @@ impl Param {
     }
 
     /// Every parameter, for parsing.
-    pub const ALL: [Param; 11] = [
+    pub const ALL: [Param; 12] = [
         Param::Ambient,
         Param::Diffuse,
         Param::BaseColor,
@@ -143,6 +155,7 @@ impl Param {
         Param::F0,
         Param::AlphaX,
         Param::AlphaY,
+        Param::Ior,
     ];
 }
 
@@ -161,6 +174,7 @@ impl Brdf {
             Brdf::AnisoGgx => "aniso-ggx",
             Brdf::Ward => "ward",
             Brdf::Mirror => "mirror",
+            Brdf::Glass => "glass",
         }
     }
 
@@ -193,6 +207,9 @@ impl Brdf {
             Brdf::AnisoGgx => "anisotropic GGX: αx along the tangent, αy along the bitangent",
             Brdf::Ward => "Ward's anisotropic Gaussian lobe",
             Brdf::Mirror => "ideal mirror: the reflected view ray sees the environment",
+            Brdf::Glass => {
+                "glass: F·E(reflected ray) + (1 − F)·E(refracted ray), Snell's law with η"
+            }
         }
     }
 
@@ -200,7 +217,7 @@ impl Brdf {
     pub fn family(self) -> Family {
         match self {
             Brdf::Phong | Brdf::BlinnPhong => Family::Classic,
-            Brdf::Mirror => Family::Mirror,
+            Brdf::Mirror | Brdf::Glass => Family::Environment,
             _ => Family::Physical,
         }
     }
@@ -220,6 +237,7 @@ impl Brdf {
             Brdf::AnisoGgx => &[Ambient, BaseColor, Metallic, AlphaX, AlphaY, F0],
             Brdf::Ward => &[Ambient, Diffuse, Specular, AlphaX, AlphaY],
             Brdf::Mirror => &[Ambient, Specular],
+            Brdf::Glass => &[Ambient, Specular, Ior],
         }
     }
 
@@ -329,6 +347,26 @@ impl FromStr for ParamValue {
     }
 }
 
+/// How a texture's colour Ct joins the colour Cm the lighting gives: the lecture's
+/// Cf = F2(Cm, Ct), with OpenGL's texture environment modes. The discriminant is the
+/// `TEXTURE_BLEND_*` constant of the shaders.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum TextureBlend {
+    /// Cf = Cm ⊙ Ct, αf = αm·αt (GL_MODULATE).
+    #[default]
+    Modulate = 0,
+    /// Cf = Ct, αf = αt: the texture alone, unlit (GL_REPLACE).
+    Replace = 1,
+    /// Cf = Cm·(1 − αt) + Ct·αt, αf = αm: the texture painted on by its alpha (GL_DECAL).
+    Decal = 2,
+    /// The texture colours the ambient and diffuse light but not the highlight:
+    /// Cf = (ambient + diffuse) ⊙ Ct + specular, αf = αm·αt (GL_SEPARATE_SPECULAR_COLOR;
+    /// an albedo map).
+    Albedo = 3,
+}
+
+named!(TextureBlend, "texture blend", Modulate => "modulate", Replace => "replace", Decal => "decal", Albedo => "albedo");
+
 /// A surface: its reflection model, where it is evaluated, and the parameters. Every
 /// field has a value; each model reads only those `Brdf::params` names.
 #[derive(Debug, Clone, PartialEq)]
@@ -359,6 +397,17 @@ pub struct Material {
     pub alpha_x: f32,
     /// α along the bitangent.
     pub alpha_y: f32,
+    /// Relative index of refraction of the glass model.
+    pub ior: f32,
+    /// αm: 1 opaque, 0 invisible; the fragment is laid over what is behind it by its
+    /// alpha (the over operator).
+    pub opacity: f32,
+    /// A colour texture (sRGB), joined with the lit colour by `blend`.
+    pub diffuse_map: Option<TextureMap>,
+    /// A texture (sRGB) that scales the specular reflectance ks.
+    pub specular_map: Option<TextureMap>,
+    /// How `diffuse_map` joins the lit colour.
+    pub blend: TextureBlend,
 }
 
 impl Default for Material {
@@ -379,7 +428,11 @@ impl Material {
             shading: Shading::Phong,
             ambient: clay,
             diffuse: clay,
-            specular: Vec3::splat(if brdf == Brdf::Mirror { 1.0 } else { 0.35 }),
+            specular: Vec3::splat(if brdf.family() == Family::Environment {
+                1.0
+            } else {
+                0.35
+            }),
             shininess: 48.0,
             sigma: 0.3,
             roughness: 0.4,
@@ -387,7 +440,21 @@ impl Material {
             f0: 0.04,
             alpha_x: 0.3,
             alpha_y: 0.08,
+            ior: 1.5,
+            opacity: 1.0,
+            diffuse_map: None,
+            specular_map: None,
+            blend: TextureBlend::Modulate,
         }
+    }
+
+    /// True when the material can let what is behind it show through.
+    pub fn is_transparent(&self) -> bool {
+        self.opacity < 1.0
+            || self
+                .diffuse_map
+                .as_ref()
+                .is_some_and(|m| m.texture.has_transparency() && self.blend != TextureBlend::Decal)
     }
 
     /// Sets parameter `key`, which must be one of the model's.
@@ -429,7 +496,8 @@ impl Material {
                 Param::Metallic => &mut self.metallic,
                 Param::F0 => &mut self.f0,
                 Param::AlphaX => &mut self.alpha_x,
-                _ => &mut self.alpha_y,
+                Param::AlphaY => &mut self.alpha_y,
+                _ => &mut self.ior,
             } = x;
         }
         Ok(())
@@ -455,6 +523,8 @@ impl Material {
             ("f0", self.f0, 0.0, 1.0),
             ("alpha_x", self.alpha_x, 0.0, 1.0),
             ("alpha_y", self.alpha_y, 0.0, 1.0),
+            ("ior", self.ior, 1.0, 4.0),
+            ("opacity", self.opacity, 0.0, 1.0),
         ];
         for (key, value, min, max) in ranges {
             if !(value.is_finite() && (min..=max).contains(&value)) {

@@ -2,6 +2,36 @@
 //! image settings. Built from a scene file, from a single mesh, or from the embedded
 //! default scene.
 
+/// Gives a fieldless enum its names: `ALL`, `name()`, `FromStr` (with an error that
+/// lists the names) and `Display`.
+macro_rules! named {
+    ($type:ident, $what:literal, $($variant:ident => $name:literal),+ $(,)?) => {
+        impl $type {
+            /// Every value, for parsing and listing.
+            pub const ALL: &'static [$type] = &[$($type::$variant),+];
+
+            /// The name in scene files and on the command line.
+            pub fn name(self) -> &'static str {
+                match self { $($type::$variant => $name),+ }
+            }
+        }
+
+        impl ::std::str::FromStr for $type {
+            type Err = String;
+
+            fn from_str(s: &str) -> std::result::Result<Self, String> {
+                $crate::scene::material::by_name($type::ALL, $type::name, s, $what)
+            }
+        }
+
+        impl ::std::fmt::Display for $type {
+            fn fmt(&self, f: &mut ::std::fmt::Formatter<'_>) -> ::std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+    };
+}
+
 pub mod camera;
 pub mod environment;
 mod file;
@@ -11,20 +41,26 @@ pub mod mesh;
 pub mod normals;
 pub mod obj;
 pub mod shapes;
+pub mod texture;
 
+use std::cell::RefCell;
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
 
 pub use camera::Camera;
-pub use environment::{Background, Sky};
-use file::MeshRef;
+pub use environment::{Background, EnvironmentMap, Sky};
+use file::{MeshPart, MeshRef, Sources};
 pub use light::{Attenuation, Light, LightKind, MAX_LIGHTS};
-pub use material::{ALL_BRDFS, ALL_SHADINGS, Brdf, Family, Material, Param, ParamValue, Shading};
+pub use material::{
+    ALL_BRDFS, ALL_SHADINGS, Brdf, Family, Material, Param, ParamValue, Shading, TextureBlend,
+};
 pub use mesh::{Aabb, Mesh, MeshError, Vertex};
 pub use normals::Normals;
 pub use shapes::Shape;
+pub use texture::{ColorSpace, Filter, Sampling, Texture, TextureMap, Wrap};
 
 use crate::error::{Error, Result};
 
@@ -104,7 +140,7 @@ impl std::str::FromStr for Component {
 }
 
 /// Size, background, antialiasing, exposure and content of the rendered image.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ImageSettings {
     /// Width in pixels.
     pub width: u32,
@@ -118,6 +154,13 @@ pub struct ImageSettings {
     pub exposure: f32,
     /// The full picture, one lighting term, or a debug view.
     pub component: Component,
+    /// An image shown behind the objects instead of the environment, stretched over
+    /// the frame (mirrors still reflect the environment).
+    pub backdrop: Option<Arc<Texture>>,
+    /// Whether the triangles' edges are drawn over the picture.
+    pub wireframe: bool,
+    /// Width and height of each light's shadow map, in texels.
+    pub shadow_map_size: u32,
 }
 
 impl Default for ImageSettings {
@@ -129,6 +172,9 @@ impl Default for ImageSettings {
             msaa: 4,
             exposure: 1.0,
             component: Component::All,
+            backdrop: None,
+            wireframe: false,
+            shadow_map_size: 2048,
         }
     }
 }
@@ -175,19 +221,29 @@ impl Scene {
     /// The embedded default scene: the lecture's metallic bunny (the Stanford bunny in
     /// gold, Cook-Torrance, per fragment) under three lights, 1280×720.
     pub fn default_scene() -> Result<Scene> {
-        file::parse_scene(
-            DEFAULT_SCENE_TOML,
-            Path::new(DEFAULT_SCENE_NAME),
-            &|source| match source {
-                MeshRef::File("bunny.obj") => obj::parse_obj(BUNNY_OBJ, Path::new("bunny.obj")),
-                other => Err(Error::InvalidScene(format!(
-                    "the default scene names `{other}`, which is not embedded"
-                ))),
-            },
-        )
+        let read_mesh = |source: &MeshRef<'_>| match source {
+            MeshRef::File("bunny.obj") => Ok(vec![MeshPart {
+                name: "bunny".into(),
+                mesh: obj::parse_obj(BUNNY_OBJ, Path::new("bunny.obj"))?,
+                material: None,
+            }]),
+            other => Err(Error::InvalidScene(format!(
+                "the default scene names `{other}`, which is not embedded"
+            ))),
+        };
+        let read_texture = |name: &str, _| -> Result<Arc<Texture>> {
+            Err(Error::InvalidScene(format!(
+                "the default scene names the image `{name}`, which is not embedded"
+            )))
+        };
+        let sources = Sources {
+            read_mesh: &read_mesh,
+            read_texture: &read_texture,
+        };
+        file::parse_scene(DEFAULT_SCENE_TOML, Path::new(DEFAULT_SCENE_NAME), &sources)
     }
 
-    /// Reads a scene file; mesh files are found relative to it.
+    /// Reads a scene file; mesh and image files are found relative to it.
     pub fn load(path: impl AsRef<Path>) -> Result<Scene> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
@@ -195,17 +251,68 @@ impl Scene {
     }
 
     /// Parses scene-file text as if read from `path`, which names it in errors and
-    /// anchors relative mesh paths.
+    /// anchors relative mesh and image paths.
     pub fn from_toml(text: &str, path: impl AsRef<Path>) -> Result<Scene> {
         let path = path.as_ref();
         let base = path.parent().unwrap_or(Path::new("."));
-        file::parse_scene(text, path, &|source| match source {
-            MeshRef::File(file) => obj::load_obj(&base.join(file)),
-            MeshRef::Shape(spec) => shape_mesh(spec).map_err(|message| Error::SceneFile {
-                path: path.to_owned(),
-                message,
-            }),
-        })
+        let read_mesh = |source: &MeshRef<'_>| match source {
+            MeshRef::File(file) => mesh_parts(&base.join(file)),
+            MeshRef::Shape(spec) => Ok(vec![MeshPart {
+                name: spec.to_string(),
+                mesh: shape_mesh(spec).map_err(|message| Error::SceneFile {
+                    path: path.to_owned(),
+                    message,
+                })?,
+                material: None,
+            }]),
+        };
+        // A file named twice is loaded once.
+        let textures: RefCell<HashMap<(PathBuf, ColorSpace), Arc<Texture>>> = RefCell::default();
+        let read_texture = |name: &str, space: ColorSpace| -> Result<Arc<Texture>> {
+            let file = base.join(name);
+            if let Some(t) = textures.borrow().get(&(file.clone(), space)) {
+                return Ok(Arc::clone(t));
+            }
+            let texture = Arc::new(Texture::load(&file, space)?);
+            textures
+                .borrow_mut()
+                .insert((file, space), Arc::clone(&texture));
+            Ok(texture)
+        };
+        let sources = Sources {
+            read_mesh: &read_mesh,
+            read_texture: &read_texture,
+        };
+        file::parse_scene(text, path, &sources)
+    }
+
+    /// This scene with its objects replaced by what `spec` names: a shape, in the
+    /// scene's first material, or an OBJ file's objects, in the materials of its MTL
+    /// library (the scene's first where it has none). Framed anew unless the scene sets
+    /// a camera.
+    pub fn with_mesh_file(self, spec: &str) -> Result<Scene> {
+        if Shape::parse(spec).map_err(Error::InvalidSetting)?.is_some() {
+            return Ok(self.with_mesh(spec, load_mesh(spec)?));
+        }
+        let parts = mesh_parts(Path::new(spec))?;
+        let mut scene = self.with_mesh(spec, Mesh::default());
+        scene.objects.clear();
+        for part in parts {
+            let material = match part.material {
+                Some(m) => {
+                    scene.materials.push(m);
+                    scene.materials.len() - 1
+                }
+                None => 0,
+            };
+            scene.objects.push(SceneObject {
+                name: part.name,
+                mesh: Arc::new(part.mesh),
+                transform: Mat4::IDENTITY,
+                material,
+            });
+        }
+        Ok(scene)
     }
 
     /// This scene with its objects replaced by `mesh` alone, in the first material,
@@ -269,11 +376,17 @@ impl Scene {
         let ImageSettings {
             width,
             height,
-            background,
+            ref background,
             msaa,
             exposure,
-            component: _,
+            shadow_map_size,
+            ..
         } = self.image;
+        if !(16..=8192).contains(&shadow_map_size) {
+            return invalid(format!(
+                "shadow_map_size must be in 16..=8192, not {shadow_map_size}"
+            ));
+        }
         if width == 0 || height == 0 {
             return Err(Error::ImageSize {
                 width,
@@ -345,13 +458,27 @@ impl Scene {
 }
 
 /// Loads what `--mesh` or a scene's `shape` names: a procedural shape
-/// (`sphere:stacks=32`) or an OBJ file.
+/// (`sphere:stacks=32`) or an OBJ file (all its objects merged, without materials).
 pub fn load_mesh(spec: &str) -> Result<Mesh> {
     match Shape::parse(spec) {
         Ok(Some(shape)) => Ok(shape.mesh()),
         Ok(None) => obj::load_obj(&PathBuf::from(spec)),
         Err(message) => Err(Error::InvalidSetting(message)),
     }
+}
+
+/// The objects of an OBJ file, each with the material its MTL library gives it.
+fn mesh_parts(file: &Path) -> Result<Vec<MeshPart>> {
+    let model = obj::load_obj_model(file)?;
+    Ok(model
+        .parts
+        .into_iter()
+        .map(|part| MeshPart {
+            name: format!("{}/{}", file.display(), part.name),
+            mesh: part.mesh,
+            material: part.material.map(|i| model.materials[i].clone()),
+        })
+        .collect())
 }
 
 fn shape_mesh(spec: &str) -> std::result::Result<Mesh, String> {

@@ -38,9 +38,15 @@ impl FromStr for Normals {
             "smooth" => Ok(Normals::Smooth),
             "faces" => Ok(Normals::Faces),
             _ => match s.strip_prefix("crease=").map(str::parse::<f32>) {
-                Some(Ok(degrees)) if (0.0..=180.0).contains(&degrees) => Ok(Normals::Crease(degrees)),
-                Some(_) => Err(format!("`{s}`: the crease angle must be in 0..=180 degrees")),
-                None => Err(format!("unknown normals `{s}`; use given, smooth, faces or crease=DEGREES")),
+                Some(Ok(degrees)) if (0.0..=180.0).contains(&degrees) => {
+                    Ok(Normals::Crease(degrees))
+                }
+                Some(_) => Err(format!(
+                    "`{s}`: the crease angle must be in 0..=180 degrees"
+                )),
+                None => Err(format!(
+                    "unknown normals `{s}`; use given, smooth, faces or crease=DEGREES"
+                )),
             },
         }
     }
@@ -79,7 +85,9 @@ impl Mesh {
             .iter()
             .map(|v| {
                 let next = positions.len();
-                *positions.entry(v.position.map(f32::to_bits)).or_insert(next)
+                *positions
+                    .entry(v.position.map(f32::to_bits))
+                    .or_insert(next)
             })
             .collect();
         let triangles: Vec<[usize; 3]> = self
@@ -99,14 +107,19 @@ impl Mesh {
         for (face, t) in triangles.iter().enumerate() {
             for k in 0..3 {
                 let p = |j: usize| Vec3::from(self.vertices[t[(k + j) % 3]].position);
-                let (e1, e2) = ((p(1) - p(0)).normalize_or_zero(), (p(2) - p(0)).normalize_or_zero());
+                let (e1, e2) = (
+                    (p(1) - p(0)).normalize_or_zero(),
+                    (p(2) - p(0)).normalize_or_zero(),
+                );
                 faces_at[position_of[t[k]]].push((face, e1.dot(e2).clamp(-1.0, 1.0).acos()));
             }
         }
 
         let mut vertices = Vec::with_capacity(self.vertices.len());
         let mut indices = Vec::with_capacity(self.indices.len());
-        let mut shared: HashMap<([u32; 3], [u32; 2], [u32; 3]), u32> = HashMap::new();
+        // Position, texture coordinates and normal, bit for bit.
+        type Key = ([u32; 3], [u32; 2], [u32; 3]);
+        let mut shared: HashMap<Key, u32> = HashMap::new();
         for (face, t) in triangles.iter().enumerate() {
             for &i in t {
                 let own = unit[face];

@@ -1,25 +1,170 @@
-//! Wavefront OBJ loading through tobj: polygons triangulated, one index per vertex,
-//! every object of the file merged into one mesh.
+//! Wavefront OBJ loading through tobj: polygons triangulated, one index per vertex;
+//! with their MTL materials (Ka, Kd, Ks, Ns, d, map_Kd, map_Ks) and textures.
 
-use std::path::Path;
+use std::cell::RefCell;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-use super::mesh::{Mesh, Vertex};
+use glam::Vec3;
+
+use super::material::{Brdf, Material, TextureBlend};
+use super::mesh::{Mesh, MeshError, Vertex};
 use super::normals::Normals;
+use super::texture::{ColorSpace, Sampling, Texture, TextureMap};
 use crate::error::{Error, Result};
 
-/// Loads the OBJ file at `path`.
+/// An OBJ file: its objects (one per material they use) and the materials of its MTL
+/// libraries.
+#[derive(Debug, Clone)]
+pub struct ObjModel {
+    /// The meshes, each drawn with one material.
+    pub parts: Vec<ObjPart>,
+    /// The materials the parts refer to.
+    pub materials: Vec<Material>,
+}
+
+/// One object of an OBJ file, or the part of one that uses one material.
+#[derive(Debug, Clone)]
+pub struct ObjPart {
+    /// The object's name in the file.
+    pub name: String,
+    /// Its triangles.
+    pub mesh: Mesh,
+    /// Index into [`ObjModel::materials`], if the file gives it one.
+    pub material: Option<usize>,
+}
+
+/// Loads the OBJ file at `path` as one mesh, without its materials.
 pub fn load_obj(path: &Path) -> Result<Mesh> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     parse_obj(&bytes, path)
 }
 
-/// Parses OBJ text; `path` names it in errors. Material libraries are not read here.
-///
-/// Normals come from the file when every vertex has one, else they are computed
-/// (smooth, see [`Normals::Smooth`]); tangents are derived from
-/// the texture coordinates ([`Mesh::compute_tangents`]). OBJ texture coordinates have
-/// v pointing up; they are flipped to Vulkan's v-down convention.
+/// Parses OBJ text into one mesh, all objects merged; `path` names it in errors.
+/// Material libraries are not read.
 pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
+    let parts = parse_parts(bytes, path, &|_| Ok((Vec::new(), HashMap::new())))?;
+    let mut mesh = Mesh::default();
+    for (part, _) in &parts {
+        mesh.append(&part.mesh);
+    }
+    Ok(mesh)
+}
+
+/// Loads the OBJ file at `path` with the materials of its MTL libraries and their
+/// textures (paths relative to the file that names them). A missing library or
+/// texture is an error that names it.
+pub fn load_obj_model(path: &Path) -> Result<ObjModel> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    // tobj reports a failed library as OpenFileFailed alone: keep the real error.
+    let failure: RefCell<Option<Error>> = RefCell::new(None);
+    let libraries: RefCell<Vec<PathBuf>> = RefCell::new(Vec::new());
+    let parts = parse_parts(&bytes, path, &|library| {
+        let file = dir.join(library);
+        libraries.borrow_mut().push(file.clone());
+        let result = std::fs::read(&file)
+            .map_err(|e| Error::Obj {
+                path: path.to_owned(),
+                message: format!("cannot read its material library {}: {e}", file.display()),
+            })
+            .and_then(|text| {
+                tobj::load_mtl_buf(&mut text.as_slice()).map_err(|e| Error::Obj {
+                    path: file.clone(),
+                    message: format!("not a valid MTL file: {e}"),
+                })
+            });
+        result.map_err(|e| {
+            failure.borrow_mut().replace(e);
+            tobj::LoadError::OpenFileFailed
+        })
+    });
+    if let Some(error) = failure.into_inner() {
+        return Err(error);
+    }
+    let (parts, materials) = parts_and_materials(parts?, &libraries.into_inner(), dir)?;
+    Ok(ObjModel { parts, materials })
+}
+
+/// The parts with their tobj materials converted; `libraries` are the MTL files read,
+/// whose folders texture paths are relative to.
+fn parts_and_materials(
+    parts: Vec<(ObjPart, Option<tobj::Material>)>,
+    libraries: &[PathBuf],
+    dir: &Path,
+) -> Result<(Vec<ObjPart>, Vec<Material>)> {
+    let texture_dir = libraries
+        .first()
+        .and_then(|l| l.parent())
+        .unwrap_or(dir)
+        .to_owned();
+    let mut textures: HashMap<PathBuf, Arc<Texture>> = HashMap::new();
+    let mut materials: Vec<Material> = Vec::new();
+    let mut names: Vec<String> = Vec::new();
+    let mut result = Vec::with_capacity(parts.len());
+    for (mut part, mtl) in parts {
+        if let Some(mtl) = mtl {
+            let index = match names.iter().position(|n| *n == mtl.name) {
+                Some(i) => i,
+                None => {
+                    materials.push(convert_material(&mtl, &texture_dir, &mut textures)?);
+                    names.push(mtl.name.clone());
+                    materials.len() - 1
+                }
+            };
+            part.material = Some(index);
+        }
+        result.push(part);
+    }
+    Ok((result, materials))
+}
+
+/// An MTL material as a classic Blinn-Phong material (the model of the OpenGL era the
+/// format comes from): Ka → ambient (Kd when absent), Kd → diffuse, Ks → specular,
+/// Ns → shininess, d → opacity, map_Kd → a diffuse map that scales Kd (the format's
+/// meaning, `albedo`), map_Ks → a specular map.
+fn convert_material(
+    mtl: &tobj::Material,
+    dir: &Path,
+    textures: &mut HashMap<PathBuf, Arc<Texture>>,
+) -> Result<Material> {
+    let mut m = Material::new(mtl.name.clone(), Brdf::BlinnPhong);
+    m.diffuse = Vec3::from(mtl.diffuse.unwrap_or([0.8; 3]));
+    m.ambient = mtl.ambient.map(Vec3::from).unwrap_or(m.diffuse);
+    m.specular = Vec3::from(mtl.specular.unwrap_or([0.0; 3]));
+    m.shininess = mtl.shininess.unwrap_or(0.0);
+    m.opacity = mtl.dissolve.unwrap_or(1.0).clamp(0.0, 1.0);
+    let mut map = |name: &Option<String>| -> Result<Option<TextureMap>> {
+        let Some(name) = name else { return Ok(None) };
+        // Options such as `-bm 1` may come first; the file name is the last word.
+        let file = dir.join(name.split_whitespace().last().unwrap_or(name));
+        let texture = match textures.get(&file) {
+            Some(t) => Arc::clone(t),
+            None => {
+                let t = Arc::new(Texture::load(&file, ColorSpace::Srgb)?);
+                textures.insert(file, Arc::clone(&t));
+                t
+            }
+        };
+        Ok(Some(TextureMap {
+            texture,
+            sampling: Sampling::default(),
+        }))
+    };
+    m.diffuse_map = map(&mtl.diffuse_texture)?;
+    m.specular_map = map(&mtl.specular_texture)?;
+    m.blend = TextureBlend::Albedo;
+    m.check().map_err(Error::InvalidScene)?;
+    Ok(m)
+}
+
+/// The objects of an OBJ file, with the tobj material each uses.
+fn parse_parts(
+    bytes: &[u8],
+    path: &Path,
+    read_library: &dyn Fn(&Path) -> tobj::MTLLoadResult,
+) -> Result<Vec<(ObjPart, Option<tobj::Material>)>> {
     let obj_error = |message: String| Error::Obj {
         path: path.to_owned(),
         message,
@@ -33,53 +178,78 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
         single_index: true,
         ..tobj::LoadOptions::default()
     };
-    let (models, _materials) = tobj::load_obj_buf(&mut text.as_bytes(), &options, |_| {
-        Err(tobj::LoadError::OpenFileFailed)
-    })
-    .map_err(|e| obj_error(describe(e, text)))?;
+    let (models, materials) =
+        tobj::load_obj_buf(&mut text.as_bytes(), &options, |p| read_library(p))
+            .map_err(|e| obj_error(describe(e, text)))?;
+    let materials = materials.unwrap_or_default();
 
-    let mut mesh = Mesh::default();
-    let mut all_have_normals = true;
-    for model in &models {
-        let m = &model.mesh;
-        let base = mesh.vertices.len() as u32;
-        let count = m.positions.len() / 3;
-        let has_normals = m.normals.len() == m.positions.len();
-        let has_uvs = m.texcoords.len() / 2 == count;
-        all_have_normals &= has_normals;
-        for i in 0..count {
-            mesh.vertices.push(Vertex {
-                position: [
-                    m.positions[3 * i],
-                    m.positions[3 * i + 1],
-                    m.positions[3 * i + 2],
-                ],
-                normal: if has_normals {
-                    [m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]]
-                } else {
-                    [0.0; 3]
-                },
-                uv: if has_uvs {
-                    [m.texcoords[2 * i], 1.0 - m.texcoords[2 * i + 1]]
-                } else {
-                    [0.0; 2]
-                },
-                tangent: [0.0; 4],
-            });
-        }
-        mesh.indices.extend(m.indices.iter().map(|&i| base + i));
-    }
-    mesh.validate().map_err(|error| Error::Mesh {
+    let mesh_error = |error| Error::Mesh {
         source_name: path.display().to_string(),
         error,
-    })?;
-    if all_have_normals {
-        for v in &mut mesh.vertices {
-            v.normal = glam::Vec3::from(v.normal)
-                .try_normalize()
-                .unwrap_or(glam::Vec3::Y)
-                .to_array();
+    };
+    let mut parts = Vec::with_capacity(models.len());
+    for model in &models {
+        if model.mesh.indices.is_empty() {
+            continue;
         }
+        let mesh = model_mesh(&model.mesh).map_err(mesh_error)?;
+        let material = model
+            .mesh
+            .material_id
+            .and_then(|i| materials.get(i))
+            .cloned();
+        parts.push((
+            ObjPart {
+                name: model.name.clone(),
+                mesh,
+                material: None,
+            },
+            material,
+        ));
+    }
+    if parts.is_empty() {
+        return Err(mesh_error(MeshError::Empty));
+    }
+    Ok(parts)
+}
+
+/// One tobj mesh as ours. Normals come from the file when every vertex has one, else
+/// they are computed (smooth, see [`Normals::Smooth`]); tangents are derived from the
+/// texture coordinates ([`Mesh::compute_tangents`]). OBJ texture coordinates have v
+/// pointing up; they are flipped to Vulkan's v-down convention.
+fn model_mesh(m: &tobj::Mesh) -> std::result::Result<Mesh, MeshError> {
+    let count = m.positions.len() / 3;
+    let has_normals = m.normals.len() == m.positions.len();
+    let has_uvs = m.texcoords.len() / 2 == count;
+    let vertices = (0..count)
+        .map(|i| Vertex {
+            position: [
+                m.positions[3 * i],
+                m.positions[3 * i + 1],
+                m.positions[3 * i + 2],
+            ],
+            normal: if has_normals {
+                Vec3::new(m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2])
+                    .try_normalize()
+                    .unwrap_or(Vec3::Y)
+                    .to_array()
+            } else {
+                [0.0; 3]
+            },
+            uv: if has_uvs {
+                [m.texcoords[2 * i], 1.0 - m.texcoords[2 * i + 1]]
+            } else {
+                [0.0; 2]
+            },
+            tangent: [0.0; 4],
+        })
+        .collect();
+    let mut mesh = Mesh {
+        vertices,
+        indices: m.indices.clone(),
+    };
+    mesh.validate()?;
+    if has_normals {
         mesh.compute_tangents();
     } else {
         // Also derives the tangents.

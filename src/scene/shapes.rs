@@ -116,8 +116,18 @@ impl Shape {
             Shape::Plane { size, segments } => plane(size, segments),
             Shape::Cube { size } => cube(size),
             Shape::Icosphere { subdivisions } => icosphere(subdivisions),
-            Shape::Torus { major, minor, rings, sides } => torus(major, minor, rings, sides),
-            Shape::Cylinder { radius, height, segments, caps } => cylinder(radius, height, segments, caps),
+            Shape::Torus {
+                major,
+                minor,
+                rings,
+                sides,
+            } => torus(major, minor, rings, sides),
+            Shape::Cylinder {
+                radius,
+                height,
+                segments,
+                caps,
+            } => cylinder(radius, height, segments, caps),
         }
     }
 }
@@ -249,7 +259,11 @@ fn turn(u: f32) -> f32 {
 /// above with −Z up the image, v grows down it as texture rows do.
 fn plane(size: f32, segments: u32) -> Mesh {
     grid(segments, segments, |u, v| {
-        (Vec3::new((u - 0.5) * size, 0.0, (v - 0.5) * size), Vec3::Y, Vec3::X)
+        (
+            Vec3::new((u - 0.5) * size, 0.0, (v - 0.5) * size),
+            Vec3::Y,
+            Vec3::X,
+        )
     })
 }
 
@@ -261,7 +275,11 @@ fn plane(size: f32, segments: u32) -> Mesh {
 fn uv_sphere(stacks: u32, slices: u32) -> Mesh {
     grid(slices, stacks, |u, v| {
         let (theta, phi) = (PI * v, turn(u));
-        let p = Vec3::new(theta.sin() * phi.sin(), theta.cos(), theta.sin() * phi.cos());
+        let p = Vec3::new(
+            theta.sin() * phi.sin(),
+            theta.cos(),
+            theta.sin() * phi.cos(),
+        );
         (p, p, Vec3::new(phi.cos(), 0.0, -phi.sin()))
     })
 }
@@ -294,7 +312,9 @@ fn cube(size: f32) -> Mesh {
     let mut mesh = Mesh::default();
     for (n, a) in faces {
         let b = a.cross(n);
-        let face = grid(1, 1, |u, v| (size * (0.5 * n + (u - 0.5) * a + (v - 0.5) * b), n, a));
+        let face = grid(1, 1, |u, v| {
+            (size * (0.5 * n + (u - 0.5) * a + (v - 0.5) * b), n, a)
+        });
         mesh.append(&face);
     }
     mesh
@@ -307,7 +327,10 @@ fn cylinder(radius: f32, height: f32, segments: u32, caps: bool) -> Mesh {
     let half = height / 2.0;
     let around = |u: f32| {
         let phi = turn(u);
-        (Vec3::new(phi.sin(), 0.0, phi.cos()), Vec3::new(phi.cos(), 0.0, -phi.sin()))
+        (
+            Vec3::new(phi.sin(), 0.0, phi.cos()),
+            Vec3::new(phi.cos(), 0.0, -phi.sin()),
+        )
     };
     let mut mesh = grid(segments, 1, |u, v| {
         let (out, east) = around(u);
@@ -318,7 +341,11 @@ fn cylinder(radius: f32, height: f32, segments: u32, caps: bool) -> Mesh {
             // Both caps run eastwards with u, at the side's very angles so the rims'
             // positions match the side's bit for bit; v runs out to the rim on the top
             // cap and in from it on the bottom one, which turns the bottom one over.
-            let (y, normal) = if top { (half, Vec3::Y) } else { (-half, Vec3::NEG_Y) };
+            let (y, normal) = if top {
+                (half, Vec3::Y)
+            } else {
+                (-half, Vec3::NEG_Y)
+            };
             let mut cap = grid(segments, 1, |u, v| {
                 let (out, east) = around(u);
                 let reach = if top { v } else { 1.0 - v };
@@ -326,7 +353,10 @@ fn cylinder(radius: f32, height: f32, segments: u32, caps: bool) -> Mesh {
             });
             // Planar texture coordinates across the cap.
             for vertex in &mut cap.vertices {
-                vertex.uv = [0.5 + 0.5 * vertex.position[0] / radius, 0.5 + 0.5 * vertex.position[2] / radius];
+                vertex.uv = [
+                    0.5 + 0.5 * vertex.position[0] / radius,
+                    0.5 + 0.5 * vertex.position[2] / radius,
+                ];
             }
             set_handedness(&mut cap);
             mesh.append(&cap);
@@ -341,17 +371,42 @@ fn cylinder(radius: f32, height: f32, segments: u32, caps: bool) -> Mesh {
 fn icosphere(subdivisions: u32) -> Mesh {
     let t = (1.0 + 5f32.sqrt()) / 2.0;
     let mut positions: Vec<Vec3> = [
-        (-1.0, t, 0.0), (1.0, t, 0.0), (-1.0, -t, 0.0), (1.0, -t, 0.0),
-        (0.0, -1.0, t), (0.0, 1.0, t), (0.0, -1.0, -t), (0.0, 1.0, -t),
-        (t, 0.0, -1.0), (t, 0.0, 1.0), (-t, 0.0, -1.0), (-t, 0.0, 1.0),
+        (-1.0, t, 0.0),
+        (1.0, t, 0.0),
+        (-1.0, -t, 0.0),
+        (1.0, -t, 0.0),
+        (0.0, -1.0, t),
+        (0.0, 1.0, t),
+        (0.0, -1.0, -t),
+        (0.0, 1.0, -t),
+        (t, 0.0, -1.0),
+        (t, 0.0, 1.0),
+        (-t, 0.0, -1.0),
+        (-t, 0.0, 1.0),
     ]
     .map(|(x, y, z)| Vec3::new(x, y, z).normalize())
     .to_vec();
     let mut triangles: Vec<[usize; 3]> = vec![
-        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11],
-        [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
-        [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9],
-        [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
     ];
     for _ in 0..subdivisions {
         let mut midpoints = std::collections::HashMap::new();
@@ -364,7 +419,11 @@ fn icosphere(subdivisions: u32) -> Mesh {
         triangles = triangles
             .iter()
             .flat_map(|&[a, b, c]| {
-                let (ab, bc, ca) = (midpoint(a, b, &mut positions), midpoint(b, c, &mut positions), midpoint(c, a, &mut positions));
+                let (ab, bc, ca) = (
+                    midpoint(a, b, &mut positions),
+                    midpoint(b, c, &mut positions),
+                    midpoint(c, a, &mut positions),
+                );
                 [[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]
             })
             .collect();
@@ -377,13 +436,22 @@ fn icosphere(subdivisions: u32) -> Mesh {
         let corners = triangle.map(|i| positions[i]);
         let mut us = corners.map(longitude);
         // Across the seam: lift the small u past 1 so the triangle does not span the map.
-        if us.iter().cloned().fold(f32::MIN, f32::max) - us.iter().cloned().fold(f32::MAX, f32::min) > 0.5 {
+        if us.iter().cloned().fold(f32::MIN, f32::max) - us.iter().cloned().fold(f32::MAX, f32::min)
+            > 0.5
+        {
             us = us.map(|u| if u < 0.5 { u + 1.0 } else { u });
         }
-        let others: Vec<f32> = (0..3).filter(|&k| !is_pole(corners[k])).map(|k| us[k]).collect();
+        let others: Vec<f32> = (0..3)
+            .filter(|&k| !is_pole(corners[k]))
+            .map(|k| us[k])
+            .collect();
         for k in 0..3 {
             let p = corners[k];
-            let u = if is_pole(p) { others.iter().sum::<f32>() / others.len() as f32 } else { us[k] };
+            let u = if is_pole(p) {
+                others.iter().sum::<f32>() / others.len() as f32
+            } else {
+                us[k]
+            };
             let v = p.y.clamp(-1.0, 1.0).acos() / PI;
             let key = (p.to_array().map(f32::to_bits), u.to_bits());
             let index = *welded.entry(key).or_insert_with(|| {
@@ -488,14 +556,28 @@ mod tests {
         assert_eq!(mesh.validate(), Ok(()), "{name}");
         for t in mesh.indices.chunks_exact(3) {
             let [a, b, c] = [t[0], t[1], t[2]].map(|i| mesh.vertices[i as usize]);
-            let face = (Vec3::from(b.position) - Vec3::from(a.position)).cross(Vec3::from(c.position) - Vec3::from(a.position));
+            let face = (Vec3::from(b.position) - Vec3::from(a.position))
+                .cross(Vec3::from(c.position) - Vec3::from(a.position));
             let normals = Vec3::from(a.normal) + Vec3::from(b.normal) + Vec3::from(c.normal);
-            assert!(face.dot(normals) > 0.0, "{name}: triangle {t:?} winds against its normals");
+            assert!(
+                face.dot(normals) > 0.0,
+                "{name}: triangle {t:?} winds against its normals"
+            );
         }
         for v in &mesh.vertices {
-            let (n, t) = (Vec3::from(v.normal), Vec3::new(v.tangent[0], v.tangent[1], v.tangent[2]));
-            assert!((n.length() - 1.0).abs() < 1e-4 && (t.length() - 1.0).abs() < 1e-4, "{name}: {v:?}");
-            assert!(n.dot(t).abs() < 1e-4, "{name}: tangent not orthogonal at {:?}", v.position);
+            let (n, t) = (
+                Vec3::from(v.normal),
+                Vec3::new(v.tangent[0], v.tangent[1], v.tangent[2]),
+            );
+            assert!(
+                (n.length() - 1.0).abs() < 1e-4 && (t.length() - 1.0).abs() < 1e-4,
+                "{name}: {v:?}"
+            );
+            assert!(
+                n.dot(t).abs() < 1e-4,
+                "{name}: tangent not orthogonal at {:?}",
+                v.position
+            );
             assert!(v.tangent[3] == 1.0 || v.tangent[3] == -1.0);
         }
     }
@@ -522,15 +604,34 @@ mod tests {
         let cube = Shape::Cube { size: 2.0 }.mesh();
         assert_eq!((cube.vertices.len(), cube.triangle_count()), (24, 12));
         let bounds = cube.bounds().unwrap();
-        assert_eq!((bounds.min, bounds.max), (Vec3::splat(-1.0), Vec3::splat(1.0)));
+        assert_eq!(
+            (bounds.min, bounds.max),
+            (Vec3::splat(-1.0), Vec3::splat(1.0))
+        );
         let ico = Shape::Icosphere { subdivisions: 2 }.mesh();
         assert_eq!(ico.triangle_count(), 20 * 16);
-        assert!(ico.vertices.iter().all(|v| (Vec3::from(v.position).length() - 1.0).abs() < 1e-5));
-        let torus = Shape::Torus { major: 1.0, minor: 0.25, rings: 16, sides: 8 }.mesh();
+        assert!(
+            ico.vertices
+                .iter()
+                .all(|v| (Vec3::from(v.position).length() - 1.0).abs() < 1e-5)
+        );
+        let torus = Shape::Torus {
+            major: 1.0,
+            minor: 0.25,
+            rings: 16,
+            sides: 8,
+        }
+        .mesh();
         assert_eq!(torus.triangle_count(), 2 * 16 * 8);
         let b = torus.bounds().unwrap();
         assert!((b.max.x - 1.25).abs() < 1e-5 && (b.max.y - 0.25).abs() < 1e-5);
-        let cylinder = Shape::Cylinder { radius: 0.5, height: 3.0, segments: 8, caps: true }.mesh();
+        let cylinder = Shape::Cylinder {
+            radius: 0.5,
+            height: 3.0,
+            segments: 8,
+            caps: true,
+        }
+        .mesh();
         // Side 2·8 triangles; each cap a fan of 8 (the centre row collapses).
         assert_eq!(cylinder.triangle_count(), 16 + 8 + 8);
         let b = cylinder.bounds().unwrap();

@@ -62,6 +62,17 @@ pub struct AdapterLimits {
     pub optimal_row_pitch_alignment: u64,
     /// Nanoseconds per timestamp tick.
     pub timestamp_period: f32,
+    /// Largest sampler anisotropy.
+    pub max_sampler_anisotropy: f32,
+}
+
+/// Optional features the renderer uses when the device has them.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct AdapterFeatures {
+    /// Anisotropic texture filtering.
+    pub sampler_anisotropy: bool,
+    /// Polygons drawn as lines (`--wireframe` without the barycentric fallback).
+    pub fill_mode_non_solid: bool,
 }
 
 /// One physical device as the loader reports it.
@@ -92,6 +103,8 @@ pub struct AdapterInfo {
     pub limits: AdapterLimits,
     /// Why the renderer cannot use this device, if it cannot.
     pub unsuitable: Option<String>,
+    /// Optional features it has.
+    pub features: AdapterFeatures,
     pub(crate) handle: vk::PhysicalDevice,
     pub(crate) graphics_queue_family: Option<u32>,
 }
@@ -213,6 +226,7 @@ fn describe(instance: &ash::Instance, index: usize, handle: vk::PhysicalDevice) 
     let mut features2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut features13);
     // SAFETY: as above.
     unsafe { instance.get_physical_device_features2(handle, &mut features2) };
+    let core_features = features2.features;
 
     // SAFETY: as above.
     let families = unsafe { instance.get_physical_device_queue_family_properties(handle) };
@@ -259,8 +273,13 @@ fn describe(instance: &ash::Instance, index: usize, handle: vk::PhysicalDevice) 
             depth_sample_counts: props.limits.framebuffer_depth_sample_counts,
             optimal_row_pitch_alignment: props.limits.optimal_buffer_copy_row_pitch_alignment,
             timestamp_period: props.limits.timestamp_period,
+            max_sampler_anisotropy: props.limits.max_sampler_anisotropy,
         },
         unsuitable,
+        features: AdapterFeatures {
+            sampler_anisotropy: core_features.sampler_anisotropy == vk::TRUE,
+            fill_mode_non_solid: core_features.fill_mode_non_solid == vk::TRUE,
+        },
         handle,
         graphics_queue_family,
     }
@@ -335,8 +354,10 @@ mod tests {
                 depth_sample_counts: vk::SampleCountFlags::TYPE_1,
                 optimal_row_pitch_alignment: 1,
                 timestamp_period: 1.0,
+                max_sampler_anisotropy: 1.0,
             },
             unsuitable: unsuitable.map(str::to_owned),
+            features: AdapterFeatures::default(),
             handle: vk::PhysicalDevice::null(),
             graphics_queue_family: Some(0),
         }

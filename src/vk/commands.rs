@@ -11,7 +11,7 @@ use super::VkResultExt;
 use super::buffer::GpuBuffer;
 use super::context::Context;
 use super::descriptors::DescriptorSet;
-use super::image::GpuImage;
+use super::image::{GpuImage, ImageView};
 use super::pipeline::{GraphicsPipeline, PipelineLayout};
 use crate::error::{Error, Result};
 
@@ -187,11 +187,30 @@ impl ImageState {
                 | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw(),
         ),
     };
-    /// Read by a copy.
+    /// Read by a copy or a blit.
     pub const TRANSFER_SRC: Self = ImageState {
         layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-        stages: vk::PipelineStageFlags2::COPY,
+        stages: vk::PipelineStageFlags2::from_raw(
+            vk::PipelineStageFlags2::COPY.as_raw() | vk::PipelineStageFlags2::BLIT.as_raw(),
+        ),
         access: vk::AccessFlags2::TRANSFER_READ,
+    };
+    /// Written by a copy or a blit.
+    pub const TRANSFER_DST: Self = ImageState {
+        layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+        stages: vk::PipelineStageFlags2::from_raw(
+            vk::PipelineStageFlags2::COPY.as_raw() | vk::PipelineStageFlags2::BLIT.as_raw(),
+        ),
+        access: vk::AccessFlags2::TRANSFER_WRITE,
+    };
+    /// Sampled by vertex and fragment shaders (textures, shadow maps).
+    pub const SHADER_READ: Self = ImageState {
+        layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+        stages: vk::PipelineStageFlags2::from_raw(
+            vk::PipelineStageFlags2::VERTEX_SHADER.as_raw()
+                | vk::PipelineStageFlags2::FRAGMENT_SHADER.as_raw(),
+        ),
+        access: vk::AccessFlags2::SHADER_SAMPLED_READ,
     };
 }
 
@@ -216,6 +235,17 @@ pub struct Recorder<'a> {
 impl Recorder<'_> {
     /// A synchronization2 barrier moving `image` from one state to another.
     pub fn image_barrier(&self, image: &GpuImage, from: ImageState, to: ImageState) {
+        self.image_barrier_range(image, image.full_range(), from, to);
+    }
+
+    /// A synchronization2 barrier on part of `image` (some of its mip levels).
+    pub fn image_barrier_range(
+        &self,
+        image: &GpuImage,
+        range: vk::ImageSubresourceRange,
+        from: ImageState,
+        to: ImageState,
+    ) {
         let barriers = [vk::ImageMemoryBarrier2::default()
             .src_stage_mask(from.stages)
             .src_access_mask(from.access)
@@ -226,7 +256,7 @@ impl Recorder<'_> {
             .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
             .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
             .image(image.handle())
-            .subresource_range(image.full_range())];
+            .subresource_range(range)];
         let dependency = vk::DependencyInfo::default().image_memory_barriers(&barriers);
         // SAFETY: recording; the image is alive until the submission completes.
         unsafe { self.device.cmd_pipeline_barrier2(self.cmd, &dependency) };
@@ -291,21 +321,7 @@ impl Recorder<'_> {
             .layer_count(1)
             .color_attachments(&color_attachments)
             .depth_attachment(&depth_attachment);
-        let viewport = vk::Viewport {
-            x: 0.0,
-            y: 0.0,
-            width: extent.width as f32,
-            height: extent.height as f32,
-            min_depth: 0.0,
-            max_depth: 1.0,
-        };
-        // SAFETY: recording; the attachments are in the layouts named above (the
-        // caller's barriers put them there) and alive until the submission completes.
-        unsafe {
-            self.device.cmd_begin_rendering(self.cmd, &info);
-            self.device.cmd_set_viewport(self.cmd, 0, &[viewport]);
-            self.device.cmd_set_scissor(self.cmd, 0, &[area]);
-        }
+        self.begin(&info, area);
     }
 
     /// Ends the rendering begun by [`Recorder::begin_rendering`].
@@ -388,6 +404,134 @@ impl Recorder<'_> {
             self.device
                 .cmd_copy_buffer(self.cmd, src.handle(), dst.handle(), &region)
         };
+    }
+
+    /// Copies tightly packed texels from `buffer` into mip levels of `image` (in
+    /// TRANSFER_DST layout): level `base + i` from byte offset `offsets[i]`.
+    pub fn copy_buffer_to_image(
+        &self,
+        buffer: &GpuBuffer,
+        image: &GpuImage,
+        base: u32,
+        offsets: &[u64],
+    ) {
+        let extent = image.extent();
+        let regions: Vec<vk::BufferImageCopy> = offsets
+            .iter()
+            .enumerate()
+            .map(|(i, &offset)| {
+                let level = base + i as u32;
+                vk::BufferImageCopy {
+                    buffer_offset: offset,
+                    buffer_row_length: 0,
+                    buffer_image_height: 0,
+                    image_subresource: vk::ImageSubresourceLayers {
+                        aspect_mask: image.aspect(),
+                        mip_level: level,
+                        base_array_layer: 0,
+                        layer_count: 1,
+                    },
+                    image_offset: vk::Offset3D { x: 0, y: 0, z: 0 },
+                    image_extent: vk::Extent3D {
+                        width: (extent.width >> level).max(1),
+                        height: (extent.height >> level).max(1),
+                        depth: 1,
+                    },
+                }
+            })
+            .collect();
+        // SAFETY: recording; the image is in TRANSFER_DST_OPTIMAL (the caller's
+        // barrier) and the buffer holds every level at its offset.
+        unsafe {
+            self.device.cmd_copy_buffer_to_image(
+                self.cmd,
+                buffer.handle(),
+                image.handle(),
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &regions,
+            )
+        };
+    }
+
+    /// Blits mip level `level - 1` (in TRANSFER_SRC layout) down into `level` (in
+    /// TRANSFER_DST layout) with linear filtering: the next level of a mip chain.
+    pub fn blit_mip(&self, image: &GpuImage, level: u32) {
+        let extent = image.extent();
+        let size = |l: u32| vk::Offset3D {
+            x: (extent.width >> l).max(1) as i32,
+            y: (extent.height >> l).max(1) as i32,
+            z: 1,
+        };
+        let layers = |l: u32| vk::ImageSubresourceLayers {
+            aspect_mask: image.aspect(),
+            mip_level: l,
+            base_array_layer: 0,
+            layer_count: 1,
+        };
+        let origin = vk::Offset3D { x: 0, y: 0, z: 0 };
+        let region = [vk::ImageBlit {
+            src_subresource: layers(level - 1),
+            src_offsets: [origin, size(level - 1)],
+            dst_subresource: layers(level),
+            dst_offsets: [origin, size(level)],
+        }];
+        // SAFETY: recording; the two levels are in the layouts named (the caller's
+        // barriers), and the format supports linear blits (checked by the caller).
+        unsafe {
+            self.device.cmd_blit_image(
+                self.cmd,
+                image.handle(),
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                image.handle(),
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &region,
+                vk::Filter::LINEAR,
+            )
+        };
+    }
+
+    /// Begins dynamic rendering into a depth image alone (a shadow map's layer),
+    /// cleared to 1.0, with the viewport and scissor covering it.
+    pub fn begin_depth_rendering(&self, depth: &ImageView) {
+        let extent = depth.extent();
+        let depth_attachment = vk::RenderingAttachmentInfo::default()
+            .image_view(depth.handle())
+            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .clear_value(vk::ClearValue {
+                depth_stencil: vk::ClearDepthStencilValue {
+                    depth: 1.0,
+                    stencil: 0,
+                },
+            });
+        let area = vk::Rect2D {
+            offset: vk::Offset2D { x: 0, y: 0 },
+            extent,
+        };
+        let info = vk::RenderingInfo::default()
+            .render_area(area)
+            .layer_count(1)
+            .depth_attachment(&depth_attachment);
+        self.begin(&info, area);
+    }
+
+    fn begin(&self, info: &vk::RenderingInfo<'_>, area: vk::Rect2D) {
+        let viewport = vk::Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: area.extent.width as f32,
+            height: area.extent.height as f32,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        };
+        // SAFETY: recording; the attachments are in the layouts `info` names (the
+        // caller's barriers put them there) and alive until the submission completes.
+        unsafe {
+            self.device.cmd_begin_rendering(self.cmd, info);
+            self.device.cmd_set_viewport(self.cmd, 0, &[viewport]);
+            self.device.cmd_set_scissor(self.cmd, 0, &[area]);
+        }
     }
 
     /// Copies `image` (in TRANSFER_SRC layout) into `buffer`, rows `row_length` texels

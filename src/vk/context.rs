@@ -61,8 +61,13 @@ impl Context {
         let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
             .dynamic_rendering(true)
             .synchronization2(true);
+        let optional = adapter.features;
+        let features = vk::PhysicalDeviceFeatures::default()
+            .sampler_anisotropy(optional.sampler_anisotropy)
+            .fill_mode_non_solid(optional.fill_mode_non_solid);
         let create_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
+            .enabled_features(&features)
             .push_next(&mut features13);
         // SAFETY: the physical device belongs to this instance; every pointer in
         // `create_info` refers to locals alive for the call; the features enabled were
@@ -124,6 +129,22 @@ impl Context {
     /// What the validation layer has reported on this context's instance.
     pub fn validation_log(&self) -> Arc<ValidationLog> {
         self.instance.validation_log()
+    }
+
+    /// Whether samplers may filter anisotropically.
+    pub fn anisotropy_enabled(&self) -> bool {
+        self.adapter.features.sampler_anisotropy
+    }
+
+    /// Whether the format's optimally tiled images support all of `features`.
+    pub fn format_supports(&self, format: vk::Format, features: vk::FormatFeatureFlags) -> bool {
+        // SAFETY: a query on this instance's physical device.
+        let properties = unsafe {
+            self.instance
+                .raw()
+                .get_physical_device_format_properties(self.adapter.handle, format)
+        };
+        properties.optimal_tiling_features.contains(features)
     }
 
     /// The sample counts an optimally tiled 2D image of `format` with `usage` supports

@@ -7,6 +7,8 @@ use ash::vk;
 use super::VkResultExt;
 use super::buffer::GpuBuffer;
 use super::context::Context;
+use super::image::GpuImage;
+use super::sampler::Sampler;
 use crate::error::Result;
 
 /// A `VkDescriptorSetLayout`, destroyed on drop.
@@ -15,20 +17,30 @@ pub struct DescriptorSetLayout {
     ctx: Arc<Context>,
 }
 
+/// One binding of a descriptor set layout.
+#[derive(Debug, Clone, Copy)]
+pub struct Binding {
+    /// The binding number the shaders declare.
+    pub binding: u32,
+    /// What kind of descriptor.
+    pub kind: vk::DescriptorType,
+    /// How many (an array in the shader when more than 1).
+    pub count: u32,
+    /// Which stages read it.
+    pub stages: vk::ShaderStageFlags,
+}
+
 impl DescriptorSetLayout {
-    /// A layout of single-descriptor `bindings`: (binding, type, stages).
-    pub fn new(
-        ctx: &Arc<Context>,
-        bindings: &[(u32, vk::DescriptorType, vk::ShaderStageFlags)],
-    ) -> Result<Self> {
+    /// A layout of `bindings`.
+    pub fn new(ctx: &Arc<Context>, bindings: &[Binding]) -> Result<Self> {
         let bindings: Vec<vk::DescriptorSetLayoutBinding<'_>> = bindings
             .iter()
-            .map(|&(binding, kind, stages)| {
+            .map(|b| {
                 vk::DescriptorSetLayoutBinding::default()
-                    .binding(binding)
-                    .descriptor_type(kind)
-                    .descriptor_count(1)
-                    .stage_flags(stages)
+                    .binding(b.binding)
+                    .descriptor_type(b.kind)
+                    .descriptor_count(b.count)
+                    .stage_flags(b.stages)
             })
             .collect();
         let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
@@ -91,12 +103,12 @@ impl DescriptorPool {
         })
     }
 
-    /// Allocates a set of `layout` and points its bindings at `buffers`:
-    /// (binding, type, buffer), each buffer bound whole.
+    /// Allocates a set of `layout` and points its bindings at the resources of
+    /// `writes`.
     pub fn allocate(
         &self,
         layout: &DescriptorSetLayout,
-        buffers: &[(u32, vk::DescriptorType, &GpuBuffer)],
+        writes: &[Write<'_>],
     ) -> Result<DescriptorSet> {
         let layouts = [layout.handle()];
         let info = vk::DescriptorSetAllocateInfo::default()
@@ -105,31 +117,72 @@ impl DescriptorPool {
         // SAFETY: pool and layout are alive; the set is freed with the pool.
         let set = unsafe { self.ctx.device().allocate_descriptor_sets(&info) }
             .call("vkAllocateDescriptorSets")?[0];
-        let infos: Vec<[vk::DescriptorBufferInfo; 1]> = buffers
+        let buffer_infos: Vec<[vk::DescriptorBufferInfo; 1]> = writes
             .iter()
-            .map(|(_, _, buffer)| {
-                [vk::DescriptorBufferInfo {
+            .map(|w| match w {
+                Write::Buffer { buffer, .. } => [vk::DescriptorBufferInfo {
                     buffer: buffer.handle(),
                     offset: 0,
                     range: vk::WHOLE_SIZE,
-                }]
+                }],
+                Write::Images { .. } => [vk::DescriptorBufferInfo::default()],
             })
             .collect();
-        let writes: Vec<vk::WriteDescriptorSet<'_>> = buffers
+        let image_infos: Vec<Vec<vk::DescriptorImageInfo>> = writes
             .iter()
-            .zip(&infos)
-            .map(|(&(binding, kind, _), info)| {
-                vk::WriteDescriptorSet::default()
-                    .dst_set(set)
-                    .dst_binding(binding)
-                    .descriptor_type(kind)
-                    .buffer_info(info)
+            .map(|w| match w {
+                Write::Buffer { .. } => Vec::new(),
+                Write::Images { images, .. } => images
+                    .iter()
+                    .map(|&(image, sampler)| vk::DescriptorImageInfo {
+                        sampler: sampler.handle(),
+                        image_view: image.view(),
+                        image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+                    })
+                    .collect(),
             })
             .collect();
-        // SAFETY: the set and the buffers are alive; `writes` points at `infos`.
-        unsafe { self.ctx.device().update_descriptor_sets(&writes, &[]) };
+        let vk_writes: Vec<vk::WriteDescriptorSet<'_>> = writes
+            .iter()
+            .enumerate()
+            .map(|(i, w)| match w {
+                Write::Buffer { binding, kind, .. } => vk::WriteDescriptorSet::default()
+                    .dst_set(set)
+                    .dst_binding(*binding)
+                    .descriptor_type(*kind)
+                    .buffer_info(&buffer_infos[i]),
+                Write::Images { binding, .. } => vk::WriteDescriptorSet::default()
+                    .dst_set(set)
+                    .dst_binding(*binding)
+                    .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+                    .image_info(&image_infos[i]),
+            })
+            .collect();
+        // SAFETY: the set and the resources are alive; `vk_writes` points at the infos.
+        unsafe { self.ctx.device().update_descriptor_sets(&vk_writes, &[]) };
         Ok(DescriptorSet(set))
     }
+}
+
+/// What one binding of a set points at.
+pub enum Write<'a> {
+    /// A whole buffer.
+    Buffer {
+        /// The binding.
+        binding: u32,
+        /// Uniform or storage buffer.
+        kind: vk::DescriptorType,
+        /// The buffer.
+        buffer: &'a GpuBuffer,
+    },
+    /// Combined image samplers, one per array element; the images are in
+    /// `SHADER_READ_ONLY_OPTIMAL` when the set is used.
+    Images {
+        /// The binding.
+        binding: u32,
+        /// (image, sampler) per element; the image's view of all of it is bound.
+        images: Vec<(&'a GpuImage, &'a Sampler)>,
+    },
 }
 
 impl Drop for DescriptorPool {

@@ -1,4 +1,5 @@
-//! Images with their memory and a view.
+//! Images with their memory and views: render targets, textures with mip chains, and
+//! layered depth images (shadow maps).
 
 use std::sync::Arc;
 
@@ -10,48 +11,59 @@ use super::VkResultExt;
 use super::context::Context;
 use crate::error::Result;
 
-/// A 2D `VkImage` with one mip level, its memory and a view of it; freed on drop.
+/// What to create.
+#[derive(Debug, Clone, Copy)]
+pub struct ImageDesc {
+    /// Pixel format.
+    pub format: vk::Format,
+    /// Width and height of level 0.
+    pub extent: vk::Extent2D,
+    /// Mip levels (1 for none).
+    pub mip_levels: u32,
+    /// Array layers (1 for a plain 2D image).
+    pub layers: u32,
+    /// Whether the view of the whole image is a 2D array (as shaders declaring a
+    /// `sampler2DArray…` need, even for one layer) rather than a 2D view.
+    pub array_view: bool,
+    /// Samples per pixel (1 unless multisampled).
+    pub samples: u32,
+    /// How the image will be used.
+    pub usage: vk::ImageUsageFlags,
+}
+
+/// A 2D `VkImage` (possibly with mips and layers), its memory and a view of all of it
+/// (a 2D array view when it has several layers); freed on drop.
 pub struct GpuImage {
     view: vk::ImageView,
     allocation: Option<Allocation>,
     image: vk::Image,
-    format: vk::Format,
-    extent: vk::Extent2D,
-    samples: vk::SampleCountFlags,
+    desc: ImageDesc,
     aspect: vk::ImageAspectFlags,
     ctx: Arc<Context>,
 }
 
 impl GpuImage {
-    /// A render-target image: colour when `format` is a colour format, depth otherwise.
-    pub fn attachment(
-        ctx: &Arc<Context>,
-        name: &str,
-        format: vk::Format,
-        extent: vk::Extent2D,
-        samples: u32,
-        usage: vk::ImageUsageFlags,
-    ) -> Result<Self> {
-        let aspect = if is_depth_format(format) {
+    /// Creates the image `desc` describes, in device-local memory.
+    pub fn new(ctx: &Arc<Context>, name: &str, desc: ImageDesc) -> Result<Self> {
+        let aspect = if is_depth_format(desc.format) {
             vk::ImageAspectFlags::DEPTH
         } else {
             vk::ImageAspectFlags::COLOR
         };
-        let samples = vk::SampleCountFlags::from_raw(samples);
         let device = ctx.device();
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
-            .format(format)
+            .format(desc.format)
             .extent(vk::Extent3D {
-                width: extent.width,
-                height: extent.height,
+                width: desc.extent.width,
+                height: desc.extent.height,
                 depth: 1,
             })
-            .mip_levels(1)
-            .array_layers(1)
-            .samples(samples)
+            .mip_levels(desc.mip_levels)
+            .array_layers(desc.layers)
+            .samples(vk::SampleCountFlags::from_raw(desc.samples))
             .tiling(vk::ImageTiling::OPTIMAL)
-            .usage(usage)
+            .usage(desc.usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
         // SAFETY: `info` is valid for this device; the image is destroyed in `Drop`.
@@ -77,9 +89,7 @@ impl GpuImage {
             view: vk::ImageView::null(),
             allocation: None,
             image,
-            format,
-            extent,
-            samples,
+            desc,
             aspect,
             ctx: Arc::clone(ctx),
         };
@@ -91,41 +101,96 @@ impl GpuImage {
         result.allocation = Some(allocation);
         // SAFETY: the allocation satisfies the image's requirements and is unbound.
         unsafe { device.bind_image_memory(image, memory, offset) }.call("vkBindImageMemory")?;
-        let view_info = vk::ImageViewCreateInfo::default()
-            .image(image)
-            .view_type(vk::ImageViewType::TYPE_2D)
-            .format(format)
-            .subresource_range(result.full_range());
-        // SAFETY: the image is bound to memory; the view is destroyed in `Drop`.
-        result.view =
-            unsafe { device.create_image_view(&view_info, None) }.call("vkCreateImageView")?;
+        let view_type = if desc.array_view || desc.layers > 1 {
+            vk::ImageViewType::TYPE_2D_ARRAY
+        } else {
+            vk::ImageViewType::TYPE_2D
+        };
+        result.view = create_view(ctx, image, desc.format, view_type, result.full_range())?;
         Ok(result)
+    }
+
+    /// A render-target image: colour when `format` is a colour format, depth otherwise.
+    pub fn attachment(
+        ctx: &Arc<Context>,
+        name: &str,
+        format: vk::Format,
+        extent: vk::Extent2D,
+        samples: u32,
+        usage: vk::ImageUsageFlags,
+    ) -> Result<Self> {
+        Self::new(
+            ctx,
+            name,
+            ImageDesc {
+                format,
+                extent,
+                mip_levels: 1,
+                layers: 1,
+                array_view: false,
+                samples,
+                usage,
+            },
+        )
     }
 
     /// The subresource range covering the whole image.
     pub fn full_range(&self) -> vk::ImageSubresourceRange {
+        self.range(0, self.desc.mip_levels)
+    }
+
+    /// The mip levels `base..base + count` of every layer.
+    pub fn range(&self, base: u32, count: u32) -> vk::ImageSubresourceRange {
         vk::ImageSubresourceRange {
+            aspect_mask: self.aspect,
+            base_mip_level: base,
+            level_count: count,
+            base_array_layer: 0,
+            layer_count: self.desc.layers,
+        }
+    }
+
+    /// A 2D view of level 0 of one layer, to render into (a shadow map's layer).
+    pub fn layer_view(&self, layer: u32) -> Result<ImageView> {
+        let range = vk::ImageSubresourceRange {
             aspect_mask: self.aspect,
             base_mip_level: 0,
             level_count: 1,
-            base_array_layer: 0,
+            base_array_layer: layer,
             layer_count: 1,
-        }
+        };
+        let view = create_view(
+            &self.ctx,
+            self.image,
+            self.desc.format,
+            vk::ImageViewType::TYPE_2D,
+            range,
+        )?;
+        Ok(ImageView {
+            view,
+            extent: self.desc.extent,
+            ctx: Arc::clone(&self.ctx),
+        })
     }
 
     /// Pixel format.
     pub fn format(&self) -> vk::Format {
-        self.format
+        self.desc.format
     }
 
-    /// Width and height.
+    /// Width and height of level 0.
     pub fn extent(&self) -> vk::Extent2D {
-        self.extent
+        self.desc.extent
+    }
+
+    /// Mip levels.
+    pub fn mip_levels(&self) -> u32 {
+        self.desc.mip_levels
     }
 
     /// Samples per pixel.
     pub fn samples(&self) -> vk::SampleCountFlags {
-        self.samples
+        vk::SampleCountFlags::from_raw(self.desc.samples)
     }
 
     pub(crate) fn handle(&self) -> vk::Image {
@@ -135,6 +200,27 @@ impl GpuImage {
     pub(crate) fn view(&self) -> vk::ImageView {
         self.view
     }
+
+    pub(crate) fn aspect(&self) -> vk::ImageAspectFlags {
+        self.aspect
+    }
+}
+
+fn create_view(
+    ctx: &Context,
+    image: vk::Image,
+    format: vk::Format,
+    view_type: vk::ImageViewType,
+    range: vk::ImageSubresourceRange,
+) -> Result<vk::ImageView> {
+    let info = vk::ImageViewCreateInfo::default()
+        .image(image)
+        .view_type(view_type)
+        .format(format)
+        .subresource_range(range);
+    // SAFETY: the image is alive and bound to memory; the caller destroys the view
+    // before the image.
+    unsafe { ctx.device().create_image_view(&info, None) }.call("vkCreateImageView")
 }
 
 impl Drop for GpuImage {
@@ -151,6 +237,34 @@ impl Drop for GpuImage {
         }
         if let Some(allocation) = self.allocation.take() {
             self.ctx.free(allocation);
+        }
+    }
+}
+
+/// An extra view of part of a [`GpuImage`]; destroyed on drop, which must come before
+/// the image's.
+pub struct ImageView {
+    view: vk::ImageView,
+    extent: vk::Extent2D,
+    ctx: Arc<Context>,
+}
+
+impl ImageView {
+    pub(crate) fn handle(&self) -> vk::ImageView {
+        self.view
+    }
+
+    /// Width and height.
+    pub fn extent(&self) -> vk::Extent2D {
+        self.extent
+    }
+}
+
+impl Drop for ImageView {
+    fn drop(&mut self) {
+        // SAFETY: owned here; no pending submission uses it.
+        if let Some(device) = self.ctx.device_to_destroy_with() {
+            unsafe { device.destroy_image_view(self.view, None) };
         }
     }
 }

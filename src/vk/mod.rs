@@ -18,18 +18,20 @@ pub mod descriptors;
 pub mod image;
 pub mod instance;
 pub mod pipeline;
+pub mod sampler;
 
 pub use adapter::{AdapterInfo, DeviceSelector};
 pub use buffer::GpuBuffer;
 pub use commands::{ColorTarget, CommandPool, ImageState, Recorder};
 pub use context::Context;
 pub use debug::{ValidationLog, ValidationReport};
-pub use descriptors::{DescriptorPool, DescriptorSetLayout};
-pub use image::GpuImage;
+pub use descriptors::{Binding, DescriptorPool, DescriptorSetLayout, Write};
+pub use image::{GpuImage, ImageDesc, ImageView};
 pub use instance::{Instance, Validation};
 pub use pipeline::{
     GraphicsPipeline, GraphicsPipelineDesc, PipelineCache, PipelineLayout, VertexLayout,
 };
+pub use sampler::{Sampler, SamplerDesc};
 
 use crate::error::{Error, Result};
 use ash::vk;

@@ -95,21 +95,30 @@ pub struct VertexLayout {
 pub struct GraphicsPipelineDesc<'a> {
     /// Vertex shader SPIR-V.
     pub vertex_spirv: &'a [u32],
-    /// Fragment shader SPIR-V.
-    pub fragment_spirv: &'a [u32],
+    /// Fragment shader SPIR-V; `None` for a depth-only pass.
+    pub fragment_spirv: Option<&'a [u32]>,
     /// Vertex buffer layout; `None` for shaders that make their own vertices.
     pub vertex_layout: Option<VertexLayout>,
-    /// Colour attachment format.
-    pub color_format: vk::Format,
+    /// Colour attachment format; `None` for a depth-only pass.
+    pub color_format: Option<vk::Format>,
     /// Depth attachment format.
     pub depth_format: vk::Format,
     /// Samples per pixel.
     pub samples: u32,
     /// Which faces to cull.
     pub cull_mode: vk::CullModeFlags,
-    /// Whether fragments are tested against the depth buffer (LESS) and write it.
-    pub depth: bool,
-    /// Specialization constants (id, value), given to both stages.
+    /// Filled triangles, or their edges as lines.
+    pub polygon_mode: vk::PolygonMode,
+    /// The depth test (`None`: none) and whether fragments write depth.
+    pub depth_test: Option<vk::CompareOp>,
+    /// Whether fragments that pass write their depth.
+    pub depth_write: bool,
+    /// Constant and slope factors of the depth bias, if any.
+    pub depth_bias: Option<(f32, f32)>,
+    /// Whether the colour is laid over the target by its alpha (the over operator)
+    /// instead of replacing it.
+    pub blend: bool,
+    /// Specialization constants (id, value), given to every stage.
     pub specialization: Vec<(u32, u32)>,
 }
 
@@ -129,7 +138,10 @@ impl GraphicsPipeline {
         cache: &PipelineCache,
     ) -> Result<Self> {
         let vertex = ShaderModule::new(ctx, desc.vertex_spirv)?;
-        let fragment = ShaderModule::new(ctx, desc.fragment_spirv)?;
+        let fragment = desc
+            .fragment_spirv
+            .map(|spirv| ShaderModule::new(ctx, spirv))
+            .transpose()?;
 
         let map_entries: Vec<vk::SpecializationMapEntry> = desc
             .specialization
@@ -149,18 +161,22 @@ impl GraphicsPipeline {
         let specialization = vk::SpecializationInfo::default()
             .map_entries(&map_entries)
             .data(&data);
-        let stages = [
+        let mut stages = vec![
             vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::VERTEX)
                 .module(vertex.module)
                 .name(c"main")
                 .specialization_info(&specialization),
-            vk::PipelineShaderStageCreateInfo::default()
-                .stage(vk::ShaderStageFlags::FRAGMENT)
-                .module(fragment.module)
-                .name(c"main")
-                .specialization_info(&specialization),
         ];
+        if let Some(fragment) = &fragment {
+            stages.push(
+                vk::PipelineShaderStageCreateInfo::default()
+                    .stage(vk::ShaderStageFlags::FRAGMENT)
+                    .module(fragment.module)
+                    .name(c"main")
+                    .specialization_info(&specialization),
+            );
+        }
 
         let (bindings, attributes) = match &desc.vertex_layout {
             None => (Vec::new(), Vec::new()),
@@ -192,27 +208,39 @@ impl GraphicsPipeline {
         let viewport = vk::PipelineViewportStateCreateInfo::default()
             .viewport_count(1)
             .scissor_count(1);
+        let (bias_constant, bias_slope) = desc.depth_bias.unwrap_or((0.0, 0.0));
         let rasterization = vk::PipelineRasterizationStateCreateInfo::default()
-            .polygon_mode(vk::PolygonMode::FILL)
+            .polygon_mode(desc.polygon_mode)
             .cull_mode(desc.cull_mode)
             // The projection flips Y (Vulkan's framebuffer Y points down), which keeps a
             // triangle counter-clockwise on screen counter-clockwise in framebuffer terms.
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .depth_bias_enable(desc.depth_bias.is_some())
+            .depth_bias_constant_factor(bias_constant)
+            .depth_bias_slope_factor(bias_slope)
             .line_width(1.0);
         let multisample = vk::PipelineMultisampleStateCreateInfo::default()
             .rasterization_samples(vk::SampleCountFlags::from_raw(desc.samples));
         let depth_stencil = vk::PipelineDepthStencilStateCreateInfo::default()
-            .depth_test_enable(desc.depth)
-            .depth_write_enable(desc.depth)
-            .depth_compare_op(vk::CompareOp::LESS);
+            .depth_test_enable(desc.depth_test.is_some())
+            .depth_write_enable(desc.depth_write)
+            .depth_compare_op(desc.depth_test.unwrap_or(vk::CompareOp::ALWAYS));
+        // The over operator: C = αf·Cf + (1 − αf)·Cb, and the same for alpha.
         let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
-            .blend_enable(false)
+            .blend_enable(desc.blend)
+            .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)
+            .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+            .color_blend_op(vk::BlendOp::ADD)
+            .src_alpha_blend_factor(vk::BlendFactor::ONE)
+            .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+            .alpha_blend_op(vk::BlendOp::ADD)
             .color_write_mask(vk::ColorComponentFlags::RGBA)];
-        let color_blend =
-            vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+        let color_count = usize::from(desc.color_format.is_some());
+        let color_blend = vk::PipelineColorBlendStateCreateInfo::default()
+            .attachments(&blend_attachments[..color_count]);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
-        let color_formats = [desc.color_format];
+        let color_formats: Vec<vk::Format> = desc.color_format.into_iter().collect();
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
             .color_attachment_formats(&color_formats)
             .depth_attachment_format(desc.depth_format);

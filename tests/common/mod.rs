@@ -106,6 +106,7 @@ pub fn point_light(position: Vec3, color: Vec3, intensity: f32, attenuation: Att
         color,
         intensity,
         attenuation,
+        shadows: false,
     }
 }
 
@@ -124,6 +125,7 @@ pub fn sphere_scene(size: u32, lights: Vec<Light>) -> Scene {
             msaa: 1,
             exposure: 1.0,
             component: Component::All,
+            ..ImageSettings::default()
         },
         camera: Some(Camera {
             position: Vec3::new(0.0, 0.0, 4.0),
@@ -150,7 +152,7 @@ pub fn sphere_scene(size: u32, lights: Vec<Light>) -> Scene {
 /// (the cosine between the normal there and the direction to the eye).
 pub fn sphere_hit(scene: &Scene, x: u32, y: u32) -> Option<(Vec3, f32)> {
     let camera = scene.camera.expect("test scenes set a camera");
-    let settings = scene.image;
+    let settings = &scene.image;
     let inverse = (camera.projection(settings.aspect()) * camera.view()).inverse();
     // Vulkan NDC: x right, y down, row 0 at the top.
     let ndc_x = (x as f32 + 0.5) / settings.width as f32 * 2.0 - 1.0;

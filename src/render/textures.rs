@@ -1,0 +1,334 @@
+//! A scene's textures on the GPU: every image uploaded once through a staging buffer,
+//! its mip chain made by linear blits (or on the CPU where the format cannot be
+//! blitted), and the (image, sampler) pairs the shaders' texture array holds.
+
+use std::sync::Arc;
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+use crate::error::{Error, Result};
+use crate::scene::texture::{ColorSpace, Filter, MipLevel, Sampling, Texels, Texture, Wrap};
+use crate::scene::{Background, Scene};
+use crate::vk::{
+    Context, GpuBuffer, GpuImage, ImageDesc, ImageState, Recorder, Sampler, SamplerDesc, Write,
+};
+
+/// Texture slots of the material texture array (`MAX_TEXTURES` in scene.glsl).
+pub const MAX_TEXTURES: usize = 16;
+
+/// One image on the GPU with the staging buffer it is filled from.
+struct GpuTexture {
+    source: Arc<Texture>,
+    image: GpuImage,
+    staging: GpuBuffer,
+    /// Byte offset of each level in the staging buffer: all levels when the CPU made
+    /// the chain, level 0 alone when blits make it.
+    offsets: Vec<u64>,
+}
+
+/// What a slot of the texture array samples.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Slot {
+    texture: usize,
+    sampler: usize,
+}
+
+/// All textures of one frame.
+pub struct GpuTextures {
+    slots: Vec<Slot>,
+    environment: Option<usize>,
+    backdrop: Option<usize>,
+    samplers: Vec<(SamplerDesc, Sampler)>,
+    textures: Vec<GpuTexture>,
+    /// A 1×1 white texture for unused slots: every array element must be valid.
+    blank: usize,
+}
+
+impl GpuTextures {
+    /// Uploads every texture `scene` uses (material maps, the environment, the
+    /// backdrop) into device memory, not yet filled: see [`GpuTextures::record_uploads`].
+    pub fn new(ctx: &Arc<Context>, scene: &Scene) -> Result<Self> {
+        let mut textures = GpuTextures {
+            slots: Vec::new(),
+            environment: None,
+            backdrop: None,
+            samplers: Vec::new(),
+            textures: Vec::new(),
+            blank: 0,
+        };
+        let white = Arc::new(Texture::from_rgba8(
+            "blank",
+            1,
+            1,
+            vec![255; 4],
+            ColorSpace::Linear,
+        )?);
+        textures.blank = textures.texture(ctx, &white, false)?;
+        for material in &scene.materials {
+            for map in [&material.diffuse_map, &material.specular_map]
+                .into_iter()
+                .flatten()
+            {
+                textures.slot(ctx, &map.texture, map.sampling)?;
+            }
+        }
+        if let Background::Map(map) = &scene.image.background {
+            textures.environment = Some(textures.texture(ctx, &map.texture, false)?);
+        }
+        if let Some(backdrop) = &scene.image.backdrop {
+            textures.backdrop = Some(textures.texture(ctx, backdrop, false)?);
+        }
+        Ok(textures)
+    }
+
+    /// The slot of the texture array that samples `texture` as `sampling` says.
+    pub fn slot_of(&self, texture: &Arc<Texture>, sampling: Sampling) -> Option<usize> {
+        let desc = sampler_desc(sampling);
+        self.slots.iter().position(|s| {
+            Arc::ptr_eq(&self.textures[s.texture].source, texture)
+                && self.samplers[s.sampler].0 == desc
+        })
+    }
+
+    fn slot(
+        &mut self,
+        ctx: &Arc<Context>,
+        texture: &Arc<Texture>,
+        sampling: Sampling,
+    ) -> Result<usize> {
+        if let Some(slot) = self.slot_of(texture, sampling) {
+            return Ok(slot);
+        }
+        if self.slots.len() == MAX_TEXTURES {
+            return Err(Error::InvalidScene(format!(
+                "more than {MAX_TEXTURES} textures (or samplings of one) in one scene"
+            )));
+        }
+        let slot = Slot {
+            texture: self.texture(ctx, texture, true)?,
+            sampler: self.sampler(ctx, sampler_desc(sampling))?,
+        };
+        self.slots.push(slot);
+        Ok(self.slots.len() - 1)
+    }
+
+    fn sampler(&mut self, ctx: &Arc<Context>, desc: SamplerDesc) -> Result<usize> {
+        if let Some(i) = self.samplers.iter().position(|(d, _)| *d == desc) {
+            return Ok(i);
+        }
+        self.samplers.push((desc, Sampler::new(ctx, &desc)?));
+        Ok(self.samplers.len() - 1)
+    }
+
+    /// The image of `texture`, uploaded once (with a full mip chain when `mips`).
+    fn texture(&mut self, ctx: &Arc<Context>, texture: &Arc<Texture>, mips: bool) -> Result<usize> {
+        if let Some(i) = self
+            .textures
+            .iter()
+            .position(|t| Arc::ptr_eq(&t.source, texture))
+        {
+            return Ok(i);
+        }
+        let format = texture_format(texture);
+        let levels = if mips { texture.mip_levels() } else { 1 };
+        let blit = levels > 1
+            && ctx.format_supports(
+                format,
+                vk::FormatFeatureFlags::BLIT_SRC
+                    | vk::FormatFeatureFlags::BLIT_DST
+                    | vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR,
+            );
+        // Level 0 is uploaded as stored; the other levels, where no blit can make
+        // them, come from the CPU chain encoded the same way.
+        let mut bytes = level_zero_bytes(texture);
+        let mut offsets = vec![0];
+        if levels > 1 && !blit {
+            for level in texture.mip_chain().iter().skip(1) {
+                offsets.push(bytes.len() as u64);
+                bytes.extend(encode_level(level, texture));
+            }
+        }
+        let image = GpuImage::new(
+            ctx,
+            &texture.name,
+            ImageDesc {
+                format,
+                extent: vk::Extent2D {
+                    width: texture.width,
+                    height: texture.height,
+                },
+                mip_levels: levels,
+                layers: 1,
+                array_view: false,
+                samples: 1,
+                usage: vk::ImageUsageFlags::SAMPLED
+                    | vk::ImageUsageFlags::TRANSFER_DST
+                    | vk::ImageUsageFlags::TRANSFER_SRC,
+            },
+        )?;
+        let staging = GpuBuffer::new(
+            ctx,
+            "texture staging",
+            bytes.len() as u64,
+            vk::BufferUsageFlags::TRANSFER_SRC,
+            MemoryLocation::CpuToGpu,
+        )?;
+        let mut staging = staging;
+        staging.write(0, &bytes)?;
+        self.textures.push(GpuTexture {
+            source: Arc::clone(texture),
+            image,
+            staging,
+            offsets,
+        });
+        Ok(self.textures.len() - 1)
+    }
+
+    /// Records the copies into every image and the blits of their mip chains, and
+    /// leaves every image ready to be sampled.
+    pub fn record_uploads(&self, rec: &Recorder<'_>) {
+        for t in &self.textures {
+            let levels = t.image.mip_levels();
+            rec.image_barrier(&t.image, ImageState::UNDEFINED, ImageState::TRANSFER_DST);
+            rec.copy_buffer_to_image(&t.staging, &t.image, 0, &t.offsets);
+            if t.offsets.len() < levels as usize {
+                // Each level from the one before: the source level becomes a copy source.
+                for level in 1..levels {
+                    rec.image_barrier_range(
+                        &t.image,
+                        t.image.range(level - 1, 1),
+                        ImageState::TRANSFER_DST,
+                        ImageState::TRANSFER_SRC,
+                    );
+                    rec.blit_mip(&t.image, level);
+                }
+                rec.image_barrier_range(
+                    &t.image,
+                    t.image.range(0, levels - 1),
+                    ImageState::TRANSFER_SRC,
+                    ImageState::SHADER_READ,
+                );
+                rec.image_barrier_range(
+                    &t.image,
+                    t.image.range(levels - 1, 1),
+                    ImageState::TRANSFER_DST,
+                    ImageState::SHADER_READ,
+                );
+            } else {
+                rec.image_barrier(&t.image, ImageState::TRANSFER_DST, ImageState::SHADER_READ);
+            }
+        }
+    }
+
+    /// The texture array (binding 3), the environment map (4) and the backdrop (5);
+    /// the samplers for the last two are `environment_sampler` and `backdrop_sampler`.
+    pub fn writes<'a>(
+        &'a self,
+        environment_sampler: &'a Sampler,
+        backdrop_sampler: &'a Sampler,
+    ) -> [Write<'a>; 3] {
+        let blank = &self.textures[self.blank].image;
+        let first_sampler = self
+            .samplers
+            .first()
+            .map(|(_, s)| s)
+            .unwrap_or(backdrop_sampler);
+        let array = (0..MAX_TEXTURES)
+            .map(|i| match self.slots.get(i) {
+                Some(s) => (&self.textures[s.texture].image, &self.samplers[s.sampler].1),
+                None => (blank, first_sampler),
+            })
+            .collect();
+        let image = |i: Option<usize>| i.map_or(blank, |i| &self.textures[i].image);
+        [
+            Write::Images {
+                binding: 3,
+                images: array,
+            },
+            Write::Images {
+                binding: 4,
+                images: vec![(image(self.environment), environment_sampler)],
+            },
+            Write::Images {
+                binding: 5,
+                images: vec![(image(self.backdrop), backdrop_sampler)],
+            },
+        ]
+    }
+}
+
+/// The sampler a material's sampling asks for.
+fn sampler_desc(sampling: Sampling) -> SamplerDesc {
+    let address = match sampling.wrap {
+        Wrap::Repeat => vk::SamplerAddressMode::REPEAT,
+        Wrap::MirroredRepeat => vk::SamplerAddressMode::MIRRORED_REPEAT,
+        Wrap::ClampToEdge => vk::SamplerAddressMode::CLAMP_TO_EDGE,
+        Wrap::ClampToBorder => vk::SamplerAddressMode::CLAMP_TO_BORDER,
+    };
+    let (filter, mipmap_mode, max_lod) = match sampling.filter {
+        Filter::Nearest => (vk::Filter::NEAREST, vk::SamplerMipmapMode::NEAREST, 0.0),
+        Filter::Linear => (vk::Filter::LINEAR, vk::SamplerMipmapMode::NEAREST, 0.0),
+        Filter::Trilinear => (
+            vk::Filter::LINEAR,
+            vk::SamplerMipmapMode::LINEAR,
+            vk::LOD_CLAMP_NONE,
+        ),
+    };
+    SamplerDesc {
+        filter,
+        mipmap_mode,
+        max_lod,
+        address_u: address,
+        address_v: address,
+        anisotropy: (sampling.anisotropy > 1.0).then_some(sampling.anisotropy),
+        compare: None,
+    }
+}
+
+/// The format a texture is stored in: sRGB or UNORM bytes, or half floats.
+pub fn texture_format(texture: &Texture) -> vk::Format {
+    match (&texture.texels, texture.color_space) {
+        (Texels::RgbaF16(_), _) => vk::Format::R16G16B16A16_SFLOAT,
+        (Texels::Rgba8(_), ColorSpace::Srgb) => vk::Format::R8G8B8A8_SRGB,
+        (Texels::Rgba8(_), ColorSpace::Linear) => vk::Format::R8G8B8A8_UNORM,
+    }
+}
+
+fn level_zero_bytes(texture: &Texture) -> Vec<u8> {
+    match &texture.texels {
+        Texels::Rgba8(bytes) => bytes.clone(),
+        Texels::RgbaF16(floats) => floats
+            .iter()
+            .flat_map(|&x| half::f16::from_f32(x).to_le_bytes())
+            .collect(),
+    }
+}
+
+/// A level of the CPU mip chain in the texture's format.
+fn encode_level(level: &MipLevel, texture: &Texture) -> Vec<u8> {
+    level
+        .texels
+        .iter()
+        .flat_map(|t| -> Vec<u8> {
+            match (&texture.texels, texture.color_space) {
+                (Texels::RgbaF16(_), _) => t
+                    .iter()
+                    .flat_map(|&x| half::f16::from_f32(x).to_le_bytes())
+                    .collect(),
+                (Texels::Rgba8(_), ColorSpace::Srgb) => {
+                    let mut bytes: Vec<u8> = t[..3]
+                        .iter()
+                        .map(|&c| crate::color::linear_to_srgb8(c))
+                        .collect();
+                    bytes.push((t[3].clamp(0.0, 1.0) * 255.0).round() as u8);
+                    bytes
+                }
+                (Texels::Rgba8(_), ColorSpace::Linear) => t
+                    .iter()
+                    .map(|&c| (c.clamp(0.0, 1.0) * 255.0).round() as u8)
+                    .collect(),
+            }
+        })
+        .collect()
+}
