@@ -8,11 +8,15 @@ use std::time::{Duration, Instant};
 use anyhow::{Context as _, Result, bail};
 use clap::{Parser, Subcommand};
 use shadelab::scene::shapes::SHAPE_NAMES;
-use shadelab::scene::{ALL_BRDFS, Brdf, Family, Normals, ParamValue, Shading};
+use shadelab::scene::{
+    ALL_BRDFS, Background, Brdf, ColorSpace, EnvironmentMap, Family, Filter, LightKind, Normals,
+    ParamValue, Sampling, Shading, Texture, TextureBlend, TextureMap,
+};
 use shadelab::vk::adapter::format_uuid;
 use shadelab::{
     AdapterInfo, DeviceSelector, PixelFormat, Renderer, RendererOptions, Scene, Validation,
 };
+use std::sync::Arc;
 
 /// An explicit, headless Vulkan renderer for the lighting and shading models of the
 /// rasterization lecture.
@@ -106,6 +110,36 @@ struct RenderArgs {
     /// vertex (gouraud) or per fragment (phong). Example: --shading gouraud
     #[arg(long, value_name = "MODE", value_parser = clap::builder::PossibleValuesParser::new(["flat", "gouraud", "phong"]))]
     shading: Option<String>,
+
+    /// Draw the triangles' edges over the picture. Example: --wireframe
+    #[arg(long)]
+    wireframe: bool,
+
+    /// Make every directional and spot light cast shadows. Example: --shadows
+    #[arg(long)]
+    shadows: bool,
+
+    /// An equirectangular image (EXR, HDR, PNG or JPEG) as the surroundings: the
+    /// background, and what mirrors and glass show. Example: --environment assets/environments/sky.exr
+    #[arg(long, value_name = "FILE")]
+    environment: Option<PathBuf>,
+
+    /// An image shown behind the objects, stretched over the frame. Example: --backdrop photo.jpg
+    #[arg(long, value_name = "FILE")]
+    backdrop: Option<PathBuf>,
+
+    /// A colour texture (PNG or JPEG) on every material. Example: --texture assets/textures/checker.png
+    #[arg(long, value_name = "FILE")]
+    texture: Option<PathBuf>,
+
+    /// How the texture joins the lit colour: modulate, replace, decal or albedo.
+    /// Example: --blend decal
+    #[arg(long, value_name = "MODE")]
+    blend: Option<TextureBlend>,
+
+    /// Texture filtering: nearest, linear or trilinear. Example: --texture-filter nearest
+    #[arg(long, value_name = "FILTER")]
+    texture_filter: Option<Filter>,
 
     /// Render one term of the lighting alone, or a view of the shader's inputs.
     /// Example: --component specular
@@ -249,17 +283,16 @@ fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> 
         None => Scene::default_scene()?,
     };
     if let Some(spec) = &args.mesh {
-        let mesh = shadelab::scene::load_mesh(spec).with_context(|| {
+        scene = scene.with_mesh_file(spec).with_context(|| {
             format!(
                 "cannot load mesh `{spec}` (an OBJ file, or one of the shapes {})",
                 SHAPE_NAMES.join(", ")
             )
         })?;
-        scene = scene.with_mesh(spec.clone(), mesh);
     }
     if let Some(mode) = args.normals {
         for object in &mut scene.objects {
-            std::sync::Arc::make_mut(&mut object.mesh).recompute_normals(mode);
+            Arc::make_mut(&mut object.mesh).recompute_normals(mode);
         }
     }
     if let Some((width, height)) = args.size {
@@ -276,6 +309,7 @@ fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> 
         scene.image.component = component.parse().map_err(anyhow::Error::msg)?;
     }
     override_materials(&mut scene, args)?;
+    override_surroundings(&mut scene, args)?;
     scene.check()?;
 
     if args.backend == "cpu" {
@@ -349,6 +383,10 @@ fn override_materials(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
         .map(str::parse)
         .transpose()
         .map_err(anyhow::Error::msg)?;
+    let texture = match &args.texture {
+        Some(file) => Some(Arc::new(Texture::load(file, ColorSpace::Srgb)?)),
+        None => None,
+    };
     for material in &mut scene.materials {
         if let Some(brdf) = brdf {
             material.brdf = brdf;
@@ -359,6 +397,36 @@ fn override_materials(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
         for (key, value) in &args.params {
             material.set(key, *value).map_err(anyhow::Error::msg)?;
         }
+        if let Some(texture) = &texture {
+            material.diffuse_map = Some(TextureMap {
+                texture: Arc::clone(texture),
+                sampling: Sampling::default(),
+            });
+        }
+        if let Some(blend) = args.blend {
+            material.blend = blend;
+        }
+        if let (Some(filter), Some(map)) = (args.texture_filter, material.diffuse_map.as_mut()) {
+            map.sampling.filter = filter;
+        }
+    }
+    Ok(())
+}
+
+/// Applies `--wireframe`, `--shadows`, `--environment` and `--backdrop`.
+fn override_surroundings(scene: &mut Scene, args: &RenderArgs) -> Result<()> {
+    scene.image.wireframe |= args.wireframe;
+    if args.shadows {
+        for light in scene.lights.iter_mut().flatten() {
+            light.shadows |= !matches!(light.kind, LightKind::Point { .. });
+        }
+    }
+    if let Some(file) = &args.environment {
+        let texture = Arc::new(Texture::load(file, ColorSpace::Srgb)?);
+        scene.image.background = Background::Map(EnvironmentMap::new(texture, 1.0));
+    }
+    if let Some(file) = &args.backdrop {
+        scene.image.backdrop = Some(Arc::new(Texture::load(file, ColorSpace::Srgb)?));
     }
     Ok(())
 }

@@ -619,3 +619,245 @@ fn the_cpu_backend_needs_no_vulkan_and_draws_what_the_gpu_draws() {
         differences.len()
     );
 }
+
+/// A PNG whose header declares `width`×`height` RGBA texels, followed by a scrap of
+/// compressed data: the shape of a decompression bomb, refused before decoding.
+fn png_header_only(width: u32, height: u32) -> Vec<u8> {
+    fn crc32(bytes: &[u8]) -> u32 {
+        let mut crc = 0xffff_ffffu32;
+        for &b in bytes {
+            crc ^= u32::from(b);
+            for _ in 0..8 {
+                crc = if crc & 1 != 0 {
+                    (crc >> 1) ^ 0xedb8_8320
+                } else {
+                    crc >> 1
+                };
+            }
+        }
+        !crc
+    }
+    let mut png = vec![0x89, b'P', b'N', b'G', b'\r', b'\n', 0x1a, b'\n'];
+    let mut chunk = |kind: &[u8], data: &[u8]| {
+        png.extend((data.len() as u32).to_be_bytes());
+        let mut body = kind.to_vec();
+        body.extend_from_slice(data);
+        png.extend(&body);
+        png.extend(crc32(&body).to_be_bytes());
+    };
+    let mut ihdr = Vec::new();
+    ihdr.extend(width.to_be_bytes());
+    ihdr.extend(height.to_be_bytes());
+    ihdr.extend([8, 6, 0, 0, 0]); // 8 bits, RGBA, deflate, no filter, no interlace
+    chunk(b"IHDR", &ihdr);
+    chunk(b"IDAT", &[0x78, 0x9c, 0x63, 0x00, 0x00]);
+    chunk(b"IEND", &[]);
+    png
+}
+
+#[test]
+fn bad_textures_and_material_libraries_are_refused_with_one_clear_message() {
+    let dir = scratch("bad-textures");
+    std::fs::write(
+        dir.join("corrupt.png"),
+        b"\x89PNG\r\n\x1a\nthis is not a png at all",
+    )
+    .unwrap();
+    std::fs::write(dir.join("bomb.png"), png_header_only(100_000, 100_000)).unwrap();
+    std::fs::write(dir.join("text.png"), "hello").unwrap();
+    let quad = "v 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nf 1/1 2/2 3/3\n";
+    write(
+        &dir,
+        "no-mtl.obj",
+        &format!("mtllib missing.mtl\nusemtl paint\n{quad}"),
+    );
+    write(
+        &dir,
+        "no-map.mtl",
+        "newmtl paint\nKd 1 0 0\nmap_Kd nowhere.png\n",
+    );
+    write(
+        &dir,
+        "no-map.obj",
+        &format!("mtllib no-map.mtl\nusemtl paint\n{quad}"),
+    );
+    let sphere = "[[mesh]]\nshape = \"sphere\"\n";
+    write(
+        &dir,
+        "corrupt.toml",
+        &format!("[material.m]\ndiffuse_map = \"corrupt.png\"\n{sphere}material = \"m\"\n"),
+    );
+    write(
+        &dir,
+        "bomb.toml",
+        &format!("[image]\nbackdrop = \"bomb.png\"\n{sphere}"),
+    );
+    write(
+        &dir,
+        "missing.toml",
+        &format!("[environment]\nfile = \"gone.exr\"\n{sphere}"),
+    );
+    write(&dir, "obj-no-map.toml", "[[mesh]]\nfile = \"no-map.obj\"\n");
+    let inputs = [
+        "corrupt.png",
+        "bomb.png",
+        "text.png",
+        "no-mtl.obj",
+        "no-map.mtl",
+        "no-map.obj",
+        "corrupt.toml",
+        "bomb.toml",
+        "missing.toml",
+        "obj-no-map.toml",
+    ];
+    let cases: &[(&[&str], &[&str])] = &[
+        (
+            &["--texture", "corrupt.png"],
+            &["corrupt.png", "not a readable image"],
+        ),
+        (
+            &["--texture", "text.png"],
+            &["text.png", "not a readable image"],
+        ),
+        (
+            &["--texture", "bomb.png"],
+            &["bomb.png", "100000x100000", "16384x16384"],
+        ),
+        (
+            &["--environment", "absent.exr"],
+            &["absent.exr", "No such file"],
+        ),
+        (&["--scene", "corrupt.toml"], &["corrupt.png"]),
+        (&["--scene", "bomb.toml"], &["bomb.png", "100000x100000"]),
+        (&["--scene", "missing.toml"], &["gone.exr", "No such file"]),
+        (
+            &["--mesh", "no-mtl.obj"],
+            &["no-mtl.obj", "missing.mtl", "No such file"],
+        ),
+        (&["--mesh", "no-map.obj"], &["nowhere.png", "No such file"]),
+        (
+            &["--scene", "obj-no-map.toml"],
+            &["nowhere.png", "No such file"],
+        ),
+    ];
+    for (args, expected) in cases {
+        let mut all = vec!["render", "--size", "16x16", "--out", "out.png"];
+        all.extend_from_slice(args);
+        assert_refused(&dir, &all, &[], &inputs, expected);
+    }
+}
+
+#[test]
+fn an_obj_with_an_mtl_library_brings_its_materials_and_textures() {
+    let dir = scratch("obj-mtl");
+    let crate_obj = repo().join("assets/models/crate.obj");
+    let output = shadelab(
+        &dir,
+        &[
+            "render",
+            "--mesh",
+            crate_obj.to_str().unwrap(),
+            "--size",
+            "64x64",
+            "--out",
+            "crate.png",
+        ],
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    // Seen from above and in front: the top face (paint) above, the front (checker) below.
+    write(
+        &dir,
+        "crate.toml",
+        &format!(
+            "[image]\nwidth = 64\nheight = 64\nmsaa = 1\n[camera]\nposition = [0, 2.2, 1.6]\ntarget = [0, 0, 0]\n\
+             [[mesh]]\nfile = \"{}\"\n",
+            crate_obj.display()
+        ),
+    );
+    let output = shadelab(
+        &dir,
+        &["render", "--scene", "crate.toml", "--out", "above.png"],
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    let image = image::open(dir.join("above.png")).unwrap().into_rgba8();
+    let top = image.get_pixel(32, 22).0;
+    assert!(
+        top[0] > top[1] + 40 && top[0] > top[2] + 40,
+        "the red paint on top: {top:?}"
+    );
+    let front: Vec<[u8; 4]> = (30..34).map(|x| image.get_pixel(x, 48).0).collect();
+    assert!(
+        front.iter().all(|p| p[0].abs_diff(p[2]) < 60),
+        "the checker in front: {front:?}"
+    );
+    let model = shadelab::scene::obj::load_obj_model(&crate_obj).unwrap();
+    // The sides, the top and bottom, the other sides: one part per `usemtl` run, two
+    // materials between them.
+    assert_eq!(model.parts.len(), 3);
+    assert_eq!(
+        model.parts.iter().map(|p| p.material).collect::<Vec<_>>(),
+        [Some(0), Some(1), Some(0)]
+    );
+    assert_eq!(model.materials.len(), 2);
+    let wood = model.materials.iter().find(|m| m.name == "wood").unwrap();
+    assert_eq!(
+        (wood.shininess, wood.specular),
+        (24.0, glam::Vec3::splat(0.2))
+    );
+    assert!(
+        wood.diffuse_map
+            .as_ref()
+            .is_some_and(|m| m.texture.width == 256)
+    );
+    let paint = model.materials.iter().find(|m| m.name == "paint").unwrap();
+    assert_eq!(paint.diffuse, glam::Vec3::new(0.6, 0.15, 0.1));
+    assert!(paint.diffuse_map.is_none());
+}
+
+#[test]
+fn textures_shadows_wireframes_and_environments_from_the_command_line() {
+    let dir = scratch("surroundings");
+    let textures = repo().join("assets/textures/checker.png");
+    let sky = repo().join("assets/environments/sky.exr");
+    let output = shadelab(
+        &dir,
+        &[
+            "render",
+            "--mesh",
+            "torus",
+            "--size",
+            "48x32",
+            "--texture",
+            textures.to_str().unwrap(),
+            "--blend",
+            "decal",
+            "--texture-filter",
+            "nearest",
+            "--environment",
+            sky.to_str().unwrap(),
+            "--shadows",
+            "--wireframe",
+            "--out",
+            "all.png",
+        ],
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    let output = shadelab(
+        &dir,
+        &[
+            "render",
+            "--mesh",
+            "cube",
+            "--size",
+            "32x32",
+            "--backend",
+            "cpu",
+            "--environment",
+            sky.to_str().unwrap(),
+            "--out",
+            "cpu.png",
+        ],
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert_eq!(files_in(&dir), ["all.png", "cpu.png"]);
+}

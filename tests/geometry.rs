@@ -126,3 +126,182 @@ fn normals_modes_parse() {
             .contains("crease=DEGREES")
     );
 }
+
+/// A white quad (an unlit plane of 2 triangles) filling the middle half of a 64×64
+/// image, its diagonal from the top left to the bottom right.
+fn quad_scene() -> shadelab::Scene {
+    use shadelab::scene::{Background, Brdf, Camera, ImageSettings, Material, SceneObject};
+    let fov: f32 = 40.0;
+    shadelab::Scene {
+        image: ImageSettings {
+            width: 64,
+            height: 64,
+            background: Background::Color(Vec3::ZERO),
+            msaa: 1,
+            wireframe: true,
+            ..ImageSettings::default()
+        },
+        camera: Some(Camera {
+            position: Vec3::new(0.0, 0.0, 2.0 / (fov.to_radians() / 2.0).tan()),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y_degrees: fov,
+            near: 0.1,
+            far: 20.0,
+        }),
+        ambient_light: Vec3::ONE,
+        lights: Some(vec![]),
+        materials: vec![Material {
+            ambient: Vec3::ONE,
+            ..Material::new("white", Brdf::Lambert)
+        }],
+        objects: vec![SceneObject {
+            name: "quad".into(),
+            mesh: std::sync::Arc::new(
+                Shape::Plane {
+                    size: 2.0,
+                    segments: 1,
+                }
+                .mesh(),
+            ),
+            transform: glam::Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2),
+            material: 0,
+        }],
+    }
+}
+
+#[test]
+fn the_wireframe_draws_the_triangle_edges_over_the_picture() {
+    use shadelab::render::WireframeMethod;
+    for method in [WireframeMethod::Lines, WireframeMethod::Barycentric] {
+        let mut gpu = common::gpu_with(shadelab::RendererOptions {
+            wireframe: method,
+            ..common::test_options()
+        });
+        let scene = quad_scene();
+        let image = gpu.render(&scene, shadelab::PixelFormat::LinearF32);
+        // The quad covers pixels 16..48; its diagonal runs through (x, x). Its border
+        // lies on pixel boundaries, so a line along it may take the row (or column)
+        // on either side.
+        let dark = |x: u32, y: u32| image.linear(x, y)[0] < 0.5;
+        let (mut on_edges, mut inside) = (0, 0);
+        for i in 18..46 {
+            on_edges += usize::from(dark(i, i))
+                + usize::from(dark(i, 16) || dark(i, 15))
+                + usize::from(dark(16, i) || dark(15, i));
+            // Well away from every edge: the white surface.
+            if i > 24 && i < 40 {
+                assert!(
+                    !dark(i, (i + 12).min(44)) || (i + 12) > 44,
+                    "{method:?}: ({i}, {}) is dark",
+                    i + 12
+                );
+                inside += usize::from(!dark(i + 6, i - 6));
+            }
+        }
+        assert!(
+            on_edges >= 3 * 28 * 9 / 10,
+            "{method:?}: only {on_edges} of 84 edge pixels are dark"
+        );
+        assert!(
+            inside >= 14,
+            "{method:?}: the surface between the edges is dark"
+        );
+        let without = {
+            let mut plain = scene.clone();
+            plain.image.wireframe = false;
+            gpu.render(&plain, shadelab::PixelFormat::LinearF32)
+        };
+        assert!(
+            without.linear(30, 30)[0] > 0.9,
+            "no edges without the wireframe"
+        );
+    }
+}
+
+#[test]
+fn subdividing_a_large_quad_brings_back_the_highlight_gouraud_misses() {
+    use shadelab::scene::{
+        Attenuation, Background, Brdf, Camera, ImageSettings, Light, LightKind, Material, Shading,
+    };
+    // The lecture's question: a large polygon, one light just above its centre. Its
+    // vertices, far from the light, get almost no specular light, so Gouraud shading
+    // draws no highlight; more vertices near the light bring it back.
+    let peak = |segments: u32, shading: Shading| {
+        let scene = shadelab::Scene {
+            image: ImageSettings {
+                width: 64,
+                height: 64,
+                background: Background::Color(Vec3::ZERO),
+                msaa: 1,
+                ..ImageSettings::default()
+            },
+            camera: Some(Camera {
+                position: Vec3::new(0.0, 6.0, 0.01),
+                target: Vec3::ZERO,
+                up: Vec3::Y,
+                fov_y_degrees: 60.0,
+                near: 0.1,
+                far: 20.0,
+            }),
+            ambient_light: Vec3::ZERO,
+            lights: Some(vec![Light {
+                kind: LightKind::Point {
+                    position: Vec3::new(0.0, 0.5, 0.0),
+                },
+                color: Vec3::ONE,
+                intensity: 1.0,
+                attenuation: Attenuation::NONE,
+                shadows: false,
+            }]),
+            materials: vec![Material {
+                diffuse: Vec3::ZERO,
+                specular: Vec3::ONE,
+                shininess: 50.0,
+                shading,
+                ..Material::new("glossy", Brdf::BlinnPhong)
+            }],
+            objects: vec![shadelab::scene::SceneObject {
+                name: "quad".into(),
+                mesh: std::sync::Arc::new(
+                    Shape::Plane {
+                        size: 6.0,
+                        segments,
+                    }
+                    .mesh(),
+                ),
+                transform: glam::Mat4::IDENTITY,
+                material: 0,
+            }],
+        };
+        let image = common::gpu().render(&scene, shadelab::PixelFormat::LinearF32);
+        (0..64)
+            .flat_map(|y| (0..64).map(move |x| (x, y)))
+            .map(|(x, y)| image.linear(x, y)[0])
+            .fold(0.0, f32::max)
+    };
+    // Odd subdivisions, so that no vertex sits exactly under the light (one that did
+    // would show the highlight at its full height at once).
+    let phong = peak(1, Shading::Phong);
+    let levels = [1, 3, 5, 9, 17, 33];
+    let gouraud: Vec<f32> = levels.iter().map(|&n| peak(n, Shading::Gouraud)).collect();
+    eprintln!("Phong peak {phong}; Gouraud peaks by subdivision {levels:?}: {gouraud:?}");
+    assert!(
+        phong > 0.8,
+        "per-fragment shading shows the highlight ({phong})"
+    );
+    assert!(
+        gouraud[0] < 0.01 * phong,
+        "one quad: the highlight is missed ({})",
+        gouraud[0]
+    );
+    assert!(
+        gouraud.windows(2).all(|w| w[1] > w[0]),
+        "the peak grows with subdivision: {gouraud:?}"
+    );
+    assert!(
+        gouraud[5] > 0.7 * phong,
+        "33×33 quads recover the highlight ({} of {phong})",
+        gouraud[5]
+    );
+}

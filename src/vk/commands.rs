@@ -76,7 +76,7 @@ impl CommandPool {
             Ok(()) => Ok(()),
             Err(vk::Result::TIMEOUT) => {
                 // The GPU may still be reading the command buffer and whatever it uses.
-                self.ctx.mark_lost();
+                self.ctx.mark_stalled(fence.fence);
                 Err(Error::Timeout(timeout))
             }
             Err(result) => {

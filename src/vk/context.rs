@@ -39,6 +39,8 @@ pub struct Context {
     queue: Mutex<vk::Queue>,
     queue_family: u32,
     lost: AtomicBool,
+    /// The fence of the submission that timed out, if one did.
+    stalled: Mutex<Option<vk::Fence>>,
     device: ash::Device,
     adapter: AdapterInfo,
     instance: ManuallyDrop<Instance>,
@@ -110,6 +112,7 @@ impl Context {
             queue: Mutex::new(queue),
             queue_family,
             lost: AtomicBool::new(false),
+            stalled: Mutex::new(None),
             device,
             adapter,
             instance: ManuallyDrop::new(instance),
@@ -198,6 +201,15 @@ impl Context {
         self.lost.load(Ordering::SeqCst)
     }
 
+    /// Records that the submission of `fence` did not finish in time: the context is
+    /// lost, and when it is dropped it gives the submission a last chance to finish.
+    pub(crate) fn mark_stalled(&self, fence: vk::Fence) {
+        if let Ok(mut stalled) = self.stalled.lock() {
+            *stalled = Some(fence);
+        }
+        self.mark_lost();
+    }
+
     /// Records that the GPU stopped answering: nothing will be destroyed any more.
     pub(crate) fn mark_lost(&self) {
         if !self.lost.swap(true, Ordering::SeqCst) {
@@ -246,9 +258,27 @@ impl Context {
     }
 }
 
+/// How long a dropped context waits for a submission that timed out.
+const STALL_GRACE_NANOS: u64 = 10_000_000_000;
+
 impl Drop for Context {
     fn drop(&mut self) {
         if self.is_lost() {
+            // Leave no work running when the process goes on to exit: a driver torn
+            // down under a running submission (llvmpipe's worker threads) can crash.
+            if let Some(fence) = self.stalled.lock().ok().and_then(|mut f| f.take()) {
+                // SAFETY: the fence is alive (leaked with the lost context's objects).
+                let waited = unsafe {
+                    self.device
+                        .wait_for_fences(&[fence], true, STALL_GRACE_NANOS)
+                };
+                if waited.is_err() {
+                    log::warn!(
+                        "the stalled submission did not finish in {} s either",
+                        STALL_GRACE_NANOS / 1_000_000_000
+                    );
+                }
+            }
             return;
         }
         if let Err(e) = self.wait_idle() {

@@ -23,9 +23,11 @@ pub struct TestGpu {
     log: Arc<ValidationLog>,
 }
 
-pub fn gpu() -> TestGpu {
+/// The renderer options of the tests: validation on (required when
+/// SHADELAB_REQUIRE_VALIDATION=1), no on-disk pipeline cache.
+pub fn test_options() -> RendererOptions {
     let required = std::env::var("SHADELAB_REQUIRE_VALIDATION").is_ok_and(|v| v == "1");
-    let renderer = Renderer::new(&RendererOptions {
+    RendererOptions {
         validation: if required {
             Validation::Required
         } else {
@@ -34,8 +36,16 @@ pub fn gpu() -> TestGpu {
         // Tests must not depend on, or leave behind, a cache in the user's home.
         pipeline_cache_dir: None,
         ..RendererOptions::default()
-    })
-    .unwrap_or_else(|e| panic!("cannot open a Vulkan device: {e}"));
+    }
+}
+
+pub fn gpu() -> TestGpu {
+    gpu_with(test_options())
+}
+
+pub fn gpu_with(options: RendererOptions) -> TestGpu {
+    let renderer =
+        Renderer::new(&options).unwrap_or_else(|e| panic!("cannot open a Vulkan device: {e}"));
     if !renderer.context().validation_enabled() {
         static WARN: Once = Once::new();
         WARN.call_once(|| {

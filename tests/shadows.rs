@@ -1,0 +1,216 @@
+//! Shadow mapping: a cube above a plane, lit from above by a directional or a spot
+//! light that casts shadows; the shadow is where it must be, absent when shadows are
+//! off, and the same on both backends.
+
+mod common;
+
+use std::sync::Arc;
+
+use common::{gpu, save_failure};
+use glam::{Mat4, Vec3};
+use shadelab::scene::{
+    Attenuation, Background, Brdf, Camera, ImageSettings, Light, LightKind, Material, SceneObject,
+    Shape,
+};
+use shadelab::{PixelFormat, Scene};
+
+const SIZE: u32 = 96;
+const AMBIENT: f32 = 0.1;
+
+fn scene(light: LightKind, shadows: bool) -> Scene {
+    let floor = Material {
+        ambient: Vec3::ONE,
+        diffuse: Vec3::splat(0.8),
+        ..Material::new("floor", Brdf::Lambert)
+    };
+    Scene {
+        image: ImageSettings {
+            width: SIZE,
+            height: SIZE,
+            background: Background::Color(Vec3::ZERO),
+            msaa: 1,
+            shadow_map_size: 1024,
+            ..ImageSettings::default()
+        },
+        camera: Some(Camera {
+            position: Vec3::new(0.0, 5.0, 4.0),
+            target: Vec3::new(0.0, 0.0, 0.0),
+            up: Vec3::Y,
+            fov_y_degrees: 50.0,
+            near: 0.5,
+            far: 20.0,
+        }),
+        ambient_light: Vec3::splat(AMBIENT),
+        lights: Some(vec![Light {
+            kind: light,
+            color: Vec3::ONE,
+            intensity: 3.0,
+            attenuation: Attenuation::NONE,
+            shadows,
+        }]),
+        materials: vec![floor],
+        objects: vec![
+            SceneObject {
+                name: "floor".into(),
+                mesh: Arc::new(
+                    Shape::Plane {
+                        size: 6.0,
+                        segments: 1,
+                    }
+                    .mesh(),
+                ),
+                transform: Mat4::IDENTITY,
+                material: 0,
+            },
+            SceneObject {
+                name: "cube".into(),
+                mesh: Arc::new(Shape::Cube { size: 1.0 }.mesh()),
+                transform: Mat4::from_translation(Vec3::new(0.0, 1.5, 0.0)),
+                material: 0,
+            },
+        ],
+    }
+}
+
+/// Where the ray through pixel (x, y) meets the floor, unless the cube is in the way.
+fn floor_point(scene: &Scene, x: u32, y: u32) -> Option<Vec3> {
+    let camera = scene.camera.unwrap();
+    let inverse = (camera.projection(1.0) * camera.view()).inverse();
+    let ndc = |c: u32| (c as f32 + 0.5) / SIZE as f32 * 2.0 - 1.0;
+    let far = inverse.project_point3(Vec3::new(ndc(x), ndc(y), 1.0));
+    let dir = (far - camera.position).normalize();
+    if dir.y >= 0.0 {
+        return None;
+    }
+    let p = camera.position + dir * (-camera.position.y / dir.y);
+    // Slab test against the cube [−0.5, 0.5] × [1, 2] × [−0.5, 0.5].
+    let (lo, hi) = (Vec3::new(-0.5, 1.0, -0.5), Vec3::new(0.5, 2.0, 0.5));
+    let (t0, t1) = ((lo - camera.position) / dir, (hi - camera.position) / dir);
+    let (near, far) = (t0.min(t1).max_element(), t0.max(t1).min_element());
+    let hidden = near <= far && far > 0.0;
+    (p.x.abs() < 2.9 && p.z.abs() < 2.9 && !hidden).then_some(p)
+}
+
+/// The floor's radiance: ka·La, plus ρ/π·I·cos θ where the light reaches it.
+fn floor_radiance(lit: bool, cos: f32) -> f32 {
+    AMBIENT
+        + if lit {
+            0.8 / std::f32::consts::PI * 3.0 * cos
+        } else {
+            0.0
+        }
+}
+
+fn check(
+    name: &str,
+    light: LightKind,
+    inside: impl Fn(Vec3) -> Option<bool>,
+    cos: impl Fn(Vec3) -> f32,
+) {
+    let mut gpu = gpu();
+    for shadows in [true, false] {
+        let scene = scene(light, shadows);
+        let image = gpu.render(&scene, PixelFormat::LinearF32);
+        let (mut shadowed, mut lit) = (0, 0);
+        for y in 0..SIZE {
+            for x in 0..SIZE {
+                let Some(p) = floor_point(&scene, x, y) else {
+                    continue;
+                };
+                // `inside` is None in the penumbra, where the filtering blends.
+                let Some(in_shadow) = inside(p) else { continue };
+                let want = floor_radiance(!(shadows && in_shadow), cos(p));
+                let got = image.linear(x, y)[0];
+                assert!(
+                    (got - want).abs() < 5e-3,
+                    "{name}, shadows {shadows}: pixel ({x}, {y}) at {p}: {got} vs {want}; {}",
+                    save_failure(&format!("{name}-{shadows}"), &image, None)
+                );
+                if in_shadow { shadowed += 1 } else { lit += 1 }
+            }
+        }
+        assert!(
+            shadowed > 150 && lit > 1000,
+            "{name}: {shadowed} pixels in the shadow, {lit} lit"
+        );
+        // The CPU reference draws the same picture, but along the shadow's outline,
+        // where the two shadow maps (rasterised each its own way) may put a texel on
+        // either side of the edge.
+        let reference = shadelab::reference::render(&scene, PixelFormat::LinearF32).unwrap();
+        for y in 0..SIZE {
+            for x in 0..SIZE {
+                let on_outline = floor_point(&scene, x, y).is_some_and(|p| inside(p).is_none());
+                let difference = (image.linear(x, y)[0] - reference.linear(x, y)[0]).abs();
+                assert!(
+                    difference < 2e-3 || on_outline,
+                    "{name}, shadows {shadows}: backends differ by {difference} at ({x}, {y}); {}",
+                    save_failure(&format!("{name}-backends"), &image, Some(&reference))
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_directional_light_casts_the_cube_straight_down() {
+    // Light straight down: the shadow is the cube's square, |x|, |z| < 0.5.
+    let inside = |p: Vec3| {
+        let edge = p.x.abs().max(p.z.abs());
+        if edge < 0.45 {
+            Some(true)
+        } else if edge > 0.55 {
+            Some(false)
+        } else {
+            None
+        }
+    };
+    check(
+        "shadow-directional",
+        LightKind::Directional {
+            direction: Vec3::NEG_Y,
+        },
+        inside,
+        |_| 1.0,
+    );
+}
+
+#[test]
+fn a_spot_light_casts_a_larger_shadow_from_nearer() {
+    // A spot 4 above the floor: the cube's top (at 2, 2 below the light) casts the
+    // outline, a square of half-width 0.5·4/2 (its bottom at 1 casts a smaller one
+    // inside it).
+    let light = Vec3::new(0.0, 4.0, 0.0);
+    let half = 0.5 * 4.0 / 2.0;
+    let inside = move |p: Vec3| {
+        let edge = p.x.abs().max(p.z.abs());
+        if edge < half - 0.06 {
+            Some(true)
+        } else if edge > half + 0.06 {
+            Some(false)
+        } else {
+            None
+        }
+    };
+    let cos = move |p: Vec3| (light - p).normalize().y;
+    let spot = LightKind::Spot {
+        position: light,
+        direction: Vec3::NEG_Y,
+        cutoff_degrees: 60.0,
+        exponent: 0.0,
+    };
+    // Inside the cone (60° from the axis reaches 6.9 from the centre) everywhere in view.
+    check("shadow-spot", spot, inside, cos);
+}
+
+#[test]
+fn point_lights_refuse_shadows() {
+    let mut s = scene(
+        LightKind::Point {
+            position: Vec3::Y * 4.0,
+        },
+        true,
+    );
+    s.materials[0].brdf = Brdf::Lambert;
+    let err = s.check().unwrap_err().to_string();
+    assert!(err.contains("point lights cast no shadows"), "{err}");
+}
