@@ -1,6 +1,7 @@
 //! Renders the pictures of `docs/lighting.md`: one sphere per reflection model, the
-//! three Phong components and their sum, the three shading modes, and Phong's
-//! specular cut-off beside Blinn-Phong.
+//! three Phong components and their sum, the three shading modes, Phong's specular
+//! cut-off beside Blinn-Phong, Gouraud's lost highlight and its cure by subdivision,
+//! the texture composition modes, a shadow, and mirror and glass in an environment map.
 //!
 //!     cargo run --release --example lighting_figures [OUT_DIR]
 //!
@@ -12,8 +13,9 @@ use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
 use shadelab::scene::{
-    ALL_BRDFS, ALL_SHADINGS, Attenuation, Background, Brdf, Camera, Component, ImageSettings,
-    Light, LightKind, Material, SceneObject, Shape, Sky,
+    ALL_BRDFS, ALL_SHADINGS, Attenuation, Background, Brdf, Camera, ColorSpace, Component,
+    EnvironmentMap, ImageSettings, Light, LightKind, Material, Sampling, SceneObject, Shading,
+    Shape, Sky, Texture, TextureBlend, TextureMap, texture::Texels,
 };
 use shadelab::{PixelFormat, Renderer, RendererOptions, Scene};
 
@@ -70,7 +72,151 @@ fn main() -> Result<(), shadelab::Error> {
         scene.image.component = Component::Specular;
         save(&format!("cut-off-{brdf}-specular"), &scene)?;
     }
+    for segments in [1, 5, 17] {
+        save(
+            &format!("subdivision-{segments}"),
+            &subdivided_plane(segments),
+        )?;
+    }
+    let assets = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets");
+    let checker = Arc::new(Texture::load(
+        &assets.join("textures/checker.png"),
+        ColorSpace::Srgb,
+    )?);
+    // For the decal: the checker with its dark squares transparent, so the lit
+    // material shows through them.
+    let Texels::Rgba8(mut bytes) = checker.texels.clone() else {
+        unreachable!("a PNG is 8-bit")
+    };
+    for texel in bytes.chunks_exact_mut(4) {
+        if texel[0] < 128 {
+            texel[3] = 0;
+        }
+    }
+    let holes = Arc::new(Texture::from_rgba8(
+        "checker with holes",
+        checker.width,
+        checker.height,
+        bytes,
+        ColorSpace::Srgb,
+    )?);
+    for (blend, texture) in [
+        (TextureBlend::Modulate, &checker),
+        (TextureBlend::Albedo, &checker),
+        (TextureBlend::Replace, &checker),
+        (TextureBlend::Decal, &holes),
+    ] {
+        let mut material = model_material(Brdf::BlinnPhong);
+        material.specular = Vec3::splat(0.8);
+        material.diffuse_map = Some(TextureMap {
+            texture: Arc::clone(texture),
+            sampling: Sampling::default(),
+        });
+        material.blend = blend;
+        let mut scene = sphere(material);
+        // Turned so that the texture's centre (u = 0.5, on −Z) faces the camera.
+        scene.objects[0].transform = Mat4::from_rotation_y(std::f32::consts::PI);
+        save(&format!("blend-{blend}"), &scene)?;
+    }
+    for shadows in [false, true] {
+        let name = if shadows { "shadow-on" } else { "shadow-off" };
+        save(name, &shadow_scene(shadows))?;
+    }
+    let sky = Arc::new(Texture::load(
+        &assets.join("environments/sky.exr"),
+        ColorSpace::Linear,
+    )?);
+    for brdf in [Brdf::Mirror, Brdf::Glass] {
+        let mut scene = sphere(model_material(brdf));
+        scene.image.background = Background::Map(EnvironmentMap::new(Arc::clone(&sky), 1.0));
+        save(&format!("environment-{brdf}"), &scene)?;
+    }
     Ok(())
+}
+
+/// The lecture's large quad under a point light just above its centre, seen from
+/// above, with Gouraud shading and its triangles drawn: `segments` × `segments` quads.
+fn subdivided_plane(segments: u32) -> Scene {
+    let mut scene = sphere(Material {
+        diffuse: Vec3::new(0.1, 0.12, 0.2),
+        ambient: Vec3::new(0.1, 0.12, 0.2),
+        specular: Vec3::ONE,
+        shininess: 50.0,
+        shading: Shading::Gouraud,
+        ..Material::new("glossy", Brdf::BlinnPhong)
+    });
+    scene.image.background = Background::Color(Vec3::splat(0.01));
+    scene.image.wireframe = true;
+    scene.objects[0].mesh = Arc::new(
+        Shape::Plane {
+            size: 6.0,
+            segments,
+        }
+        .mesh(),
+    );
+    scene.camera = Some(Camera {
+        position: Vec3::new(0.0, 6.0, 0.01),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_degrees: 60.0,
+        near: 0.1,
+        far: 20.0,
+    });
+    scene.lights = Some(vec![Light {
+        kind: LightKind::Point {
+            position: Vec3::new(0.0, 0.5, 0.0),
+        },
+        color: Vec3::ONE,
+        intensity: 1.0,
+        attenuation: Attenuation::NONE,
+        shadows: false,
+    }]);
+    scene
+}
+
+/// A cube above a floor under a directional light, casting a shadow or not.
+fn shadow_scene(shadows: bool) -> Scene {
+    let mut scene = sphere(model_material(Brdf::Lambert));
+    scene.materials[0].diffuse = Vec3::splat(0.7);
+    scene.materials[0].ambient = Vec3::splat(0.7);
+    scene.objects = vec![
+        SceneObject {
+            name: "floor".into(),
+            mesh: Arc::new(
+                Shape::Plane {
+                    size: 8.0,
+                    segments: 1,
+                }
+                .mesh(),
+            ),
+            transform: Mat4::from_translation(Vec3::new(0.0, -1.0, 0.0)),
+            material: 0,
+        },
+        SceneObject {
+            name: "cube".into(),
+            mesh: Arc::new(Shape::Cube { size: 1.0 }.mesh()),
+            transform: Mat4::from_rotation_y(0.5),
+            material: 0,
+        },
+    ];
+    scene.camera = Some(Camera {
+        position: Vec3::new(0.0, 1.8, 3.0),
+        target: Vec3::new(0.0, -0.5, 0.0),
+        up: Vec3::Y,
+        fov_y_degrees: 45.0,
+        near: 0.5,
+        far: 20.0,
+    });
+    scene.lights = Some(vec![Light {
+        kind: LightKind::Directional {
+            direction: Vec3::new(0.6, -1.0, -0.3),
+        },
+        color: Vec3::ONE,
+        intensity: 1.0,
+        attenuation: Attenuation::NONE,
+        shadows,
+    }]);
+    scene
 }
 
 /// Each model with parameters that show its character.
@@ -93,6 +239,7 @@ fn model_material(brdf: Brdf) -> Material {
         }
         Brdf::Ward => (m.alpha_x, m.alpha_y) = (0.35, 0.08),
         Brdf::Mirror => m.specular = Vec3::splat(0.95),
+        Brdf::Glass => (m.specular, m.ior) = (Vec3::ONE, 1.5),
         _ => {}
     }
     m.ambient = m.diffuse;

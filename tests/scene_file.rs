@@ -81,6 +81,34 @@ fn the_documented_example_means_what_the_documentation_says() {
         -(30f32.to_radians().sin()),
     );
     assert!((moved - expected).length() < 1e-5, "{moved} != {expected}");
+
+    // The keys of textures, shadows, normals and glass.
+    assert_eq!(
+        (scene.image.wireframe, scene.image.shadow_map_size),
+        (false, 1024)
+    );
+    assert!(lights[2].shadows && !lights[1].shadows);
+    let crate_material = &scene.materials[scene.objects[1].material];
+    let map = crate_material.diffuse_map.as_ref().unwrap();
+    assert_eq!((map.texture.width, map.texture.height), (256, 256));
+    assert_eq!(
+        (
+            crate_material.blend,
+            map.sampling.filter,
+            map.sampling.wrap,
+            map.sampling.anisotropy
+        ),
+        (
+            shadelab::scene::TextureBlend::Albedo,
+            shadelab::scene::Filter::Trilinear,
+            shadelab::scene::Wrap::Repeat,
+            8.0
+        )
+    );
+    // crease=30 on a cube: its own 24 corners, one normal per face.
+    assert_eq!(scene.objects[1].mesh.vertices.len(), 24);
+    let glass = &scene.materials[scene.objects[2].material];
+    assert_eq!((glass.brdf, glass.ior), (Brdf::Glass, 1.5));
 }
 
 #[test]

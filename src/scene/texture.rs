@@ -96,11 +96,13 @@ impl Texture {
             .decode()
             .map_err(|e| bad(format!("cannot decode the image: {e}")))?;
         let name = path.display().to_string();
-        let texels = if is_float(&decoded) {
+        // Float images hold linear radiance whatever the caller expects of 8-bit ones.
+        let (texels, color_space) = if is_float(&decoded) {
             let rgba = decoded.into_rgba32f();
-            Texels::RgbaF16(rgba.into_raw().into_iter().map(round_to_half).collect())
+            let halves = rgba.into_raw().into_iter().map(round_to_half).collect();
+            (Texels::RgbaF16(halves), ColorSpace::Linear)
         } else {
-            Texels::Rgba8(decoded.into_rgba8().into_raw())
+            (Texels::Rgba8(decoded.into_rgba8().into_raw()), color_space)
         };
         Ok(Texture {
             name,
@@ -361,3 +363,52 @@ pub struct TextureMap {
 
 named!(Wrap, "wrap mode", Repeat => "repeat", MirroredRepeat => "mirrored-repeat", ClampToEdge => "clamp-to-edge", ClampToBorder => "clamp-to-border");
 named!(Filter, "texture filter", Nearest => "nearest", Linear => "linear", Trilinear => "trilinear");
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("shadelab-texture-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir.join(name)
+    }
+
+    #[test]
+    fn a_jpeg_loads_as_srgb_bytes() {
+        // A flat colour survives JPEG's lossy coding to within a few codes.
+        let path = scratch("flat.jpg");
+        image::RgbImage::from_pixel(16, 8, image::Rgb([200, 120, 40]))
+            .save(&path)
+            .unwrap();
+        let texture = Texture::load(&path, ColorSpace::Srgb).unwrap();
+        assert_eq!((texture.width, texture.height), (16, 8));
+        let Texels::Rgba8(bytes) = &texture.texels else {
+            panic!("a JPEG is 8-bit")
+        };
+        for texel in bytes.chunks_exact(4) {
+            let near = |a: u8, b: u8| a.abs_diff(b) <= 3;
+            assert!(
+                near(texel[0], 200) && near(texel[1], 120) && near(texel[2], 40),
+                "{texel:?}"
+            );
+            assert_eq!(texel[3], 255);
+        }
+        // Decoded to linear light when sampled.
+        let linear = texture.texel(3, 3);
+        assert!((linear[0] - crate::color::srgb8_to_linear(200)).abs() < 0.02);
+    }
+
+    #[test]
+    fn an_exr_is_linear_half_floats_above_one() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/environments/sky.exr");
+        let texture = Texture::load(&path, ColorSpace::Srgb).unwrap();
+        assert_eq!(texture.color_space, ColorSpace::Linear);
+        let Texels::RgbaF16(texels) = &texture.texels else {
+            panic!("an EXR is float")
+        };
+        // The sun is brighter than any 8-bit texture could hold.
+        assert!(texels.iter().any(|&x| x > 10.0));
+        assert!(texels.iter().all(|&x| x == round_to_half(x)));
+    }
+}
