@@ -13,9 +13,9 @@ use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
 use shadelab::scene::{
-    ALL_BRDFS, ALL_SHADINGS, Attenuation, Background, Brdf, Camera, ColorSpace, Component,
-    EnvironmentMap, ImageSettings, Light, LightKind, Material, Sampling, SceneObject, Shading,
-    Shape, Sky, Texture, TextureBlend, TextureMap, texture::Texels,
+    ALL_BRDFS, ALL_SHADINGS, Background, Brdf, Camera, ColorSpace, Component, EnvironmentMap,
+    ImageSettings, Light, LightKind, Material, Sampling, SceneObject, Shading, Shape, Sky, Texture,
+    TextureBlend, TextureMap, texture::Texels,
 };
 use shadelab::{PixelFormat, Renderer, RendererOptions, Scene};
 
@@ -162,15 +162,9 @@ fn subdivided_plane(segments: u32) -> Scene {
         near: 0.1,
         far: 20.0,
     });
-    scene.lights = Some(vec![Light {
-        kind: LightKind::Point {
-            position: Vec3::new(0.0, 0.5, 0.0),
-        },
-        color: Vec3::ONE,
-        intensity: 1.0,
-        attenuation: Attenuation::NONE,
-        shadows: false,
-    }]);
+    scene.lights = Some(vec![Light::new(LightKind::Point {
+        position: Vec3::new(0.0, 0.5, 0.0),
+    })]);
     scene
 }
 
@@ -208,13 +202,10 @@ fn shadow_scene(shadows: bool) -> Scene {
         far: 20.0,
     });
     scene.lights = Some(vec![Light {
-        kind: LightKind::Directional {
-            direction: Vec3::new(0.6, -1.0, -0.3),
-        },
-        color: Vec3::ONE,
-        intensity: 1.0,
-        attenuation: Attenuation::NONE,
         shadows,
+        ..Light::new(LightKind::Directional {
+            direction: Vec3::new(0.6, -1.0, -0.3),
+        })
     }]);
     scene
 }
@@ -269,31 +260,24 @@ fn sphere(material: Material) -> Scene {
         ambient_light: Vec3::splat(0.08),
         lights: Some(vec![
             Light {
-                kind: LightKind::Point {
-                    position: Vec3::new(3.0, 4.0, 4.0),
-                },
                 color: Vec3::new(1.0, 0.96, 0.9),
                 intensity: 1.3,
-                attenuation: Attenuation::NONE,
-                shadows: false,
+                ..Light::new(LightKind::Point {
+                    position: Vec3::new(3.0, 4.0, 4.0),
+                })
             },
             Light {
-                kind: LightKind::Point {
-                    position: Vec3::new(-4.0, 1.0, 2.0),
-                },
                 color: Vec3::new(0.5, 0.6, 0.9),
                 intensity: 0.5,
-                attenuation: Attenuation::NONE,
-                shadows: false,
+                ..Light::new(LightKind::Point {
+                    position: Vec3::new(-4.0, 1.0, 2.0),
+                })
             },
             Light {
-                kind: LightKind::Directional {
-                    direction: Vec3::new(0.2, -0.5, 1.0),
-                },
-                color: Vec3::ONE,
                 intensity: 0.6,
-                attenuation: Attenuation::NONE,
-                shadows: false,
+                ..Light::new(LightKind::Directional {
+                    direction: Vec3::new(0.2, -0.5, 1.0),
+                })
             },
         ]),
         materials: vec![material],
@@ -337,14 +321,8 @@ fn cut_off_plane(brdf: Brdf) -> Scene {
         near: 0.1,
         far: 60.0,
     });
-    scene.lights = Some(vec![Light {
-        kind: LightKind::Point {
-            position: Vec3::new(0.0, 0.35, -1.0),
-        },
-        color: Vec3::ONE,
-        intensity: 1.0,
-        attenuation: Attenuation::NONE,
-        shadows: false,
-    }]);
+    scene.lights = Some(vec![Light::new(LightKind::Point {
+        position: Vec3::new(0.0, 0.35, -1.0),
+    })]);
     scene
 }

@@ -64,25 +64,21 @@ fn matrix_scene(brdf: Brdf, shading: Shading) -> Scene {
                 },
             ),
             Light {
-                kind: LightKind::Spot {
+                color: Vec3::new(0.4, 0.6, 1.0),
+                intensity: 2.0,
+                ..Light::new(LightKind::Spot {
                     position: Vec3::new(-3.0, 0.5, 2.5),
                     direction: Vec3::new(1.0, -0.1, -0.9),
                     cutoff_degrees: 18.0,
                     exponent: 6.0,
-                },
-                color: Vec3::new(0.4, 0.6, 1.0),
-                intensity: 2.0,
-                attenuation: Attenuation::NONE,
-                shadows: false,
+                })
             },
             Light {
-                kind: LightKind::Directional {
-                    direction: Vec3::new(0.2, 1.0, -0.3),
-                },
                 color: Vec3::new(0.9, 0.5, 0.3),
                 intensity: 0.4,
-                attenuation: Attenuation::NONE,
-                shadows: false,
+                ..Light::new(LightKind::Directional {
+                    direction: Vec3::new(0.2, 1.0, -0.3),
+                })
             },
         ]),
         materials: vec![material],

@@ -222,7 +222,7 @@ fn the_wireframe_draws_the_triangle_edges_over_the_picture() {
 #[test]
 fn subdividing_a_large_quad_brings_back_the_highlight_gouraud_misses() {
     use shadelab::scene::{
-        Attenuation, Background, Brdf, Camera, ImageSettings, Light, LightKind, Material, Shading,
+        Background, Brdf, Camera, ImageSettings, Light, LightKind, Material, Shading,
     };
     // The lecture's question: a large polygon, one light just above its centre. Its
     // vertices, far from the light, get almost no specular light, so Gouraud shading
@@ -245,15 +245,9 @@ fn subdividing_a_large_quad_brings_back_the_highlight_gouraud_misses() {
                 far: 20.0,
             }),
             ambient_light: Vec3::ZERO,
-            lights: Some(vec![Light {
-                kind: LightKind::Point {
-                    position: Vec3::new(0.0, 0.5, 0.0),
-                },
-                color: Vec3::ONE,
-                intensity: 1.0,
-                attenuation: Attenuation::NONE,
-                shadows: false,
-            }]),
+            lights: Some(vec![Light::new(LightKind::Point {
+                position: Vec3::new(0.0, 0.5, 0.0),
+            })]),
             materials: vec![Material {
                 diffuse: Vec3::ZERO,
                 specular: Vec3::ONE,

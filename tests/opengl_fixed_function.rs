@@ -93,13 +93,11 @@ fn scene() -> Scene {
                 shadows: false,
             },
             Light {
-                kind: LightKind::Directional {
-                    direction: Vec3::new(-0.3, -1.0, -0.5),
-                },
                 color: Vec3::new(0.9, 0.6, 0.3),
                 intensity: 0.3,
-                attenuation: Attenuation::NONE,
-                shadows: false,
+                ..Light::new(LightKind::Directional {
+                    direction: Vec3::new(-0.3, -1.0, -0.5),
+                })
             },
         ]),
         materials: vec![material],

@@ -37,13 +37,11 @@ fn analytic_lights() -> Vec<Light> {
             },
         ),
         Light {
-            kind: LightKind::Directional {
-                direction: Vec3::new(1.0, -0.2, -0.3),
-            },
             color: Vec3::new(0.3, 0.4, 1.0),
             intensity: 0.5,
-            attenuation: Attenuation::NONE,
-            shadows: false,
+            ..Light::new(LightKind::Directional {
+                direction: Vec3::new(1.0, -0.2, -0.3),
+            })
         },
     ]
 }

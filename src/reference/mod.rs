@@ -423,12 +423,11 @@ fn draw_phong(
                 let normal = Vec3::new(a[3], a[4], a[5]);
                 // Two-sided, as mesh.frag: a back face is lit with the flipped normal.
                 let normal = if f.front_facing { normal } else { -normal };
-                let uv = Vec2::new(a[6], a[7]);
-                let surface =
-                    Surface::new(position, normal, Vec4::new(a[8], a[9], a[10], a[11]), uv);
-                let derivatives = (Vec2::new(f.dx[6], f.dx[7]), Vec2::new(f.dy[6], f.dy[7]));
-                let lit = context.shade(material, &surface, Some(derivatives));
-                context.compose(material, lit, uv, derivatives.0, derivatives.1)
+                let uv = TexCoords::at(&f, 6);
+                let tangent = Vec4::new(a[8], a[9], a[10], a[11]);
+                let surface = Surface::new(position, normal, tangent, uv.uv);
+                let lit = context.shade(material, &surface, Some((uv.dx, uv.dy)));
+                context.compose(material, lit, &uv)
             })
         });
     }
@@ -467,14 +466,7 @@ fn draw_gouraud(
                     base: Vec3::new(a[0], a[1], a[2]),
                     specular: Vec3::new(a[3], a[4], a[5]),
                 };
-                let uv = Vec2::new(a[6], a[7]);
-                context.compose(
-                    material,
-                    shaded,
-                    uv,
-                    Vec2::new(f.dx[6], f.dx[7]),
-                    Vec2::new(f.dy[6], f.dy[7]),
-                )
+                context.compose(material, shaded, &TexCoords::at(&f, 6))
             })
         });
     }
@@ -500,16 +492,28 @@ fn draw_flat(
         });
         draw_triangle(corners, width, height, |f| {
             target.write(&f, blend, || {
-                let uv = Vec2::from(f.attributes);
-                context.compose(
-                    material,
-                    lit,
-                    uv,
-                    Vec2::new(f.dx[0], f.dx[1]),
-                    Vec2::new(f.dy[0], f.dy[1]),
-                )
+                context.compose(material, lit, &TexCoords::at(&f, 0))
             })
         });
+    }
+}
+
+/// Texture coordinates at a fragment, with their derivatives per pixel for the level
+/// of detail.
+struct TexCoords {
+    uv: Vec2,
+    dx: Vec2,
+    dy: Vec2,
+}
+
+impl TexCoords {
+    /// From the fragment's attributes `k` and `k + 1`.
+    fn at<const N: usize>(f: &Fragment<N>, k: usize) -> Self {
+        TexCoords {
+            uv: Vec2::new(f.attributes[k], f.attributes[k + 1]),
+            dx: Vec2::new(f.dx[k], f.dx[k + 1]),
+            dy: Vec2::new(f.dy[k], f.dy[k + 1]),
+        }
     }
 }
 
@@ -670,9 +674,8 @@ impl ShadeContext<'_> {
     }
 
     /// The lecture's Cf = F2(Cm, Ct) and the fragment's alpha, as `compose` in
-    /// shaders/include/lighting.glsl; `dx` and `dy` are the texture coordinates'
-    /// derivatives, for the level of detail.
-    fn compose(&self, m: &Material, lit: Shaded, uv: Vec2, dx: Vec2, dy: Vec2) -> Vec4 {
+    /// shaders/include/lighting.glsl.
+    fn compose(&self, m: &Material, lit: Shaded, uv: &TexCoords) -> Vec4 {
         let cm = lit.base + lit.specular;
         let Some(map) = m
             .diffuse_map
@@ -681,7 +684,7 @@ impl ShadeContext<'_> {
         else {
             return cm.extend(m.opacity);
         };
-        let [r, g, b, a] = self.textures.sampler(map).sample(uv, dx, dy);
+        let [r, g, b, a] = self.textures.sampler(map).sample(uv.uv, uv.dx, uv.dy);
         let t = Vec3::new(r, g, b);
         let exposure = self.scene.image.exposure;
         match m.blend {

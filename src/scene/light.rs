@@ -80,6 +80,17 @@ pub struct Light {
 pub const MAX_LIGHTS: usize = 8;
 
 impl Light {
+    /// A white light of intensity 1, unattenuated, casting no shadows.
+    pub fn new(kind: LightKind) -> Light {
+        Light {
+            kind,
+            color: Vec3::ONE,
+            intensity: 1.0,
+            attenuation: Attenuation::NONE,
+            shadows: false,
+        }
+    }
+
     /// Lj: colour times intensity.
     pub fn radiance(&self) -> Vec3 {
         self.color * self.intensity
@@ -91,15 +102,9 @@ impl Light {
         let (right, up) = camera.image_axes();
         let to_camera = camera.position - camera.target;
         let d = to_camera.length();
-        Light {
-            kind: LightKind::Point {
-                position: camera.target + to_camera * 1.2 + (right * 0.6 + up * 0.8) * d,
-            },
-            color: Vec3::ONE,
-            intensity: 1.0,
-            attenuation: Attenuation::NONE,
-            shadows: false,
-        }
+        Light::new(LightKind::Point {
+            position: camera.target + to_camera * 1.2 + (right * 0.6 + up * 0.8) * d,
+        })
     }
 
     /// World to the light's clip space, for its shadow map, framing `bounds` (the

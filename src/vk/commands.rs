@@ -300,28 +300,13 @@ impl Recorder<'_> {
                 // The samples are not needed once averaged.
                 .store_op(vk::AttachmentStoreOp::DONT_CARE);
         }
-        let depth_attachment = vk::RenderingAttachmentInfo::default()
-            .image_view(depth.view())
-            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::DONT_CARE)
-            .clear_value(vk::ClearValue {
-                depth_stencil: vk::ClearDepthStencilValue {
-                    depth: 1.0,
-                    stencil: 0,
-                },
-            });
+        // The depth is needed only while drawing.
+        let depth_attachment = cleared_depth(depth.view(), vk::AttachmentStoreOp::DONT_CARE);
         let color_attachments = [color_attachment];
-        let area = vk::Rect2D {
-            offset: vk::Offset2D { x: 0, y: 0 },
-            extent,
-        };
         let info = vk::RenderingInfo::default()
-            .render_area(area)
-            .layer_count(1)
             .color_attachments(&color_attachments)
             .depth_attachment(&depth_attachment);
-        self.begin(&info, area);
+        self.begin(info, extent);
     }
 
     /// Ends the rendering begun by [`Recorder::begin_rendering`].
@@ -493,30 +478,20 @@ impl Recorder<'_> {
     /// Begins dynamic rendering into a depth image alone (a shadow map's layer),
     /// cleared to 1.0, with the viewport and scissor covering it.
     pub fn begin_depth_rendering(&self, depth: &ImageView) {
-        let extent = depth.extent();
-        let depth_attachment = vk::RenderingAttachmentInfo::default()
-            .image_view(depth.handle())
-            .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-            .load_op(vk::AttachmentLoadOp::CLEAR)
-            .store_op(vk::AttachmentStoreOp::STORE)
-            .clear_value(vk::ClearValue {
-                depth_stencil: vk::ClearDepthStencilValue {
-                    depth: 1.0,
-                    stencil: 0,
-                },
-            });
+        // The depth is what the frame samples later.
+        let depth_attachment = cleared_depth(depth.handle(), vk::AttachmentStoreOp::STORE);
+        let info = vk::RenderingInfo::default().depth_attachment(&depth_attachment);
+        self.begin(info, depth.extent());
+    }
+
+    /// Begins `info`'s rendering over all of `extent`, with the viewport and scissor
+    /// covering it.
+    fn begin(&self, info: vk::RenderingInfo<'_>, extent: vk::Extent2D) {
         let area = vk::Rect2D {
             offset: vk::Offset2D { x: 0, y: 0 },
             extent,
         };
-        let info = vk::RenderingInfo::default()
-            .render_area(area)
-            .layer_count(1)
-            .depth_attachment(&depth_attachment);
-        self.begin(&info, area);
-    }
-
-    fn begin(&self, info: &vk::RenderingInfo<'_>, area: vk::Rect2D) {
+        let info = info.render_area(area).layer_count(1);
         let viewport = vk::Viewport {
             x: 0.0,
             y: 0.0,
@@ -528,7 +503,7 @@ impl Recorder<'_> {
         // SAFETY: recording; the attachments are in the layouts `info` names (the
         // caller's barriers put them there) and alive until the submission completes.
         unsafe {
-            self.device.cmd_begin_rendering(self.cmd, info);
+            self.device.cmd_begin_rendering(self.cmd, &info);
             self.device.cmd_set_viewport(self.cmd, 0, &[viewport]);
             self.device.cmd_set_scissor(self.cmd, 0, &[area]);
         }
@@ -567,4 +542,22 @@ impl Recorder<'_> {
             )
         };
     }
+}
+
+/// A depth attachment cleared to 1.0 (the far plane) at the start of rendering.
+fn cleared_depth(
+    view: vk::ImageView,
+    store: vk::AttachmentStoreOp,
+) -> vk::RenderingAttachmentInfo<'static> {
+    vk::RenderingAttachmentInfo::default()
+        .image_view(view)
+        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(store)
+        .clear_value(vk::ClearValue {
+            depth_stencil: vk::ClearDepthStencilValue {
+                depth: 1.0,
+                stencil: 0,
+            },
+        })
 }
