@@ -61,6 +61,10 @@ pub enum Error {
     #[error("device memory: {0}")]
     Allocation(#[from] gpu_allocator::AllocationError),
 
+    /// The device lacks a feature the request needs.
+    #[error("the device does not support {0}")]
+    Unsupported(String),
+
     /// The device stopped answering during an earlier frame.
     #[error("the GPU stopped answering during an earlier frame; create a new renderer")]
     DeviceLost,

@@ -25,7 +25,7 @@ pub mod shaders;
 pub mod vk;
 
 pub use error::{Error, Result};
-pub use render::{Image, PixelFormat, Renderer, RendererOptions};
+pub use render::{FrameOptions, Frames, Image, PixelFormat, Renderer, RendererOptions};
 pub use scene::Scene;
 pub use vk::{AdapterInfo, DeviceSelector, Validation};
 

@@ -6,7 +6,7 @@ use std::borrow::Cow;
 use std::sync::Arc;
 
 use ash::vk;
-use bytemuck::{Pod, cast_slice};
+use bytemuck::{Pod, Zeroable, cast_slice};
 use gpu_allocator::MemoryLocation;
 
 use glam::Vec3;
@@ -81,15 +81,16 @@ pub struct Draw {
     mesh: usize,
     /// The mesh the wireframe pass draws: faceted for barycentric edges.
     wireframe: usize,
-    /// From the eye to the object's centre, to order transparent draws.
-    distance: f32,
+    /// The centre of the object's bounds in the world, to order transparent draws.
+    centre: Vec3,
 }
 
-/// Everything the GPU needs to draw a scene once.
+/// Everything the GPU needs to draw a scene, frame after frame: the meshes, objects
+/// and materials once, and per frame in flight its own uniforms and descriptor set.
 pub struct GpuScene {
-    descriptor_set: DescriptorSet,
+    descriptor_sets: Vec<DescriptorSet>,
     _descriptor_pool: DescriptorPool,
-    _uniforms: GpuBuffer,
+    uniforms: Vec<GpuBuffer>,
     _objects: GpuBuffer,
     _materials: GpuBuffer,
     draws: Vec<Draw>,
@@ -100,10 +101,8 @@ pub struct GpuScene {
 pub struct FrameInputs<'a> {
     /// The scene.
     pub scene: &'a Scene,
-    /// Where the camera is, to order transparent draws.
-    pub eye: Vec3,
-    /// The frame's uniforms.
-    pub uniforms: &'a FrameUniforms,
+    /// How many frames may be in flight, each with its own uniforms.
+    pub slots: usize,
     /// The scene's textures, for the materials' texture slots.
     pub textures: &'a GpuTextures,
     /// The texture and shadow-map bindings of the descriptor set.
@@ -113,9 +112,10 @@ pub struct FrameInputs<'a> {
 }
 
 impl GpuScene {
-    /// Creates the buffers for a frame, filled except for the device-local mesh
-    /// buffers, which [`GpuScene::record_uploads`] fills, and the descriptor set
-    /// pointing at them and at the images.
+    /// Creates the buffers, filled except for the device-local mesh buffers, which
+    /// [`GpuScene::record_uploads`] fills, and the frame uniforms, which
+    /// [`GpuScene::write_uniforms`] fills; and a descriptor set per slot pointing at
+    /// them and at the images.
     pub fn new(
         ctx: &Arc<Context>,
         set_layout: &DescriptorSetLayout,
@@ -123,8 +123,7 @@ impl GpuScene {
     ) -> Result<Self> {
         let FrameInputs {
             scene,
-            eye,
-            uniforms,
+            slots,
             textures,
             images,
             faceted_wireframe,
@@ -173,19 +172,12 @@ impl GpuScene {
                 },
                 mesh,
                 wireframe,
-                distance: (centre - eye).length(),
+                centre,
             });
         }
         // Opaque draws first, grouped by variant for fewer pipeline switches; then the
-        // transparent ones from the farthest to the nearest, so each is laid over what
-        // is behind it.
-        draws.sort_by(
-            |a, b| match (a.variant.transparent, b.variant.transparent) {
-                (false, false) => a.variant.cmp(&b.variant),
-                (true, true) => b.distance.total_cmp(&a.distance),
-                (a_transparent, _) => a_transparent.cmp(&b.variant.transparent),
-            },
-        );
+        // transparent ones, which `draws_from` orders for each eye.
+        draws.sort_by_key(|d| d.variant);
 
         let objects: Vec<GpuObject> = scene
             .objects
@@ -202,12 +194,16 @@ impl GpuScene {
             .iter()
             .map(|m| GpuMaterial::new(m, slot(&m.diffuse_map), slot(&m.specular_map)))
             .collect();
-        let uniforms = host_buffer(
-            ctx,
-            "frame uniforms",
-            vk::BufferUsageFlags::UNIFORM_BUFFER,
-            std::slice::from_ref(uniforms),
-        )?;
+        let uniforms = (0..slots)
+            .map(|_| {
+                host_buffer(
+                    ctx,
+                    "frame uniforms",
+                    vk::BufferUsageFlags::UNIFORM_BUFFER,
+                    &[FrameUniforms::zeroed()],
+                )
+            })
+            .collect::<Result<Vec<_>>>()?;
         let objects = host_buffer(
             ctx,
             "objects",
@@ -221,42 +217,46 @@ impl GpuScene {
             &materials,
         )?;
 
+        let sets = slots as u32;
         let pool = DescriptorPool::new(
             ctx,
-            1,
+            sets,
             &[
-                (vk::DescriptorType::UNIFORM_BUFFER, 1),
-                (vk::DescriptorType::STORAGE_BUFFER, 2),
+                (vk::DescriptorType::UNIFORM_BUFFER, sets),
+                (vk::DescriptorType::STORAGE_BUFFER, 2 * sets),
                 (
                     vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-                    MAX_TEXTURES as u32 + 3,
+                    (MAX_TEXTURES as u32 + 3) * sets,
                 ),
             ],
         )?;
         let storage = vk::DescriptorType::STORAGE_BUFFER;
-        let mut writes = vec![
-            Write::Buffer {
-                binding: 0,
-                kind: vk::DescriptorType::UNIFORM_BUFFER,
-                buffer: &uniforms,
-            },
-            Write::Buffer {
-                binding: 1,
-                kind: storage,
-                buffer: &objects,
-            },
-            Write::Buffer {
-                binding: 2,
-                kind: storage,
-                buffer: &materials,
-            },
-        ];
-        writes.extend(images);
-        let set = pool.allocate(set_layout, &writes)?;
+        let mut descriptor_sets = Vec::with_capacity(slots);
+        for frame_uniforms in &uniforms {
+            let mut writes = vec![
+                Write::Buffer {
+                    binding: 0,
+                    kind: vk::DescriptorType::UNIFORM_BUFFER,
+                    buffer: frame_uniforms,
+                },
+                Write::Buffer {
+                    binding: 1,
+                    kind: storage,
+                    buffer: &objects,
+                },
+                Write::Buffer {
+                    binding: 2,
+                    kind: storage,
+                    buffer: &materials,
+                },
+            ];
+            writes.extend(images.iter().cloned());
+            descriptor_sets.push(pool.allocate(set_layout, &writes)?);
+        }
         Ok(GpuScene {
-            descriptor_set: set,
+            descriptor_sets,
             _descriptor_pool: pool,
-            _uniforms: uniforms,
+            uniforms,
             _objects: objects,
             _materials: materials,
             draws,
@@ -283,14 +283,44 @@ impl GpuScene {
         );
     }
 
-    /// The descriptor set of the scene's buffers.
-    pub fn descriptor_set(&self) -> DescriptorSet {
-        self.descriptor_set
+    /// The descriptor set of frame slot `slot`.
+    pub fn descriptor_set(&self, slot: usize) -> DescriptorSet {
+        self.descriptor_sets[slot]
     }
 
-    /// The draws, grouped by variant.
+    /// Sets the uniforms frame slot `slot` draws with (not in use by the GPU).
+    pub fn write_uniforms(&mut self, slot: usize, uniforms: &FrameUniforms) -> Result<()> {
+        self.uniforms[slot].write(0, bytemuck::bytes_of(uniforms))
+    }
+
+    /// Every draw, opaque ones grouped by variant first.
     pub fn draws(&self) -> &[Draw] {
         &self.draws
+    }
+
+    /// The draws in the order a frame seen from `eye` makes them: the opaque ones
+    /// grouped by variant (fewer pipeline switches), then the transparent ones from
+    /// the farthest to the nearest, so each is laid over what is behind it.
+    pub fn draws_from(&self, eye: Vec3) -> Vec<&Draw> {
+        let mut order: Vec<&Draw> = self.draws.iter().collect();
+        let first_transparent = order
+            .iter()
+            .position(|d| d.variant.transparent)
+            .unwrap_or(order.len());
+        order[first_transparent..].sort_by(|a, b| {
+            (b.centre - eye)
+                .length()
+                .total_cmp(&(a.centre - eye).length())
+        });
+        order
+    }
+
+    /// How many triangles one pass over every draw rasterizes.
+    pub fn triangles(&self) -> u64 {
+        self.draws
+            .iter()
+            .map(|d| u64::from(self.meshes[d.mesh].index_count / 3))
+            .sum()
     }
 
     /// Records `draw` (its pipeline and push constants already set).

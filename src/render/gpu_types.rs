@@ -116,16 +116,9 @@ impl FrameUniforms {
         format: PixelFormat,
     ) -> Self {
         let settings = &scene.image;
-        let view_proj = camera.projection(settings.aspect()) * camera.view();
         let mut uniforms = FrameUniforms {
-            view_proj: view_proj.to_cols_array(),
-            inverse_view_proj: view_proj.inverse().to_cols_array(),
-            camera_position: camera.position.to_array(),
             exposure: settings.exposure,
-            camera_forward: (camera.target - camera.position).normalize().to_array(),
-            near: camera.near,
             ambient_light: scene.ambient_light.to_array(),
-            far: camera.far,
             light_count: lights.len().min(MAX_LIGHTS) as u32,
             // Per-vertex colours are clamped only for a fixed-point target, as OpenGL
             // does by default (GL_FIXED_ONLY): a float target keeps the full range.
@@ -154,7 +147,19 @@ impl FrameUniforms {
         for (i, (slot, light)) in uniforms.lights.iter_mut().zip(lights).enumerate() {
             *slot = GpuLight::new(light, shadows.get(i).copied().flatten());
         }
+        uniforms.set_camera(camera, settings.aspect());
         uniforms
+    }
+
+    /// Moves the eye: `camera` looking into an image of `aspect` (width / height).
+    pub fn set_camera(&mut self, camera: &Camera, aspect: f32) {
+        let view_proj = camera.projection(aspect) * camera.view();
+        self.view_proj = view_proj.to_cols_array();
+        self.inverse_view_proj = view_proj.inverse().to_cols_array();
+        self.camera_position = camera.position.to_array();
+        self.camera_forward = (camera.target - camera.position).normalize().to_array();
+        self.near = camera.near;
+        self.far = camera.far;
     }
 }
 

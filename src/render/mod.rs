@@ -1,13 +1,16 @@
 //! From a scene to pixels: the renderer, the offscreen targets, the GPU copy of a
-//! scene, and the CPU-side image with its PNG and EXR output.
+//! scene, frames in flight, and the CPU-side image with its PNG and EXR output.
 //!
-//! One frame: [`Renderer::render`] checks the scene, resolves its camera and lights,
-//! builds a [`gpu_scene::GpuScene`] (buffers and a descriptor set) and
-//! [`targets::RenderTargets`] (attachments and a readback buffer), then records one
-//! command buffer: staging copies, a barrier, dynamic rendering with one draw per
-//! object, the resolve, a copy into the readback buffer. It submits it, waits on a
-//! fence and reads the pixels back into an [`Image`].
+//! [`Renderer::prepare`] checks a scene, resolves its camera and lights, and puts it
+//! on the GPU as [`Frames`]: a [`gpu_scene::GpuScene`] (buffers and a descriptor set
+//! per frame in flight), [`textures::GpuTextures`], [`shadows::ShadowMaps`],
+//! [`targets::RenderTargets`] and the pipelines. [`Frames::submit`] then records one
+//! command buffer per frame — uploads (the first frame only), shadow passes, dynamic
+//! rendering with one draw per object, the resolve, a copy into the frame's readback
+//! buffer — and submits it without waiting; the frame's pixels are read back into an
+//! [`Image`] when its slot comes round again. [`Renderer::render`] is one such frame.
 
+pub mod frames;
 pub mod gpu_scene;
 pub mod gpu_types;
 pub mod image;
@@ -16,5 +19,6 @@ pub mod shadows;
 pub mod targets;
 pub mod textures;
 
+pub use frames::{FrameOptions, FrameResult, Frames, PassTimes, PipelineCounts};
 pub use image::{Image, PixelFormat, Pixels};
 pub use renderer::{Renderer, RendererOptions, WireframeMethod, default_cache_dir};

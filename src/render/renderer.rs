@@ -8,6 +8,7 @@ use std::time::Duration;
 
 use ash::vk;
 
+use super::frames::{FrameOptions, FrameParts, FramePipelines, Frames};
 use super::gpu_scene::{FrameInputs, GpuScene, SET_BINDINGS, ShaderVariant};
 use super::gpu_types::{DrawConstants, FrameUniforms};
 use super::image::{Image, PixelFormat, write_atomically};
@@ -19,10 +20,10 @@ use crate::scene::{Background, Component, Scene, Vertex};
 use crate::shaders;
 use crate::vk::context::ContextOptions;
 use crate::vk::{
-    AdapterInfo, CommandPool, Context, DescriptorSetLayout, DeviceSelector, GraphicsPipeline,
-    GraphicsPipelineDesc, PipelineCache, PipelineLayout, Validation, ValidationLog, VertexLayout,
+    AdapterInfo, Context, DescriptorSetLayout, DeviceSelector, GraphicsPipeline,
+    GraphicsPipelineDesc, PipelineCache, PipelineLayout, SubmissionRing, Validation, ValidationLog,
+    VertexLayout, Write,
 };
-use crate::vk::{Sampler, SamplerDesc, Write};
 
 /// How to create a [`Renderer`].
 #[derive(Debug, Clone)]
@@ -99,18 +100,16 @@ enum Pass {
 /// Renders scenes offscreen on one Vulkan device. Pipelines are built the first time
 /// a frame needs them, kept for the next, and their compiled form is kept on disk.
 pub struct Renderer {
-    pipelines: HashMap<PipelineKey, GraphicsPipeline>,
+    pipelines: HashMap<PipelineKey, Arc<GraphicsPipeline>>,
     pipeline_cache: PipelineCache,
     pipeline_cache_file: Option<PathBuf>,
     /// True when pipelines were built since the cache was last saved.
     cache_dirty: bool,
     pipelines_built: usize,
     pipelines_from_cache: usize,
-    environment_sampler: Sampler,
-    backdrop_sampler: Sampler,
-    pipeline_layout: PipelineLayout,
-    set_layout: DescriptorSetLayout,
-    commands: CommandPool,
+    // Shared with the prepared scenes, which may outlive the renderer.
+    pipeline_layout: Arc<PipelineLayout>,
+    set_layout: Arc<DescriptorSetLayout>,
     timeout: Duration,
     wireframe: WireframeMethod,
     ctx: Arc<Context>,
@@ -156,17 +155,8 @@ impl Renderer {
             cache_dirty: false,
             pipelines_built: 0,
             pipelines_from_cache: 0,
-            environment_sampler: Sampler::new(
-                &ctx,
-                &image_sampler(vk::SamplerAddressMode::REPEAT),
-            )?,
-            backdrop_sampler: Sampler::new(
-                &ctx,
-                &image_sampler(vk::SamplerAddressMode::CLAMP_TO_EDGE),
-            )?,
-            pipeline_layout,
-            set_layout,
-            commands: CommandPool::new(&ctx)?,
+            pipeline_layout: Arc::new(pipeline_layout),
+            set_layout: Arc::new(set_layout),
             timeout: options.timeout,
             wireframe: match options.wireframe {
                 WireframeMethod::Auto if ctx.adapter().features.fill_mode_non_solid => {
@@ -220,6 +210,28 @@ impl Renderer {
 
     /// Renders `scene` into an image of `format`.
     pub fn render(&mut self, scene: &Scene, format: PixelFormat) -> Result<Image> {
+        let options = FrameOptions {
+            frames_in_flight: 1,
+            readback: true,
+            measure: false,
+        };
+        let mut frames = self.prepare(scene, format, options)?;
+        frames.submit(&scene.resolved_camera())?;
+        let frame = frames.finish()?.pop();
+        frame
+            .and_then(|f| f.image)
+            .ok_or_else(|| Error::InvalidSetting("the frame was not read back".into()))
+    }
+
+    /// Puts `scene` on the GPU, ready to be drawn frame after frame into images of
+    /// `format` from any camera (see [`Frames`]). The lights are placed once, for the
+    /// scene's own camera.
+    pub fn prepare(
+        &mut self,
+        scene: &Scene,
+        format: PixelFormat,
+        options: FrameOptions,
+    ) -> Result<Frames> {
         if self.ctx.is_lost() {
             return Err(Error::DeviceLost);
         }
@@ -248,20 +260,18 @@ impl Renderer {
             min: glam::Vec3::splat(-1.0),
             max: glam::Vec3::splat(1.0),
         });
+        let slots = options.frames_in_flight.max(1);
         let shadows = ShadowMaps::new(&self.ctx, &lights, &bounds, settings.shadow_map_size)?;
         let uniforms = FrameUniforms::new(scene, &camera, &lights, shadows.slots(), format);
         let textures = GpuTextures::new(&self.ctx, scene)?;
-        let mut images: Vec<Write<'_>> = textures
-            .writes(&self.environment_sampler, &self.backdrop_sampler)
-            .into();
+        let mut images: Vec<Write<'_>> = textures.writes().into();
         images.push(shadows.write());
         let gpu_scene = GpuScene::new(
             &self.ctx,
             &self.set_layout,
             FrameInputs {
                 scene,
-                eye: camera.position,
-                uniforms: &uniforms,
+                slots,
                 textures: &textures,
                 images,
                 faceted_wireframe: settings.wireframe
@@ -290,68 +300,46 @@ impl Renderer {
             }
             _ => glam::Vec3::ZERO,
         };
-        let background = drawn_background.then(|| key(Pass::Background));
-        let wireframe = settings
-            .wireframe
-            .then(|| key(Pass::Wireframe(self.wireframe)));
-        let shadow = PipelineKey {
+        let shadow_key = PipelineKey {
             color_format: None,
             samples: 1,
             pass: Pass::Shadow,
         };
-        let needs_shadow_pass = shadows.slots().iter().any(Option::is_some);
-        let passes: Vec<PipelineKey> = background
-            .into_iter()
-            .chain(wireframe)
-            .chain(needs_shadow_pass.then_some(shadow))
-            .chain(
-                gpu_scene
-                    .draws()
-                    .iter()
-                    .map(|d| key(Pass::Mesh(d.variant, settings.component))),
-            )
-            .collect();
-        for &pass in &passes {
-            self.prepare_pipeline(pass)?;
+        let casts_shadows = shadows.slots().iter().any(Option::is_some);
+        let wireframe_key = key(Pass::Wireframe(self.wireframe));
+        let mut pipeline = |wanted: bool, key: PipelineKey| -> Result<_> {
+            wanted.then(|| self.pipeline(key)).transpose()
+        };
+        let background = pipeline(drawn_background, key(Pass::Background))?;
+        let wireframe = pipeline(settings.wireframe, wireframe_key)?;
+        let shadow = pipeline(casts_shadows, shadow_key)?;
+        let mut meshes = HashMap::new();
+        for draw in gpu_scene.draws() {
+            if let std::collections::hash_map::Entry::Vacant(entry) = meshes.entry(draw.variant) {
+                entry.insert(self.pipeline(key(Pass::Mesh(draw.variant, settings.component)))?);
+            }
         }
-
-        let pipelines = &self.pipelines;
-        let layout = &self.pipeline_layout;
-        // After a timeout the context is lost, and the frame's objects are leaked rather
-        // than destroyed as they go out of scope (see `vk::Context`).
-        self.commands.run_once(self.timeout, |rec| {
-            gpu_scene.record_uploads(rec);
-            textures.record_uploads(rec);
-            rec.bind_descriptor_set(layout, gpu_scene.descriptor_set());
-            // The shadow pipeline only ever draws into layers it has; without a
-            // shadow-casting light the one layer is just cleared.
-            shadows.record(rec, pipelines.get(&shadow), layout, &gpu_scene, PUSH_STAGES);
-            targets.begin(rec, [clear.x, clear.y, clear.z, 1.0]);
-            if let Some(background) = background {
-                rec.bind_pipeline(&pipelines[&background]);
-                rec.draw(3);
-            }
-            let mut bound = None;
-            for draw in gpu_scene.draws() {
-                let pass = key(Pass::Mesh(draw.variant, settings.component));
-                if bound != Some(pass) {
-                    rec.bind_pipeline(&pipelines[&pass]);
-                    bound = Some(pass);
-                }
-                rec.push_constants(layout, PUSH_STAGES, bytemuck::bytes_of(&draw.constants));
-                gpu_scene.record_draw(rec, draw);
-            }
-            if let Some(wireframe) = wireframe {
-                rec.bind_pipeline(&pipelines[&wireframe]);
-                for draw in gpu_scene.draws() {
-                    rec.push_constants(layout, PUSH_STAGES, bytemuck::bytes_of(&draw.constants));
-                    gpu_scene.record_wireframe(rec, draw);
-                }
-            }
-            targets.end_and_copy(rec);
-            Ok(())
-        })?;
-        targets.read()
+        let parts = FrameParts {
+            ctx: Arc::clone(&self.ctx),
+            ring: SubmissionRing::new(&self.ctx, slots, self.timeout)?,
+            gpu_scene,
+            shadows,
+            textures,
+            targets,
+            pipelines: FramePipelines {
+                background,
+                wireframe,
+                shadow,
+                meshes,
+                layout: Arc::clone(&self.pipeline_layout),
+                _set_layout: Arc::clone(&self.set_layout),
+                push_stages: PUSH_STAGES,
+            },
+            uniforms,
+            aspect: settings.aspect(),
+            clear,
+        };
+        Frames::new(parts, options)
     }
 
     /// Writes the pipeline cache to disk (as dropping the renderer also does).
@@ -370,9 +358,10 @@ impl Renderer {
         Ok(())
     }
 
-    fn prepare_pipeline(&mut self, key: PipelineKey) -> Result<()> {
-        if self.pipelines.contains_key(&key) {
-            return Ok(());
+    /// The pipeline for `key`, built the first time it is asked for.
+    fn pipeline(&mut self, key: PipelineKey) -> Result<Arc<GraphicsPipeline>> {
+        if let Some(pipeline) = self.pipelines.get(&key) {
+            return Ok(Arc::clone(pipeline));
         }
         log::debug!("building the pipeline for {key:?}");
         let attributes = |all: bool| {
@@ -482,22 +471,10 @@ impl Renderer {
                 ""
             }
         );
-        self.pipelines.insert(key, pipeline);
+        let pipeline = Arc::new(pipeline);
+        self.pipelines.insert(key, Arc::clone(&pipeline));
         self.cache_dirty = true;
-        Ok(())
-    }
-}
-
-/// A sampler for the environment map and the backdrop: bilinear, level 0 only.
-fn image_sampler(address_u: vk::SamplerAddressMode) -> SamplerDesc {
-    SamplerDesc {
-        filter: vk::Filter::LINEAR,
-        mipmap_mode: vk::SamplerMipmapMode::NEAREST,
-        max_lod: 0.0,
-        address_u,
-        address_v: vk::SamplerAddressMode::CLAMP_TO_EDGE,
-        anisotropy: None,
-        compare: None,
+        Ok(pipeline)
     }
 }
 

@@ -113,9 +113,10 @@ impl ShadowMaps {
         scene: &GpuScene,
         push_stages: vk::ShaderStageFlags,
     ) {
+        // The previous frame's lighting may still be sampling the maps.
         rec.image_barrier(
             &self.image,
-            ImageState::UNDEFINED,
+            ImageState::discarding(ImageState::SHADER_READ),
             ImageState::DEPTH_ATTACHMENT,
         );
         for (layer, view) in self.views.iter().enumerate() {

@@ -1,6 +1,6 @@
 //! The offscreen frame: a colour attachment (multisampled when MSAA is on, resolved
-//! into a single-sample image), a depth attachment, and a host-visible buffer the
-//! finished picture is copied into and read from.
+//! into a single-sample image), a depth attachment, and host-visible buffers the
+//! finished picture is copied into and read from (one per frame in flight).
 
 use std::sync::Arc;
 
@@ -32,16 +32,24 @@ fn texel_size(format: PixelFormat) -> u32 {
     }
 }
 
-/// The attachments and readback buffer of one frame size and format.
+/// The attachments of one frame size and format, drawn into frame after frame.
 pub struct RenderTargets {
-    readback: GpuBuffer,
     depth: GpuImage,
     resolve: Option<GpuImage>,
     color: GpuImage,
     format: PixelFormat,
-    /// Texels from one row of the readback buffer to the next (≥ width).
-    row_length: u32,
 }
+
+/// What a colour attachment's previous frame did last: drawn into (or resolved into)
+/// and perhaps copied out. The next frame discards it after both.
+const AFTER_FRAME: ImageState = ImageState {
+    layout: vk::ImageLayout::UNDEFINED,
+    stages: vk::PipelineStageFlags2::from_raw(
+        vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT.as_raw()
+            | vk::PipelineStageFlags2::COPY.as_raw(),
+    ),
+    access: vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
+};
 
 impl RenderTargets {
     /// Targets of `extent` with `samples` per pixel (1 for no MSAA).
@@ -79,46 +87,50 @@ impl RenderTargets {
             samples,
             vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
         )?;
+        Ok(RenderTargets {
+            depth,
+            resolve,
+            color,
+            format,
+        })
+    }
 
+    /// A host-visible buffer one frame's picture can be copied into.
+    pub fn readback(&self, ctx: &Arc<Context>) -> Result<Readback> {
         // Rows of the readback buffer start at multiples of 256 bytes (a common copy-engine
-        // granularity) and of the device's preferred pitch alignment; the reader below
+        // granularity) and of the device's preferred pitch alignment; the reader
         // skips the padding rather than assuming rows are packed.
-        let texel = u64::from(texel_size(format));
+        let extent = self.color.extent();
+        let texel = u64::from(texel_size(self.format));
         let preferred = ctx.adapter().limits.optimal_row_pitch_alignment.max(1);
         let alignment = lcm(lcm(preferred, ROW_ALIGNMENT), texel);
         let pitch = (u64::from(extent.width) * texel).div_ceil(alignment) * alignment;
-        let row_length = (pitch / texel) as u32;
-        let readback = GpuBuffer::new(
+        let buffer = GpuBuffer::new(
             ctx,
             "readback",
             pitch * u64::from(extent.height),
             vk::BufferUsageFlags::TRANSFER_DST,
             MemoryLocation::GpuToCpu,
         )?;
-        Ok(RenderTargets {
-            readback,
-            depth,
-            resolve,
-            color,
-            format,
-            row_length,
+        Ok(Readback {
+            buffer,
+            row_length: (pitch / texel) as u32,
+            extent,
+            format: self.format,
         })
     }
 
-    /// Moves the attachments into their rendering layouts and begins rendering,
-    /// cleared to `clear`.
+    /// Moves the attachments into their rendering layouts, discarding what the
+    /// previous frame left once it is done with them, and begins rendering, cleared
+    /// to `clear`.
     pub fn begin(&self, rec: &Recorder<'_>, clear: [f32; 4]) {
-        rec.image_barrier(
-            &self.color,
-            ImageState::UNDEFINED,
-            ImageState::COLOR_ATTACHMENT,
-        );
+        rec.image_barrier(&self.color, AFTER_FRAME, ImageState::COLOR_ATTACHMENT);
         if let Some(resolve) = &self.resolve {
-            rec.image_barrier(resolve, ImageState::UNDEFINED, ImageState::COLOR_ATTACHMENT);
+            rec.image_barrier(resolve, AFTER_FRAME, ImageState::COLOR_ATTACHMENT);
         }
         rec.image_barrier(
             &self.depth,
-            ImageState::UNDEFINED,
+            ImageState::discarding(ImageState::DEPTH_ATTACHMENT),
             ImageState::DEPTH_ATTACHMENT,
         );
         rec.begin_rendering(
@@ -131,17 +143,21 @@ impl RenderTargets {
         );
     }
 
-    /// Ends rendering and copies the (resolved) picture into the readback buffer,
-    /// visible to the host once the submission completes.
-    pub fn end_and_copy(&self, rec: &Recorder<'_>) {
+    /// Ends rendering.
+    pub fn end(&self, rec: &Recorder<'_>) {
         rec.end_rendering();
+    }
+
+    /// Copies the (resolved) picture into `readback`, visible to the host once the
+    /// submission completes.
+    pub fn copy(&self, rec: &Recorder<'_>, readback: &Readback) {
         let picture = self.resolve.as_ref().unwrap_or(&self.color);
         rec.image_barrier(
             picture,
             ImageState::COLOR_ATTACHMENT,
             ImageState::TRANSFER_SRC,
         );
-        rec.copy_image_to_buffer(picture, &self.readback, self.row_length);
+        rec.copy_image_to_buffer(picture, &readback.buffer, readback.row_length);
         rec.memory_barrier(
             (
                 vk::PipelineStageFlags2::COPY,
@@ -150,17 +166,33 @@ impl RenderTargets {
             (vk::PipelineStageFlags2::HOST, vk::AccessFlags2::HOST_READ),
         );
     }
+}
 
-    /// The picture from the readback buffer, after the submission completed.
+/// A host-visible buffer holding one frame's picture, rows padded to the device's
+/// preferred pitch.
+pub struct Readback {
+    buffer: GpuBuffer,
+    /// Texels from one row to the next (≥ width).
+    row_length: u32,
+    extent: vk::Extent2D,
+    format: PixelFormat,
+}
+
+impl Readback {
+    /// The picture, once the submission that copied it has completed.
     pub fn read(&self) -> Result<Image> {
-        let extent = self.color.extent();
+        let extent = self.extent;
         let (width, height) = (extent.width as usize, extent.height as usize);
-        let bytes = self.readback.mapped()?;
+        let bytes = self.buffer.mapped()?;
         let texel = texel_size(self.format) as usize;
         let pitch = self.row_length as usize * texel;
         let rows = (0..height).map(|y| &bytes[y * pitch..y * pitch + width * texel]);
         let pixels = match self.format {
-            PixelFormat::Srgb8 => Pixels::Srgb8(rows.flatten().copied().collect()),
+            PixelFormat::Srgb8 => {
+                let mut packed = Vec::with_capacity(width * height * 4);
+                rows.for_each(|row| packed.extend_from_slice(row));
+                Pixels::Srgb8(packed)
+            }
             PixelFormat::LinearF32 => {
                 let mut floats = Vec::with_capacity(width * height * 4);
                 for row in rows {

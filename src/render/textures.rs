@@ -40,6 +40,10 @@ pub struct GpuTextures {
     environment: Option<usize>,
     backdrop: Option<usize>,
     samplers: Vec<(SamplerDesc, Sampler)>,
+    /// Bilinear, level 0, wrapping around the horizon.
+    environment_sampler: Sampler,
+    /// Bilinear, level 0, clamped.
+    backdrop_sampler: Sampler,
     textures: Vec<GpuTexture>,
     /// A 1×1 white texture for unused slots: every array element must be valid.
     blank: usize,
@@ -54,6 +58,11 @@ impl GpuTextures {
             environment: None,
             backdrop: None,
             samplers: Vec::new(),
+            environment_sampler: Sampler::new(ctx, &image_sampler(vk::SamplerAddressMode::REPEAT))?,
+            backdrop_sampler: Sampler::new(
+                ctx,
+                &image_sampler(vk::SamplerAddressMode::CLAMP_TO_EDGE),
+            )?,
             textures: Vec::new(),
             blank: 0,
         };
@@ -221,19 +230,14 @@ impl GpuTextures {
         }
     }
 
-    /// The texture array (binding 3), the environment map (4) and the backdrop (5);
-    /// the samplers for the last two are `environment_sampler` and `backdrop_sampler`.
-    pub fn writes<'a>(
-        &'a self,
-        environment_sampler: &'a Sampler,
-        backdrop_sampler: &'a Sampler,
-    ) -> [Write<'a>; 3] {
+    /// The texture array (binding 3), the environment map (4) and the backdrop (5).
+    pub fn writes(&self) -> [Write<'_>; 3] {
         let blank = &self.textures[self.blank].image;
         let first_sampler = self
             .samplers
             .first()
             .map(|(_, s)| s)
-            .unwrap_or(backdrop_sampler);
+            .unwrap_or(&self.backdrop_sampler);
         let array = (0..MAX_TEXTURES)
             .map(|i| match self.slots.get(i) {
                 Some(s) => (&self.textures[s.texture].image, &self.samplers[s.sampler].1),
@@ -248,13 +252,26 @@ impl GpuTextures {
             },
             Write::Images {
                 binding: 4,
-                images: vec![(image(self.environment), environment_sampler)],
+                images: vec![(image(self.environment), &self.environment_sampler)],
             },
             Write::Images {
                 binding: 5,
-                images: vec![(image(self.backdrop), backdrop_sampler)],
+                images: vec![(image(self.backdrop), &self.backdrop_sampler)],
             },
         ]
+    }
+}
+
+/// A sampler for the environment map and the backdrop: bilinear, level 0 only.
+fn image_sampler(address_u: vk::SamplerAddressMode) -> SamplerDesc {
+    SamplerDesc {
+        filter: vk::Filter::LINEAR,
+        mipmap_mode: vk::SamplerMipmapMode::NEAREST,
+        max_lod: 0.0,
+        address_u,
+        address_v: vk::SamplerAddressMode::CLAMP_TO_EDGE,
+        anisotropy: None,
+        compare: None,
     }
 }
 

@@ -123,11 +123,39 @@ impl Camera {
         let right = forward.cross(self.up).normalize();
         (right, right.cross(forward))
     }
+
+    /// This camera moved round its target by `turns` of a full circle about its up
+    /// axis (counter-clockwise seen from above), at the same distance and height: one
+    /// frame of an orbit.
+    pub fn orbit(&self, turns: f32) -> Camera {
+        let axis = self.up.normalize();
+        let rotation = glam::Quat::from_axis_angle(axis, turns * std::f32::consts::TAU);
+        Camera {
+            position: self.target + rotation * (self.position - self.target),
+            ..*self
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_orbit_circles_the_target_at_one_distance() {
+        let camera = Camera {
+            position: Vec3::new(0.0, 1.0, 4.0),
+            target: Vec3::new(0.0, 1.0, 0.0),
+            up: Vec3::Y,
+            fov_y_degrees: 40.0,
+            near: 0.1,
+            far: 10.0,
+        };
+        let quarter = camera.orbit(0.25);
+        assert!((quarter.position - Vec3::new(4.0, 1.0, 0.0)).length() < 1e-5);
+        assert!((camera.orbit(1.0).position - camera.position).length() < 1e-5);
+        assert_eq!(quarter.target, camera.target);
+    }
 
     #[test]
     fn framing_keeps_the_box_in_view() {

@@ -62,6 +62,8 @@ pub struct AdapterLimits {
     pub optimal_row_pitch_alignment: u64,
     /// Nanoseconds per timestamp tick.
     pub timestamp_period: f32,
+    /// Meaningful low bits of a timestamp on the graphics queue (0: no timestamps).
+    pub timestamp_valid_bits: u32,
     /// Largest sampler anisotropy.
     pub max_sampler_anisotropy: f32,
 }
@@ -73,6 +75,8 @@ pub struct AdapterFeatures {
     pub sampler_anisotropy: bool,
     /// Polygons drawn as lines (`--wireframe` without the barycentric fallback).
     pub fill_mode_non_solid: bool,
+    /// Pipeline statistics queries (shader invocation counts in benchmarks).
+    pub pipeline_statistics_query: bool,
 }
 
 /// One physical device as the loader reports it.
@@ -273,12 +277,15 @@ fn describe(instance: &ash::Instance, index: usize, handle: vk::PhysicalDevice) 
             depth_sample_counts: props.limits.framebuffer_depth_sample_counts,
             optimal_row_pitch_alignment: props.limits.optimal_buffer_copy_row_pitch_alignment,
             timestamp_period: props.limits.timestamp_period,
+            timestamp_valid_bits: graphics_queue_family
+                .map_or(0, |i| families[i as usize].timestamp_valid_bits),
             max_sampler_anisotropy: props.limits.max_sampler_anisotropy,
         },
         unsuitable,
         features: AdapterFeatures {
             sampler_anisotropy: core_features.sampler_anisotropy == vk::TRUE,
             fill_mode_non_solid: core_features.fill_mode_non_solid == vk::TRUE,
+            pipeline_statistics_query: core_features.pipeline_statistics_query == vk::TRUE,
         },
         handle,
         graphics_queue_family,
@@ -354,6 +361,7 @@ mod tests {
                 depth_sample_counts: vk::SampleCountFlags::TYPE_1,
                 optimal_row_pitch_alignment: 1,
                 timestamp_period: 1.0,
+                timestamp_valid_bits: 64,
                 max_sampler_anisotropy: 1.0,
             },
             unsuitable: unsuitable.map(str::to_owned),

@@ -1,6 +1,7 @@
-//! Command recording and submission: a command pool, a one-time submit that waits on a
-//! fence with a timeout, and a [`Recorder`] whose methods are the commands a frame
-//! records (rendering, drawing, copies, synchronization2 barriers).
+//! Command recording and submission: a ring of command buffers with a fence each
+//! (frames in flight, every wait bounded by a timeout), and a [`Recorder`] whose
+//! methods are the commands a frame records (rendering, drawing, copies,
+//! synchronization2 barriers, queries).
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -13,106 +14,148 @@ use super::context::Context;
 use super::descriptors::DescriptorSet;
 use super::image::{GpuImage, ImageView};
 use super::pipeline::{GraphicsPipeline, PipelineLayout};
+use super::query::QueryPool;
 use crate::error::{Error, Result};
 
-/// A `VkCommandPool` on the graphics queue family; destroyed on drop.
-pub struct CommandPool {
+/// Command buffers recorded and submitted in turn, each with its own fence: while the
+/// GPU runs one slot's submission the CPU records the next (frames in flight). A slot
+/// is recorded again only after its previous submission has completed, and every wait
+/// is bounded by a timeout: a hung device gives [`Error::Timeout`], not a hang.
+pub struct SubmissionRing {
+    slots: Vec<RingSlot>,
     pool: vk::CommandPool,
+    timeout: Duration,
     ctx: Arc<Context>,
 }
 
-impl CommandPool {
-    /// A pool whose command buffers are recorded once and freed after use.
-    pub fn new(ctx: &Arc<Context>) -> Result<Self> {
+struct RingSlot {
+    cmd: vk::CommandBuffer,
+    fence: Fence,
+    /// Submitted and not yet waited for.
+    pending: bool,
+}
+
+impl SubmissionRing {
+    /// A ring of `slots` command buffers (at least one) on the graphics queue.
+    pub fn new(ctx: &Arc<Context>, slots: usize, timeout: Duration) -> Result<Self> {
         let info = vk::CommandPoolCreateInfo::default()
-            .flags(vk::CommandPoolCreateFlags::TRANSIENT)
+            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER)
             .queue_family_index(ctx.queue_family());
         // SAFETY: a valid create info for this device.
         let pool =
             unsafe { ctx.device().create_command_pool(&info, None) }.call("vkCreateCommandPool")?;
-        Ok(CommandPool {
+        let mut ring = SubmissionRing {
+            slots: Vec::new(),
             pool,
+            timeout,
             ctx: Arc::clone(ctx),
-        })
+        };
+        let info = vk::CommandBufferAllocateInfo::default()
+            .command_pool(pool)
+            .level(vk::CommandBufferLevel::PRIMARY)
+            .command_buffer_count(slots.max(1) as u32);
+        // SAFETY: the pool is alive and used from this thread only; the buffers are
+        // freed with it when the ring drops.
+        let buffers = unsafe { ctx.device().allocate_command_buffers(&info) }
+            .call("vkAllocateCommandBuffers")?;
+        for cmd in buffers {
+            ring.slots.push(RingSlot {
+                cmd,
+                fence: Fence::new(ctx)?,
+                pending: false,
+            });
+        }
+        Ok(ring)
     }
 
-    /// Records commands with `record`, submits them and waits for the GPU to finish,
-    /// at most `timeout`: a hung device gives [`Error::Timeout`], not a hang.
-    pub fn run_once(
+    /// How many slots the ring has.
+    pub fn len(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Always false: a ring has at least one slot.
+    pub fn is_empty(&self) -> bool {
+        self.slots.is_empty()
+    }
+
+    /// Whether `slot` has a submission not yet waited for.
+    pub fn is_pending(&self, slot: usize) -> bool {
+        self.slots[slot].pending
+    }
+
+    /// Waits until `slot`'s submission has completed (at once when it has none).
+    pub fn wait(&mut self, slot: usize) -> Result<()> {
+        let slot = &mut self.slots[slot];
+        if !slot.pending {
+            return Ok(());
+        }
+        slot.fence.wait(self.timeout)?;
+        slot.pending = false;
+        Ok(())
+    }
+
+    /// Waits for every slot.
+    pub fn wait_all(&mut self) -> Result<()> {
+        (0..self.slots.len()).try_for_each(|slot| self.wait(slot))
+    }
+
+    /// Waits for `slot`, records its command buffer anew with `record`, and submits
+    /// it without waiting.
+    pub fn submit(
         &mut self,
-        timeout: Duration,
+        slot: usize,
         record: impl FnOnce(&Recorder<'_>) -> Result<()>,
     ) -> Result<()> {
+        self.wait(slot)?;
         let device = self.ctx.device();
-        let info = vk::CommandBufferAllocateInfo::default()
-            .command_pool(self.pool)
-            .level(vk::CommandBufferLevel::PRIMARY)
-            .command_buffer_count(1);
-        // SAFETY: the pool is alive and used from this thread only (`&mut self`).
-        let cmd =
-            unsafe { device.allocate_command_buffers(&info) }.call("vkAllocateCommandBuffers")?[0];
-        // Freed back to the pool when this function returns, however it returns.
-        let _buffer = PooledCommandBuffer { pool: self, cmd };
-
+        let RingSlot {
+            cmd,
+            fence,
+            pending,
+        } = &mut self.slots[slot];
         let begin = vk::CommandBufferBeginInfo::default()
             .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
-        // SAFETY: a freshly allocated command buffer in the initial state.
-        unsafe { device.begin_command_buffer(cmd, &begin) }.call("vkBeginCommandBuffer")?;
-        record(&Recorder { device, cmd })?;
+        // SAFETY: the buffer is not pending (waited above); beginning it resets it,
+        // which its pool allows (RESET_COMMAND_BUFFER).
+        unsafe { device.begin_command_buffer(*cmd, &begin) }.call("vkBeginCommandBuffer")?;
+        record(&Recorder { device, cmd: *cmd })?;
         // SAFETY: recording was begun above.
-        unsafe { device.end_command_buffer(cmd) }.call("vkEndCommandBuffer")?;
-
-        let fence = Fence::new(&self.ctx)?;
-        let cmd_infos = [vk::CommandBufferSubmitInfo::default().command_buffer(cmd)];
+        unsafe { device.end_command_buffer(*cmd) }.call("vkEndCommandBuffer")?;
+        // SAFETY: the fence is not in use by a pending submission.
+        unsafe { device.reset_fences(&[fence.fence]) }.call("vkResetFences")?;
+        let cmd_infos = [vk::CommandBufferSubmitInfo::default().command_buffer(*cmd)];
         let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmd_infos)];
         {
             let queue = self.ctx.queue();
             // SAFETY: the command buffer is executable; the queue is locked.
             unsafe { device.queue_submit2(*queue, &submit, fence.fence) }.call("vkQueueSubmit2")?;
         }
-        let nanos = u64::try_from(timeout.as_nanos()).unwrap_or(u64::MAX);
-        // SAFETY: the fence was submitted above.
-        match unsafe { device.wait_for_fences(&[fence.fence], true, nanos) } {
-            Ok(()) => Ok(()),
-            Err(vk::Result::TIMEOUT) => {
-                // The GPU may still be reading the command buffer and whatever it uses.
-                self.ctx.mark_stalled(fence.fence);
-                Err(Error::Timeout(timeout))
-            }
-            Err(result) => {
-                if result == vk::Result::ERROR_DEVICE_LOST {
-                    self.ctx.mark_lost();
-                }
-                Err(Error::Vulkan {
-                    call: "vkWaitForFences",
-                    result,
-                })
-            }
-        }
+        *pending = true;
+        Ok(())
+    }
+
+    /// Records with `record`, submits, and waits for the GPU to finish: one
+    /// submission on slot 0.
+    pub fn run_once(&mut self, record: impl FnOnce(&Recorder<'_>) -> Result<()>) -> Result<()> {
+        self.submit(0, record)?;
+        self.wait(0)
     }
 }
 
-impl Drop for CommandPool {
+impl Drop for SubmissionRing {
     fn drop(&mut self) {
-        // SAFETY: owned here; every command buffer from it has completed (`run_once`
-        // waits) and destroying the pool frees them.
+        // What the pending submissions use is owned elsewhere and may be destroyed
+        // right after this: let them finish first. A wait that fails marks the context
+        // lost, and then nothing is destroyed.
+        for slot in &mut self.slots {
+            if slot.pending && slot.fence.wait(self.timeout).is_err() {
+                break;
+            }
+        }
+        // SAFETY: owned here; no submission is pending (or the context is lost and this
+        // is skipped); destroying the pool frees its command buffers.
         if let Some(device) = self.ctx.device_to_destroy_with() {
             unsafe { device.destroy_command_pool(self.pool, None) };
-        }
-    }
-}
-
-/// A command buffer freed back to its pool on drop.
-struct PooledCommandBuffer<'a> {
-    pool: &'a CommandPool,
-    cmd: vk::CommandBuffer,
-}
-
-impl Drop for PooledCommandBuffer<'_> {
-    fn drop(&mut self) {
-        // SAFETY: not pending: either never submitted or its fence was waited for.
-        if let Some(device) = self.pool.ctx.device_to_destroy_with() {
-            unsafe { device.free_command_buffers(self.pool.pool, &[self.cmd]) };
         }
     }
 }
@@ -136,11 +179,39 @@ impl Fence {
             ctx: Arc::clone(ctx),
         })
     }
+
+    /// Waits for the submission that signals the fence, at most `timeout`. A timeout or
+    /// a lost device marks the context lost.
+    fn wait(&self, timeout: Duration) -> Result<()> {
+        let nanos = u64::try_from(timeout.as_nanos()).unwrap_or(u64::MAX);
+        // SAFETY: the fence was submitted (the caller tracks that).
+        match unsafe {
+            self.ctx
+                .device()
+                .wait_for_fences(&[self.fence], true, nanos)
+        } {
+            Ok(()) => Ok(()),
+            Err(vk::Result::TIMEOUT) => {
+                // The GPU may still be reading the command buffer and whatever it uses.
+                self.ctx.mark_stalled(self.fence);
+                Err(Error::Timeout(timeout))
+            }
+            Err(result) => {
+                if result == vk::Result::ERROR_DEVICE_LOST {
+                    self.ctx.mark_lost();
+                }
+                Err(Error::Vulkan {
+                    call: "vkWaitForFences",
+                    result,
+                })
+            }
+        }
+    }
 }
 
 impl Drop for Fence {
     fn drop(&mut self) {
-        // SAFETY: not in use by a pending submission (see `run_once`).
+        // SAFETY: not in use by a pending submission (the ring waited for it).
         if let Some(device) = self.ctx.device_to_destroy_with() {
             unsafe { device.destroy_fence(self.fence, None) };
         }
@@ -160,6 +231,15 @@ pub struct ImageState {
 }
 
 impl ImageState {
+    /// Contents discarded after `previous` use: the layout becomes undefined once
+    /// the stages of that use are done (an image reused frame after frame).
+    pub const fn discarding(previous: ImageState) -> Self {
+        ImageState {
+            layout: vk::ImageLayout::UNDEFINED,
+            ..previous
+        }
+    }
+
     /// Contents undefined: before first use.
     pub const UNDEFINED: Self = ImageState {
         layout: vk::ImageLayout::UNDEFINED,
@@ -260,6 +340,46 @@ impl Recorder<'_> {
         let dependency = vk::DependencyInfo::default().image_memory_barriers(&barriers);
         // SAFETY: recording; the image is alive until the submission completes.
         unsafe { self.device.cmd_pipeline_barrier2(self.cmd, &dependency) };
+    }
+
+    /// Resets every query of `pool`, before any is written in this submission.
+    pub fn reset_queries(&self, pool: &QueryPool) {
+        // SAFETY: recording, outside rendering; the pool is alive until the
+        // submission completes.
+        unsafe {
+            self.device
+                .cmd_reset_query_pool(self.cmd, pool.handle(), 0, pool.count())
+        };
+    }
+
+    /// Writes the GPU's clock into query `query` of `pool` once every earlier command
+    /// has finished `stage`.
+    pub fn write_timestamp(&self, pool: &QueryPool, query: u32, stage: vk::PipelineStageFlags2) {
+        // SAFETY: recording; the query was reset earlier in this submission.
+        unsafe {
+            self.device
+                .cmd_write_timestamp2(self.cmd, stage, pool.handle(), query)
+        };
+    }
+
+    /// Starts counting into query `query` of `pool` (pipeline statistics).
+    pub fn begin_query(&self, pool: &QueryPool, query: u32) {
+        // SAFETY: recording; the query was reset earlier in this submission and is
+        // ended in the same rendering (or outside any).
+        unsafe {
+            self.device.cmd_begin_query(
+                self.cmd,
+                pool.handle(),
+                query,
+                vk::QueryControlFlags::empty(),
+            )
+        };
+    }
+
+    /// Stops the count begun by [`Recorder::begin_query`].
+    pub fn end_query(&self, pool: &QueryPool, query: u32) {
+        // SAFETY: recording; the query was begun above.
+        unsafe { self.device.cmd_end_query(self.cmd, pool.handle(), query) };
     }
 
     /// A global memory barrier: writes by `src` stages/accesses become visible to `dst`.

@@ -66,7 +66,8 @@ impl Context {
         let optional = adapter.features;
         let features = vk::PhysicalDeviceFeatures::default()
             .sampler_anisotropy(optional.sampler_anisotropy)
-            .fill_mode_non_solid(optional.fill_mode_non_solid);
+            .fill_mode_non_solid(optional.fill_mode_non_solid)
+            .pipeline_statistics_query(optional.pipeline_statistics_query);
         let create_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
             .enabled_features(&features)

@@ -165,6 +165,7 @@ impl DescriptorPool {
 }
 
 /// What one binding of a set points at.
+#[derive(Clone)]
 pub enum Write<'a> {
     /// A whole buffer.
     Buffer {

@@ -7,7 +7,7 @@
 //! devices and the choice among them), [`context`] (logical device, queue, memory
 //! allocator), [`buffer`] and [`image`] (memory-backed resources), [`descriptors`]
 //! and [`pipeline`] (what shaders see and run as), [`commands`] (recording,
-//! submission, barriers).
+//! submission, barriers), [`query`] (GPU timestamps and pipeline statistics).
 
 pub mod adapter;
 pub mod buffer;
@@ -18,11 +18,12 @@ pub mod descriptors;
 pub mod image;
 pub mod instance;
 pub mod pipeline;
+pub mod query;
 pub mod sampler;
 
 pub use adapter::{AdapterInfo, DeviceSelector};
 pub use buffer::GpuBuffer;
-pub use commands::{ColorTarget, CommandPool, ImageState, Recorder};
+pub use commands::{ColorTarget, ImageState, Recorder, SubmissionRing};
 pub use context::Context;
 pub use debug::{ValidationLog, ValidationReport};
 pub use descriptors::{Binding, DescriptorPool, DescriptorSetLayout, Write};
@@ -31,6 +32,7 @@ pub use instance::{Instance, Validation};
 pub use pipeline::{
     GraphicsPipeline, GraphicsPipelineDesc, PipelineCache, PipelineLayout, VertexLayout,
 };
+pub use query::QueryPool;
 pub use sampler::{Sampler, SamplerDesc};
 
 use crate::error::{Error, Result};

@@ -1,0 +1,450 @@
+//! Frames in flight: a scene prepared once — meshes, textures, shadow maps, attachments
+//! and pipelines on the GPU — then drawn frame after frame from any camera, with up to
+//! `frames_in_flight` submissions queued at once. The CPU records and submits frame
+//! k + 1 (and reads back frame k − 1) while the GPU draws frame k; a frame slot is
+//! reused only once its previous frame has completed.
+//!
+//! Each frame can measure itself: GPU timestamps around its passes (shadow maps, the
+//! main pass with its resolve, the copy back) and pipeline statistics over the mesh
+//! draws (the counts of vertex and fragment shader invocations and of clipped
+//! primitives), where the device has them.
+
+use std::collections::HashMap;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use ash::vk;
+use glam::Vec3;
+
+use super::gpu_scene::{GpuScene, ShaderVariant};
+use super::gpu_types::FrameUniforms;
+use super::image::Image;
+use super::shadows::ShadowMaps;
+use super::targets::{Readback, RenderTargets};
+use super::textures::GpuTextures;
+use crate::error::Result;
+use crate::scene::Camera;
+use crate::vk::query::PIPELINE_STATISTICS_COUNT;
+use crate::vk::{
+    Context, DescriptorSetLayout, GraphicsPipeline, PipelineLayout, QueryPool, Recorder,
+    SubmissionRing,
+};
+
+/// How a [`Frames`] sequence runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FrameOptions {
+    /// Frames the GPU may have queued at once; 1 waits for each frame before the next
+    /// is recorded.
+    pub frames_in_flight: usize,
+    /// Whether each frame's picture is copied back to the host.
+    pub readback: bool,
+    /// Whether each frame times its passes and counts its shader invocations (where
+    /// the device can).
+    pub measure: bool,
+}
+
+impl Default for FrameOptions {
+    fn default() -> Self {
+        FrameOptions {
+            frames_in_flight: 2,
+            readback: true,
+            measure: false,
+        }
+    }
+}
+
+/// GPU time of each pass of one frame, from timestamps.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PassTimes {
+    /// Rendering the shadow maps (zero without shadow-casting lights).
+    pub shadows: Duration,
+    /// The background, the meshes, the wireframe and the MSAA resolve.
+    pub main: Duration,
+    /// Copying the picture into the readback buffer (zero without readback).
+    pub readback: Duration,
+}
+
+impl PassTimes {
+    /// The whole frame on the GPU.
+    pub fn total(&self) -> Duration {
+        self.shadows + self.main + self.readback
+    }
+}
+
+/// What the mesh draws of the main pass made the GPU do (pipeline statistics).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct PipelineCounts {
+    /// Triangles the input assembler read.
+    pub input_primitives: u64,
+    /// Vertex shader invocations (after the post-transform cache, where there is one).
+    pub vertex_invocations: u64,
+    /// Primitives that reached the clipping stage.
+    pub clipping_invocations: u64,
+    /// Primitives the clipper passed on (whole or cut).
+    pub clipping_primitives: u64,
+    /// Fragment shader invocations (per sample where shading is per sample).
+    pub fragment_invocations: u64,
+}
+
+/// One completed frame.
+#[derive(Debug)]
+pub struct FrameResult {
+    /// Its number, from 0 in the order frames were submitted.
+    pub index: u64,
+    /// The picture, when the sequence reads frames back.
+    pub image: Option<Image>,
+    /// GPU time per pass, when measuring and the device has timestamps.
+    pub gpu: Option<PassTimes>,
+    /// Shader invocation counts, when measuring and the device has pipeline statistics.
+    pub counts: Option<PipelineCounts>,
+    /// Host time spent preparing and submitting the frame (uniforms, recording,
+    /// submission), not waiting for the GPU.
+    pub host: Duration,
+    /// Host time spent copying the picture out of the mapped buffer.
+    pub host_readback: Duration,
+}
+
+/// The pipelines a prepared scene draws with.
+pub(crate) struct FramePipelines {
+    pub background: Option<Arc<GraphicsPipeline>>,
+    pub wireframe: Option<Arc<GraphicsPipeline>>,
+    pub shadow: Option<Arc<GraphicsPipeline>>,
+    pub meshes: HashMap<ShaderVariant, Arc<GraphicsPipeline>>,
+    pub layout: Arc<PipelineLayout>,
+    /// The layout the descriptor sets were allocated with, kept while they are used.
+    pub _set_layout: Arc<DescriptorSetLayout>,
+    pub push_stages: vk::ShaderStageFlags,
+}
+
+/// Timestamps per frame: before everything, after the shadow maps, after the main
+/// pass, after the copy.
+const TIMESTAMPS: u32 = 4;
+
+/// What one frame in flight owns.
+struct FrameSlot {
+    readback: Option<Readback>,
+    timestamps: Option<QueryPool>,
+    statistics: Option<QueryPool>,
+    /// The frame submitted in this slot and not yet collected, with its host time.
+    frame: Option<(u64, Duration)>,
+}
+
+/// A scene on the GPU, ready to be drawn frame after frame (see the module docs).
+/// Made by [`crate::Renderer::prepare`].
+pub struct Frames {
+    // Dropped first: waits for the frames in flight before anything they use goes.
+    ring: SubmissionRing,
+    slots: Vec<FrameSlot>,
+    gpu_scene: GpuScene,
+    shadows: ShadowMaps,
+    textures: GpuTextures,
+    targets: RenderTargets,
+    pipelines: FramePipelines,
+    /// The uniforms of the scene's lights and materials; each frame sets its camera.
+    uniforms: FrameUniforms,
+    aspect: f32,
+    clear: Vec3,
+    uploaded: bool,
+    next: u64,
+    /// Nanoseconds per timestamp tick, and the mask of its valid bits.
+    tick_nanos: f64,
+    tick_mask: u64,
+}
+
+/// What [`Frames::new`] is built from.
+pub(crate) struct FrameParts {
+    pub ctx: Arc<Context>,
+    pub ring: SubmissionRing,
+    pub gpu_scene: GpuScene,
+    pub shadows: ShadowMaps,
+    pub textures: GpuTextures,
+    pub targets: RenderTargets,
+    pub pipelines: FramePipelines,
+    pub uniforms: FrameUniforms,
+    pub aspect: f32,
+    pub clear: Vec3,
+}
+
+impl Frames {
+    pub(crate) fn new(parts: FrameParts, options: FrameOptions) -> Result<Self> {
+        let ctx = &parts.ctx;
+        let mut slots = Vec::with_capacity(parts.ring.len());
+        for _ in 0..parts.ring.len() {
+            slots.push(FrameSlot {
+                readback: if options.readback {
+                    Some(parts.targets.readback(ctx)?)
+                } else {
+                    None
+                },
+                // Measuring is best effort: a device without timestamps or statistics
+                // gives frames without them.
+                timestamps: options
+                    .measure
+                    .then(|| QueryPool::timestamps(ctx, TIMESTAMPS).ok())
+                    .flatten(),
+                // Counted over the mesh draws: a frame without any has nothing to count.
+                statistics: (options.measure && !parts.gpu_scene.draws().is_empty())
+                    .then(|| QueryPool::pipeline_statistics(ctx).ok())
+                    .flatten(),
+                frame: None,
+            });
+        }
+        let limits = &ctx.adapter().limits;
+        let bits = limits.timestamp_valid_bits;
+        Ok(Frames {
+            tick_nanos: f64::from(limits.timestamp_period),
+            tick_mask: if bits >= 64 {
+                u64::MAX
+            } else {
+                (1u64 << bits) - 1
+            },
+            ring: parts.ring,
+            slots,
+            gpu_scene: parts.gpu_scene,
+            shadows: parts.shadows,
+            textures: parts.textures,
+            targets: parts.targets,
+            pipelines: parts.pipelines,
+            uniforms: parts.uniforms,
+            aspect: parts.aspect,
+            clear: parts.clear,
+            uploaded: false,
+            next: 0,
+        })
+    }
+
+    /// How many frames may be in flight.
+    pub fn frames_in_flight(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Triangles the mesh draws of one frame rasterize.
+    pub fn triangles(&self) -> u64 {
+        self.gpu_scene.triangles()
+    }
+
+    /// Whether frames carry GPU pass times (the device has timestamps).
+    pub fn has_gpu_times(&self) -> bool {
+        self.slots.iter().all(|s| s.timestamps.is_some())
+    }
+
+    /// Whether frames carry pipeline statistics (the device has them).
+    pub fn has_counts(&self) -> bool {
+        self.slots.iter().all(|s| s.statistics.is_some())
+    }
+
+    /// Records and submits the next frame, seen by `camera`, without waiting for it.
+    /// When its slot still held an earlier frame, that frame is waited for first and
+    /// returned.
+    pub fn submit(&mut self, camera: &Camera) -> Result<Option<FrameResult>> {
+        let index = self.next;
+        let slot = (index % self.slots.len() as u64) as usize;
+        let previous = self.collect(slot)?;
+        let started = Instant::now();
+        self.uniforms.set_camera(camera, self.aspect);
+        self.gpu_scene.write_uniforms(slot, &self.uniforms)?;
+        let upload = !self.uploaded;
+        let Frames {
+            ring,
+            slots,
+            gpu_scene,
+            shadows,
+            textures,
+            targets,
+            pipelines,
+            clear,
+            ..
+        } = self;
+        let frame = &slots[slot];
+        ring.submit(slot, |rec| {
+            record_frame(
+                rec,
+                &FrameRecording {
+                    slot,
+                    frame,
+                    gpu_scene,
+                    shadows,
+                    textures,
+                    targets,
+                    pipelines,
+                    clear: *clear,
+                    eye: camera.position,
+                    upload,
+                },
+            );
+            Ok(())
+        })?;
+        self.uploaded = true;
+        self.slots[slot].frame = Some((index, started.elapsed()));
+        self.next += 1;
+        Ok(previous)
+    }
+
+    /// Waits for every frame in flight and returns them, oldest first.
+    pub fn finish(&mut self) -> Result<Vec<FrameResult>> {
+        let n = self.slots.len() as u64;
+        let mut done = Vec::new();
+        for i in 0..n {
+            let slot = ((self.next + i) % n) as usize;
+            if let Some(result) = self.collect(slot)? {
+                done.push(result);
+            }
+        }
+        Ok(done)
+    }
+
+    /// Waits for the frame in `slot`, if it holds one, and reads its results.
+    fn collect(&mut self, slot: usize) -> Result<Option<FrameResult>> {
+        let Some((index, host)) = self.slots[slot].frame.take() else {
+            return Ok(None);
+        };
+        self.ring.wait(slot)?;
+        let frame = &self.slots[slot];
+        let read_started = Instant::now();
+        let image = frame.readback.as_ref().map(Readback::read).transpose()?;
+        let host_readback = read_started.elapsed();
+        let gpu = match &frame.timestamps {
+            Some(pool) => {
+                let ticks: Vec<u64> = pool
+                    .results::<1>()?
+                    .into_iter()
+                    .map(|[t]| t & self.tick_mask)
+                    .collect();
+                let span = |a: usize, b: usize| {
+                    // A counter that wrapped between two stamps is masked back.
+                    let delta = ticks[b].wrapping_sub(ticks[a]) & self.tick_mask;
+                    Duration::from_nanos((delta as f64 * self.tick_nanos).round() as u64)
+                };
+                Some(PassTimes {
+                    shadows: span(0, 1),
+                    main: span(1, 2),
+                    // Without a copy the last two stamps differ only by the clock's
+                    // own overhead.
+                    readback: if frame.readback.is_some() {
+                        span(2, 3)
+                    } else {
+                        Duration::ZERO
+                    },
+                })
+            }
+            None => None,
+        };
+        let counts = match &frame.statistics {
+            Some(pool) => {
+                let [c] = pool.results::<PIPELINE_STATISTICS_COUNT>()?[..] else {
+                    unreachable!("one statistics query per frame")
+                };
+                // Vulkan writes the counters in the order of their flag bits.
+                Some(PipelineCounts {
+                    input_primitives: c[0],
+                    vertex_invocations: c[1],
+                    clipping_invocations: c[2],
+                    clipping_primitives: c[3],
+                    fragment_invocations: c[4],
+                })
+            }
+            None => None,
+        };
+        Ok(Some(FrameResult {
+            index,
+            image,
+            gpu,
+            counts,
+            host,
+            host_readback,
+        }))
+    }
+}
+
+/// Everything one frame's recording reads.
+struct FrameRecording<'a> {
+    slot: usize,
+    frame: &'a FrameSlot,
+    gpu_scene: &'a GpuScene,
+    shadows: &'a ShadowMaps,
+    textures: &'a GpuTextures,
+    targets: &'a RenderTargets,
+    pipelines: &'a FramePipelines,
+    clear: Vec3,
+    eye: Vec3,
+    /// Whether this is the first frame, which also uploads the meshes and textures.
+    upload: bool,
+}
+
+/// Records one frame: uploads (first frame only), shadow maps, the background, the
+/// meshes (opaque, then transparent back to front), the wireframe, the resolve, and
+/// the copy back; with timestamps between the passes and statistics over the meshes.
+fn record_frame(rec: &Recorder<'_>, f: &FrameRecording<'_>) {
+    let FrameRecording {
+        slot,
+        frame,
+        gpu_scene,
+        shadows,
+        textures,
+        targets,
+        pipelines,
+        clear,
+        eye,
+        upload,
+    } = *f;
+    let stamp = |query: u32| {
+        if let Some(pool) = &frame.timestamps {
+            rec.write_timestamp(pool, query, vk::PipelineStageFlags2::ALL_COMMANDS);
+        }
+    };
+    if let Some(pool) = &frame.timestamps {
+        rec.reset_queries(pool);
+    }
+    if let Some(pool) = &frame.statistics {
+        rec.reset_queries(pool);
+    }
+    if upload {
+        gpu_scene.record_uploads(rec);
+        textures.record_uploads(rec);
+    }
+    stamp(0);
+    let layout = &pipelines.layout;
+    let stages = pipelines.push_stages;
+    rec.bind_descriptor_set(layout, gpu_scene.descriptor_set(slot));
+    // The shadow pipeline only ever draws into layers it has; without a shadow-casting
+    // light the one layer is just cleared.
+    shadows.record(rec, pipelines.shadow.as_deref(), layout, gpu_scene, stages);
+    stamp(1);
+    targets.begin(rec, [clear.x, clear.y, clear.z, 1.0]);
+    if let Some(background) = &pipelines.background {
+        rec.bind_pipeline(background);
+        rec.draw(3);
+    }
+    let mut bound = None;
+    for draw in gpu_scene.draws_from(eye) {
+        if bound != Some(draw.variant) {
+            rec.bind_pipeline(&pipelines.meshes[&draw.variant]);
+            // Counting begins once a mesh pipeline is bound: lavapipe (Mesa 22.3)
+            // crashes on a statistics query begun before any graphics pipeline is.
+            if bound.is_none()
+                && let Some(pool) = &frame.statistics
+            {
+                rec.begin_query(pool, 0);
+            }
+            bound = Some(draw.variant);
+        }
+        rec.push_constants(layout, stages, bytemuck::bytes_of(&draw.constants));
+        gpu_scene.record_draw(rec, draw);
+    }
+    if let Some(pool) = frame.statistics.as_ref().filter(|_| bound.is_some()) {
+        rec.end_query(pool, 0);
+    }
+    if let Some(wireframe) = &pipelines.wireframe {
+        rec.bind_pipeline(wireframe);
+        for draw in gpu_scene.draws() {
+            rec.push_constants(layout, stages, bytemuck::bytes_of(&draw.constants));
+            gpu_scene.record_wireframe(rec, draw);
+        }
+    }
+    targets.end(rec);
+    stamp(2);
+    if let Some(readback) = &frame.readback {
+        targets.copy(rec, readback);
+    }
+    stamp(3);
+}

@@ -1,0 +1,199 @@
+//! Frames in flight: a prepared scene drawn frame after frame with several frames
+//! queued gives exactly the pictures single renders give, in order; the frames measure
+//! their passes with timestamps and count shader invocations that match the geometry.
+
+mod common;
+
+use common::{gpu, save_failure};
+use glam::{Mat4, Vec3};
+use shadelab::render::FrameOptions;
+use shadelab::scene::{
+    Background, Brdf, Camera, ImageSettings, Light, LightKind, Material, SceneObject, Shading,
+    Shape,
+};
+use shadelab::{PixelFormat, Scene};
+use std::sync::Arc;
+
+/// A lit sphere on a floor with a shadow, small enough to render many times.
+fn orbit_scene() -> Scene {
+    let mut scene = common::sphere_scene(48, Vec::new());
+    scene.lights = Some(vec![Light {
+        shadows: true,
+        ..Light::new(LightKind::Directional {
+            direction: Vec3::new(0.3, -1.0, -0.2),
+        })
+    }]);
+    scene.objects.push(SceneObject {
+        name: "floor".into(),
+        mesh: Arc::new(
+            Shape::Plane {
+                size: 6.0,
+                segments: 1,
+            }
+            .mesh(),
+        ),
+        transform: Mat4::from_translation(Vec3::new(0.0, -1.0, 0.0)),
+        material: 0,
+    });
+    scene.camera = Some(Camera {
+        position: Vec3::new(0.0, 1.5, 4.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_degrees: 50.0,
+        near: 0.5,
+        far: 20.0,
+    });
+    scene
+}
+
+#[test]
+fn frames_in_flight_give_the_pictures_single_renders_give() {
+    let scene = orbit_scene();
+    let camera = scene.camera.unwrap();
+    let mut gpu = gpu();
+    let frames_wanted: usize = 7;
+    let mut frames = gpu
+        .renderer()
+        .prepare(
+            &scene,
+            PixelFormat::Srgb8,
+            FrameOptions {
+                frames_in_flight: 3,
+                readback: true,
+                measure: true,
+            },
+        )
+        .unwrap();
+    assert_eq!(frames.frames_in_flight(), 3);
+    let mut done = Vec::new();
+    for k in 0..frames_wanted {
+        let view = camera.orbit(k as f32 / frames_wanted as f32);
+        done.extend(frames.submit(&view).unwrap());
+        // With three slots, nothing comes back until the fourth frame goes in.
+        assert_eq!(done.len(), (k + 1).saturating_sub(3));
+    }
+    done.extend(frames.finish().unwrap());
+    drop(frames);
+    gpu.assert_clean();
+
+    assert_eq!(done.len(), frames_wanted);
+    for (k, frame) in done.iter().enumerate() {
+        assert_eq!(frame.index, k as u64, "frames come back in order");
+        let mut single = scene.clone();
+        single.camera = Some(camera.orbit(k as f32 / frames_wanted as f32));
+        let expected = gpu.render(&single, PixelFormat::Srgb8);
+        let actual = frame.image.as_ref().expect("read back");
+        assert!(
+            actual == &expected,
+            "frame {k} differs from its single render; {}",
+            save_failure(&format!("frame-{k}"), actual, Some(&expected))
+        );
+    }
+    // The orbit moves: consecutive frames differ.
+    assert!(done[0].image != done[1].image);
+}
+
+/// A square seen head on, filling the whole image, and nothing else: every pixel is
+/// covered exactly once.
+fn full_screen_square(size: u32, shading: Shading) -> Scene {
+    Scene {
+        image: ImageSettings {
+            width: size,
+            height: size,
+            background: Background::Color(Vec3::ZERO),
+            msaa: 1,
+            ..ImageSettings::default()
+        },
+        camera: Some(Camera {
+            position: Vec3::new(0.0, 0.0, 1.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y_degrees: 90.0,
+            near: 0.1,
+            far: 10.0,
+        }),
+        ambient_light: Vec3::splat(0.1),
+        lights: None,
+        materials: vec![Material {
+            shading,
+            ..Material::new("plain", Brdf::BlinnPhong)
+        }],
+        objects: vec![SceneObject {
+            name: "square".into(),
+            // Edge 4 at distance 1 under a 90° field of view: twice the view's width.
+            mesh: Arc::new(
+                Shape::Plane {
+                    size: 4.0,
+                    segments: 4,
+                }
+                .mesh(),
+            ),
+            transform: Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2),
+            material: 0,
+        }],
+    }
+}
+
+#[test]
+fn pipeline_statistics_count_the_work_of_each_shading_mode() {
+    let mut gpu = gpu();
+    let size = 40;
+    let mut counts = Vec::new();
+    for shading in [Shading::Gouraud, Shading::Phong, Shading::Flat] {
+        let scene = full_screen_square(size, shading);
+        let mut frames = gpu
+            .renderer()
+            .prepare(
+                &scene,
+                PixelFormat::Srgb8,
+                FrameOptions {
+                    frames_in_flight: 2,
+                    readback: false,
+                    measure: true,
+                },
+            )
+            .unwrap();
+        if !frames.has_counts() {
+            eprintln!("note: the device has no pipeline statistics; nothing to check");
+            return;
+        }
+        // 4 × 4 quads: 32 triangles, 25 shared vertices (96 corners when faceted).
+        assert_eq!(frames.triangles(), 32);
+        let camera = scene.camera.unwrap();
+        for _ in 0..3 {
+            frames.submit(&camera).unwrap();
+        }
+        let results = frames.finish().unwrap();
+        let last = results.last().unwrap();
+        let c = last.counts.unwrap();
+        let gpu_time = last.gpu.expect("lavapipe and every GPU have timestamps");
+        assert!(gpu_time.main > std::time::Duration::ZERO, "{gpu_time:?}");
+        assert_eq!(gpu_time.readback, std::time::Duration::ZERO);
+        eprintln!("{shading}: {c:?}, {gpu_time:?}");
+        assert_eq!(c.input_primitives, 32, "{shading}: {c:?}");
+        assert_eq!(c.clipping_invocations, 32, "{shading}: {c:?}");
+        // Every pixel is covered once; a device may also count the helper invocations
+        // of partly covered 2×2 quads along the triangles' edges (lavapipe does).
+        let pixels = u64::from(size * size);
+        assert!(
+            (pixels..=pixels * 3 / 2).contains(&c.fragment_invocations),
+            "{shading}: {c:?}"
+        );
+        counts.push(c);
+        drop(frames);
+        gpu.assert_clean();
+    }
+    // Each vertex is shaded at least once; never more often than the triangles' corners.
+    for (c, vertices) in counts.iter().zip([25, 25, 96]) {
+        assert!(
+            c.vertex_invocations >= vertices && c.vertex_invocations <= 96,
+            "{c:?}"
+        );
+    }
+    // The same pixels are shaded whichever mode lights them.
+    assert!(
+        counts
+            .windows(2)
+            .all(|w| w[0].fragment_invocations == w[1].fragment_invocations)
+    );
+}
