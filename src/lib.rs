@@ -16,11 +16,13 @@
 
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod color;
 pub mod error;
 pub mod reference;
 pub mod render;
 pub mod scene;
+pub mod sequence;
 pub mod shaders;
 pub mod vk;
 

@@ -12,6 +12,7 @@ use shadelab::scene::{
     ALL_BRDFS, Background, Brdf, ColorSpace, EnvironmentMap, Family, Filter, LightKind, Normals,
     ParamValue, Sampling, Shading, Texture, TextureBlend, TextureMap,
 };
+use shadelab::sequence::{EncoderPool, OrbitOptions, Shard};
 use shadelab::vk::adapter::format_uuid;
 use shadelab::{
     AdapterInfo, DeviceSelector, PixelFormat, Renderer, RendererOptions, Scene, Validation,
@@ -50,6 +51,8 @@ const EXAMPLES: &str = "Examples:
   shadelab render                                   the default scene to render.png
   shadelab render --mesh assets/bunny.obj --out bunny.png --size 800x600
   shadelab render --scene assets/scenes/spheres.toml --out spheres.exr
+  shadelab render --frames 120 --out orbit/frame.png   a camera orbit, frame-0000.png …
+  shadelab bench                                    the benchmark's default suite
   shadelab info                                     list the Vulkan devices";
 
 #[derive(Debug, Subcommand)]
@@ -58,6 +61,9 @@ enum Command {
     Info,
     /// Render a scene to a PNG (8-bit sRGB) or OpenEXR (linear float) file.
     Render(Box<RenderArgs>),
+    /// Measure GPU paths offscreen: frame rates and times, GPU time per pass, shader
+    /// invocations, sweeps, startup; vkmark's scenes and options.
+    Bench(Box<cli::bench::BenchArgs>),
 }
 
 #[derive(Debug, clap::Args)]
@@ -161,6 +167,17 @@ struct RenderArgs {
     /// Seconds the GPU may take for the frame before it counts as hung. Example: --timeout 120
     #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
     timeout: f64,
+
+    /// Render a camera orbit of N frames (one turn round the scene's target) to
+    /// numbered files named after --out: frame.png gives frame-0000.png, frame-0001.png, …
+    /// Example: --frames 120
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    frames: Option<u32>,
+
+    /// With --frames, render only frames K, K+M, K+2M, … (0 <= K < M), so M jobs of a
+    /// batch scheduler share one sequence. Example: --shard 0/4
+    #[arg(long, value_name = "K/M", requires = "frames")]
+    shard: Option<Shard>,
 }
 
 fn parse_param(text: &str) -> Result<(String, ParamValue), String> {
@@ -185,6 +202,10 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
         w.trim().parse().map_err(|_| bad())?,
         h.trim().parse().map_err(|_| bad())?,
     ))
+}
+
+mod cli {
+    pub mod bench;
 }
 
 fn main() -> ExitCode {
@@ -220,6 +241,25 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Info => info(&selector),
         Command::Render(ref args) => render(&cli, args, selector),
+        Command::Bench(ref args) => cli::bench::bench(args, renderer_options(&cli, selector, None)),
+    }
+}
+
+/// The renderer the flags ask for; `--no-pipeline-cache` is `no_cache`.
+fn renderer_options(cli: &Cli, device: DeviceSelector, no_cache: Option<bool>) -> RendererOptions {
+    RendererOptions {
+        device,
+        validation: if cli.validation {
+            Validation::Required
+        } else {
+            Validation::Off
+        },
+        pipeline_cache_dir: if no_cache == Some(true) {
+            None
+        } else {
+            shadelab::render::default_cache_dir()
+        },
+        ..RendererOptions::default()
     }
 }
 
@@ -329,21 +369,13 @@ fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> 
     }
 
     let mut renderer = Renderer::new(&RendererOptions {
-        device: selector,
-        validation: if cli.validation {
-            Validation::Required
-        } else {
-            Validation::Off
-        },
         timeout: Duration::from_secs_f64(args.timeout),
-        pipeline_cache_dir: if args.no_pipeline_cache {
-            None
-        } else {
-            shadelab::render::default_cache_dir()
-        },
-        wireframe: shadelab::render::WireframeMethod::Auto,
+        ..renderer_options(cli, selector, Some(args.no_pipeline_cache))
     })?;
     warn_if_software(renderer.adapter());
+    if let Some(frames) = args.frames {
+        return render_orbit(&mut renderer, &scene, args, frames);
+    }
     let started = Instant::now();
     let image = renderer.render(&scene, format)?;
     let elapsed = started.elapsed();
@@ -458,6 +490,44 @@ fn check_output_dir(out: &Path) -> Result<()> {
             "{}: the folder {} does not exist",
             out.display(),
             dir.display()
+        );
+    }
+    Ok(())
+}
+
+/// `render --frames N [--shard K/M]`: an orbit to numbered files.
+fn render_orbit(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    args: &RenderArgs,
+    frames: u32,
+) -> Result<()> {
+    let shard = args.shard.unwrap_or(Shard::ALL);
+    let options = OrbitOptions {
+        frames,
+        shard,
+        out: args.out.clone(),
+        frames_in_flight: 3,
+        encoders: EncoderPool::default_workers(),
+    };
+    let stats = shadelab::sequence::render_orbit(renderer, scene, &options, |_| {})?;
+    let first = shadelab::sequence::frame_path(&args.out, shard.index, frames);
+    say!(
+        "wrote {} of {frames} frames ({}, every {} from frame {}) in {:.2} s: {:.1} frames/s end to end, on {}",
+        stats.frames,
+        first.display(),
+        shard.count,
+        shard.index,
+        stats.elapsed.as_secs_f64(),
+        stats.frames_per_second(),
+        renderer.adapter().name
+    );
+    let report = renderer.validation_log().report();
+    if !report.is_clean() {
+        bail!(
+            "the validation layer reported {} error(s) and {} warning(s)",
+            report.errors,
+            report.warnings
         );
     }
     Ok(())

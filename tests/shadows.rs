@@ -214,3 +214,62 @@ fn point_lights_refuse_shadows() {
     let err = s.check().unwrap_err().to_string();
     assert!(err.contains("point lights cast no shadows"), "{err}");
 }
+
+#[test]
+fn two_lights_each_cast_their_own_shadow() {
+    // A directional light straight down and one slanted: two shadows, each where its
+    // light's is alone, each lit by the other light; the backends agree off the
+    // outlines. (Each light's map is its own layer.)
+    let down = LightKind::Directional {
+        direction: Vec3::NEG_Y,
+    };
+    let slanted = LightKind::Directional {
+        direction: Vec3::new(1.0, -1.0, 0.0),
+    };
+    let mut both = scene(down, true);
+    let second = Light {
+        kind: slanted,
+        ..both.lights.as_ref().unwrap()[0]
+    };
+    both.lights.as_mut().unwrap().push(second);
+    let mut gpu = gpu();
+    let image = gpu.render(&both, PixelFormat::LinearF32);
+    let reference = shadelab::reference::render(&both, PixelFormat::LinearF32).unwrap();
+    let (mut under_first, mut under_second, mut differing) = (0, 0, 0);
+    for y in 0..SIZE {
+        for x in 0..SIZE {
+            let Some(p) = floor_point(&both, x, y) else {
+                continue;
+            };
+            // The slanted light's shadow of the cube [1, 2] tall is the square moved
+            // by 1 to 2 along +x: between x = 0.5 and 2.5 at |z| < 0.5.
+            let in_first = p.x.abs() < 0.45 && p.z.abs() < 0.45;
+            let in_second = p.x > 1.05 && p.x < 1.45 && p.z.abs() < 0.45;
+            let cos_slanted = std::f32::consts::FRAC_1_SQRT_2;
+            let want = if in_first {
+                floor_radiance(true, cos_slanted) // the slanted light still reaches it
+            } else if in_second {
+                floor_radiance(true, 1.0)
+            } else {
+                continue;
+            };
+            let got = image.linear(x, y)[0];
+            assert!(
+                (got - want).abs() < 5e-3,
+                "pixel ({x}, {y}) at {p}: {got} vs {want}; {}",
+                save_failure("shadow-two-lights", &image, Some(&reference))
+            );
+            under_first += usize::from(in_first);
+            under_second += usize::from(in_second);
+            differing += usize::from((got - reference.linear(x, y)[0]).abs() > 2e-3);
+        }
+    }
+    assert!(
+        under_first > 100 && under_second > 20,
+        "{under_first}, {under_second}"
+    );
+    assert_eq!(
+        differing, 0,
+        "pixels where the backends differ inside the shadows"
+    );
+}

@@ -60,6 +60,27 @@ vec4 sample_texture(int slot, vec2 uv) {
 #endif
 }
 
+// A depth comparison filtered bilinearly, as a LINEAR comparison sampler does: the
+// four texels around `uv` of the map in atlas tile `tile` each compared (lit where
+// `reference` <= the stored depth), the results blended by the position between
+// their centres; clamped at the tile's edges. Done by hand with texelFetch rather
+// than with a comparison sampler: the same code in the vertex and fragment stages
+// and exact weights, as the CPU reference's.
+float shadow_compare(int tile, vec2 uv, float reference) {
+    int size = int(frame.shadow_map_size);
+    int columns = int(frame.shadow_atlas_columns);
+    ivec2 origin = ivec2(tile % columns, tile / columns) * size;
+    vec2 at = uv * frame.shadow_map_size - 0.5;
+    vec2 corner = floor(at);
+    vec2 t = at - corner;
+    float lit[4];
+    for (int i = 0; i < 4; ++i) {
+        ivec2 texel = clamp(ivec2(corner) + ivec2(i & 1, i >> 1), ivec2(0), ivec2(size - 1));
+        lit[i] = reference <= texelFetch(shadow_atlas, origin + texel, 0).r ? 1.0 : 0.0;
+    }
+    return mix(mix(lit[0], lit[1], t.x), mix(lit[2], lit[3], t.x), t.y);
+}
+
 // The fraction of `light` that reaches `p` (normal `n`, light direction `s`) past
 // the shadow casters, from its shadow map: 3×3 percentage-closer taps, each itself
 // the bilinear blend of four depth comparisons (LESS_OR_EQUAL). The point is moved
@@ -67,7 +88,7 @@ vec4 sample_texture(int slot, vec2 uv) {
 // compared 1e-4 of the depth range nearer, so a surface does not shadow itself. Seen
 // from the light, outside the map is lit. `shadow_factor` in src/reference/ is the same.
 float shadow_factor(Light light, vec3 p, vec3 n, vec3 s) {
-    if (light.shadow_layer < 0) {
+    if (light.shadow_tile < 0) {
         return 1.0;
     }
     mat4 m = light.shadow_matrix;
@@ -86,8 +107,7 @@ float shadow_factor(Light light, vec3 p, vec3 n, vec3 s) {
     for (int y = -1; y <= 1; ++y) {
         for (int x = -1; x <= 1; ++x) {
             vec2 tap = uv + vec2(x, y) / frame.shadow_map_size;
-            // textureGrad with zero gradients: level 0 in every stage.
-            lit += textureGrad(shadow_maps, vec4(tap, float(light.shadow_layer), reference), vec2(0.0), vec2(0.0));
+            lit += shadow_compare(light.shadow_tile, tap, reference);
         }
     }
     return lit / 9.0;

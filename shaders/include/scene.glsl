@@ -23,7 +23,7 @@ struct Light {
     vec3 radiance;          // colour × intensity: Lj of the lighting equation
     float spot_exponent;    // falloff towards the spot cone's edge
     vec3 attenuation;       // k0, k1, k2 of att = 1 / (k0 + k1·d + k2·d²)
-    int shadow_layer;       // layer of the shadow-map array, or −1 for no shadows
+    int shadow_tile;        // tile of the shadow-map atlas, or −1 for no shadows
     mat4 shadow_matrix;     // world to the light's clip space
 };
 
@@ -45,9 +45,9 @@ layout(set = 0, binding = 0, std140) uniform FrameUniforms {
     vec3 sky_ground;
     float environment_intensity;  // scale of the environment map (BACKGROUND_MAP)
     uint has_backdrop;         // 1: the backdrop image is shown behind the objects
-    float shadow_map_size;     // texels along each side of a shadow map
+    float shadow_map_size;     // texels along each side of a shadow map (an atlas tile)
+    uint shadow_atlas_columns; // tiles per row of the shadow-map atlas
     uint _pad0;
-    uint _pad1;
     Light lights[MAX_LIGHTS];
 } frame;
 
@@ -89,12 +89,14 @@ layout(set = 0, binding = 2, std430) readonly buffer Materials {
 layout(set = 0, binding = 3) uniform sampler2D textures[MAX_TEXTURES];
 layout(set = 0, binding = 4) uniform sampler2D environment_map;   // equirectangular
 layout(set = 0, binding = 5) uniform sampler2D backdrop;
-layout(set = 0, binding = 6) uniform sampler2DArrayShadow shadow_maps;
+// The shadow maps, a tile per shadow-casting light, read texel by texel: the
+// comparisons and their filtering are done in shadow_compare (lighting.glsl).
+layout(set = 0, binding = 6) uniform sampler2D shadow_atlas;
 
 layout(push_constant) uniform DrawConstants {
     uint object_index;
     uint material_index;
-    uint shadow_layer;     // the layer a shadow pass draws into
+    uint shadow_tile;      // the atlas tile a shadow pass draws into
 } draw;
 
 #endif

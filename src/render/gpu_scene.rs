@@ -168,7 +168,7 @@ impl GpuScene {
                 constants: DrawConstants {
                     object_index: object_index as u32,
                     material_index: object.material as u32,
-                    shadow_layer: 0,
+                    shadow_tile: 0,
                 },
                 mesh,
                 wireframe,

@@ -5,6 +5,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::{Mat3, Mat4};
 
 use super::image::PixelFormat;
+use super::shadows::ShadowMaps;
 use crate::scene::{Background, Camera, Light, LightKind, MAX_LIGHTS, Material, Scene};
 
 /// `Light` in scene.glsl (std140, 128 bytes).
@@ -18,7 +19,7 @@ pub struct GpuLight {
     radiance: [f32; 3],
     spot_exponent: f32,
     attenuation: [f32; 3],
-    shadow_layer: i32,
+    shadow_tile: i32,
     shadow_matrix: [f32; 16],
 }
 
@@ -29,8 +30,8 @@ const LIGHT_SPOT: u32 = 2;
 /// Where a light's shadow map is, when it casts shadows.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ShadowSlot {
-    /// The layer of the shadow-map array.
-    pub layer: u32,
+    /// The tile of the shadow-map atlas.
+    pub tile: u32,
     /// World to the light's clip space.
     pub view_projection: Mat4,
 }
@@ -42,7 +43,7 @@ impl GpuLight {
         let mut gpu = GpuLight {
             radiance: light.radiance().to_array(),
             attenuation: [a.k0, a.k1, a.k2],
-            shadow_layer: shadow.map_or(-1, |s| s.layer as i32),
+            shadow_tile: shadow.map_or(-1, |s| s.tile as i32),
             shadow_matrix: shadow
                 .map_or(Mat4::IDENTITY, |s| s.view_projection)
                 .to_cols_array(),
@@ -100,19 +101,19 @@ pub struct FrameUniforms {
     environment_intensity: f32,
     has_backdrop: u32,
     shadow_map_size: f32,
-    _pad0: [u32; 2],
+    shadow_atlas_columns: u32,
+    _pad0: u32,
     lights: [GpuLight; MAX_LIGHTS],
 }
 
 impl FrameUniforms {
     /// The uniforms of one frame of `scene` seen by `camera` under `lights` (at most
-    /// [`MAX_LIGHTS`] are taken, `shadows[i]` the shadow map of light i), rendered
-    /// into `format`.
+    /// [`MAX_LIGHTS`] are taken) with their shadow maps, rendered into `format`.
     pub fn new(
         scene: &Scene,
         camera: &Camera,
         lights: &[Light],
-        shadows: &[Option<ShadowSlot>],
+        shadows: &ShadowMaps,
         format: PixelFormat,
     ) -> Self {
         let settings = &scene.image;
@@ -125,7 +126,8 @@ impl FrameUniforms {
             clamp_vertex_color: u32::from(format == PixelFormat::Srgb8),
             environment_intensity: 1.0,
             has_backdrop: u32::from(settings.backdrop.is_some()),
-            shadow_map_size: settings.shadow_map_size as f32,
+            shadow_map_size: shadows.tile_size() as f32,
+            shadow_atlas_columns: shadows.columns(),
             ..FrameUniforms::zeroed()
         };
         match &settings.background {
@@ -145,7 +147,7 @@ impl FrameUniforms {
             }
         }
         for (i, (slot, light)) in uniforms.lights.iter_mut().zip(lights).enumerate() {
-            *slot = GpuLight::new(light, shadows.get(i).copied().flatten());
+            *slot = GpuLight::new(light, shadows.slots().get(i).copied().flatten());
         }
         uniforms.set_camera(camera, settings.aspect());
         uniforms
@@ -237,8 +239,8 @@ pub struct DrawConstants {
     pub object_index: u32,
     /// Index into the materials buffer.
     pub material_index: u32,
-    /// The shadow-map layer a shadow pass draws into.
-    pub shadow_layer: u32,
+    /// The shadow-map tile a shadow pass draws into.
+    pub shadow_tile: u32,
 }
 
 #[cfg(test)]

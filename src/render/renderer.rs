@@ -262,7 +262,7 @@ impl Renderer {
         });
         let slots = options.frames_in_flight.max(1);
         let shadows = ShadowMaps::new(&self.ctx, &lights, &bounds, settings.shadow_map_size)?;
-        let uniforms = FrameUniforms::new(scene, &camera, &lights, shadows.slots(), format);
+        let uniforms = FrameUniforms::new(scene, &camera, &lights, &shadows, format);
         let textures = GpuTextures::new(&self.ctx, scene)?;
         let mut images: Vec<Write<'_>> = textures.writes().into();
         images.push(shadows.write());

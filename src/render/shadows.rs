@@ -1,7 +1,12 @@
 //! Shadow maps: for every directional or spot light that casts shadows, the scene's
-//! depth seen from the light, rendered into one layer of a depth-image array before
-//! the frame is drawn, then sampled with a depth comparison (percentage-closer
+//! depth seen from the light, rendered into its own tile of one depth image (an atlas)
+//! before the frame is drawn, then read with depth comparisons (percentage-closer
 //! filtering) by the lighting.
+//!
+//! One atlas rather than an array of layers: the shaders read it with plain
+//! `texelFetch` from one `sampler2D`. (Mesa 22.3's lavapipe crashes compiling reads of
+//! a depth array of more than one layer, and an array of samplers indexed per light
+//! multiplies its shader compile times.)
 
 use std::sync::Arc;
 
@@ -12,88 +17,93 @@ use super::gpu_types::{DrawConstants, ShadowSlot};
 use crate::error::Result;
 use crate::scene::{Aabb, Light};
 use crate::vk::{
-    Context, GpuImage, GraphicsPipeline, ImageDesc, ImageState, ImageView, PipelineLayout,
-    Recorder, Sampler, SamplerDesc, Write,
+    Context, GpuImage, GraphicsPipeline, ImageDesc, ImageState, PipelineLayout, Recorder, Sampler,
+    SamplerDesc, Write,
 };
 
 /// The depth format of shadow maps.
 pub const SHADOW_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 
-/// The shadow maps of one frame.
+/// The shadow maps of one scene, tiles of one atlas.
 pub struct ShadowMaps {
-    // Views go before the image they look into.
-    views: Vec<ImageView>,
-    image: GpuImage,
+    atlas: GpuImage,
     sampler: Sampler,
     slots: Vec<Option<ShadowSlot>>,
+    /// Texels along each side of a tile.
+    size: u32,
+    /// Tiles per row of the atlas.
+    columns: u32,
 }
 
 impl ShadowMaps {
-    /// A layer of `size`² texels for each light of `lights` that casts shadows, framed
-    /// on `bounds`. Without such lights there is one layer, never drawn into but
-    /// cleared, because the shaders' binding needs an image.
+    /// A tile of `size`² texels for each light of `lights` that casts shadows, framed
+    /// on `bounds`, in rows of ⌈√n⌉ tiles (smaller tiles where the atlas would exceed
+    /// the device's largest image). Without such lights the atlas is one texel, never
+    /// drawn into but cleared, because the shaders' binding needs an image.
     pub fn new(ctx: &Arc<Context>, lights: &[Light], bounds: &Aabb, size: u32) -> Result<Self> {
-        let mut layer = 0;
+        let mut tiles = 0;
         let slots: Vec<Option<ShadowSlot>> = lights
             .iter()
             .map(|light| {
                 light.shadow_view_projection(bounds).map(|view_projection| {
-                    layer += 1;
+                    tiles += 1;
                     ShadowSlot {
-                        layer: layer - 1,
+                        tile: tiles - 1,
                         view_projection,
                     }
                 })
             })
             .collect();
-        let layers = layer.max(1);
-        let size = if layer == 0 { 1 } else { size };
-        let image = GpuImage::new(
+        let columns = (tiles as f64).sqrt().ceil().max(1.0) as u32;
+        let rows = tiles.div_ceil(columns).max(1);
+        let max = ctx.adapter().limits.max_image_dimension_2d;
+        let size = if tiles == 0 {
+            1
+        } else if size * columns > max {
+            let fitted = max / columns;
+            log::warn!(
+                "{tiles} shadow maps of {size}² do not fit a {max}-texel image; using {fitted}²"
+            );
+            fitted
+        } else {
+            size
+        };
+        let atlas = GpuImage::new(
             ctx,
             "shadow maps",
             ImageDesc {
                 format: SHADOW_FORMAT,
                 extent: vk::Extent2D {
-                    width: size,
-                    height: size,
+                    width: size * columns,
+                    height: size * rows,
                 },
                 mip_levels: 1,
-                layers,
-                array_view: true,
+                layers: 1,
+                array_view: false,
                 samples: 1,
                 usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::SAMPLED,
             },
         )?;
-        let views = (0..layers)
-            .map(|l| image.layer_view(l))
-            .collect::<Result<Vec<_>>>()?;
-        // Hardware percentage-closer filtering: each texel compared, the results blended
-        // bilinearly, where the format can be filtered.
-        let linear = ctx.format_supports(
-            SHADOW_FORMAT,
-            vk::FormatFeatureFlags::SAMPLED_IMAGE_FILTER_LINEAR,
-        );
+        // The shaders read depths with texelFetch and compare and filter them
+        // themselves (shadow_compare in lighting.glsl): the sampler only has to exist.
         let sampler = Sampler::new(
             ctx,
             &SamplerDesc {
-                filter: if linear {
-                    vk::Filter::LINEAR
-                } else {
-                    vk::Filter::NEAREST
-                },
+                filter: vk::Filter::NEAREST,
                 mipmap_mode: vk::SamplerMipmapMode::NEAREST,
                 max_lod: 0.0,
                 address_u: vk::SamplerAddressMode::CLAMP_TO_EDGE,
                 address_v: vk::SamplerAddressMode::CLAMP_TO_EDGE,
                 anisotropy: None,
-                compare: Some(vk::CompareOp::LESS_OR_EQUAL),
+                compare: None,
             },
         )?;
         Ok(ShadowMaps {
-            views,
-            image,
+            atlas,
             sampler,
             slots,
+            size,
+            columns,
         })
     }
 
@@ -102,9 +112,33 @@ impl ShadowMaps {
         &self.slots
     }
 
-    /// Records the depth passes, one per shadow-casting light, with `pipeline` (the
-    /// depth-only shadow pipeline; `None` when no light casts shadows, and then the
-    /// one layer is only cleared), and leaves the maps ready to be sampled.
+    /// Texels along each side of one light's map.
+    pub fn tile_size(&self) -> u32 {
+        self.size
+    }
+
+    /// Tiles per row of the atlas.
+    pub fn columns(&self) -> u32 {
+        self.columns
+    }
+
+    /// Where tile `tile` lies in the atlas.
+    fn tile_area(&self, tile: u32) -> vk::Rect2D {
+        vk::Rect2D {
+            offset: vk::Offset2D {
+                x: ((tile % self.columns) * self.size) as i32,
+                y: ((tile / self.columns) * self.size) as i32,
+            },
+            extent: vk::Extent2D {
+                width: self.size,
+                height: self.size,
+            },
+        }
+    }
+
+    /// Records the depth passes, one per shadow-casting light into its tile, with
+    /// `pipeline` (the depth-only shadow pipeline; `None` when no light casts shadows,
+    /// and then the atlas is only cleared), and leaves the maps ready to be read.
     pub fn record(
         &self,
         rec: &Recorder<'_>,
@@ -113,44 +147,46 @@ impl ShadowMaps {
         scene: &GpuScene,
         push_stages: vk::ShaderStageFlags,
     ) {
-        // The previous frame's lighting may still be sampling the maps.
+        // The previous frame's lighting may still be reading the maps.
         rec.image_barrier(
-            &self.image,
+            &self.atlas,
             ImageState::discarding(ImageState::SHADER_READ),
             ImageState::DEPTH_ATTACHMENT,
         );
-        for (layer, view) in self.views.iter().enumerate() {
-            rec.begin_depth_rendering(view);
-            if let Some(pipeline) = pipeline.filter(|_| {
-                self.slots
-                    .iter()
-                    .flatten()
-                    .any(|s| s.layer as usize == layer)
-            }) {
-                rec.bind_pipeline(pipeline);
-                for draw in scene.draws() {
-                    let constants = DrawConstants {
-                        shadow_layer: layer as u32,
-                        ..draw.constants
-                    };
-                    rec.push_constants(layout, push_stages, bytemuck::bytes_of(&constants));
-                    scene.record_draw(rec, draw);
+        let slots: Vec<&ShadowSlot> = self.slots.iter().flatten().collect();
+        match pipeline {
+            Some(pipeline) if !slots.is_empty() => {
+                for slot in slots {
+                    rec.begin_depth_rendering(&self.atlas, self.tile_area(slot.tile));
+                    rec.bind_pipeline(pipeline);
+                    for draw in scene.draws() {
+                        let constants = DrawConstants {
+                            shadow_tile: slot.tile,
+                            ..draw.constants
+                        };
+                        rec.push_constants(layout, push_stages, bytemuck::bytes_of(&constants));
+                        scene.record_draw(rec, draw);
+                    }
+                    rec.end_rendering();
                 }
             }
-            rec.end_rendering();
+            _ => {
+                rec.begin_depth_rendering(&self.atlas, self.tile_area(0));
+                rec.end_rendering();
+            }
         }
         rec.image_barrier(
-            &self.image,
+            &self.atlas,
             ImageState::DEPTH_ATTACHMENT,
             ImageState::SHADER_READ,
         );
     }
 
-    /// The shadow-map array binding (6).
+    /// The shadow-map atlas binding (6).
     pub fn write(&self) -> Write<'_> {
         Write::Images {
             binding: 6,
-            images: vec![(&self.image, &self.sampler)],
+            images: vec![((&self.atlas).into(), &self.sampler)],
         }
     }
 }

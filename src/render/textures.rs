@@ -240,8 +240,11 @@ impl GpuTextures {
             .unwrap_or(&self.backdrop_sampler);
         let array = (0..MAX_TEXTURES)
             .map(|i| match self.slots.get(i) {
-                Some(s) => (&self.textures[s.texture].image, &self.samplers[s.sampler].1),
-                None => (blank, first_sampler),
+                Some(s) => (
+                    (&self.textures[s.texture].image).into(),
+                    &self.samplers[s.sampler].1,
+                ),
+                None => (blank.into(), first_sampler),
             })
             .collect();
         let image = |i: Option<usize>| i.map_or(blank, |i| &self.textures[i].image);
@@ -252,11 +255,11 @@ impl GpuTextures {
             },
             Write::Images {
                 binding: 4,
-                images: vec![(image(self.environment), &self.environment_sampler)],
+                images: vec![(image(self.environment).into(), &self.environment_sampler)],
             },
             Write::Images {
                 binding: 5,
-                images: vec![(image(self.backdrop), &self.backdrop_sampler)],
+                images: vec![(image(self.backdrop).into(), &self.backdrop_sampler)],
             },
         ]
     }

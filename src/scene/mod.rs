@@ -199,8 +199,9 @@ pub struct SceneObject {
     pub material: usize,
 }
 
-/// Everything needed to render one image.
-#[derive(Debug, Clone)]
+/// Everything needed to render one image. The default is empty: nothing to draw,
+/// default image settings, framing camera, the key light, no ambient light.
+#[derive(Debug, Clone, Default)]
 pub struct Scene {
     /// Size, background, MSAA, exposure.
     pub image: ImageSettings,

@@ -12,7 +12,7 @@ use super::VkResultExt;
 use super::buffer::GpuBuffer;
 use super::context::Context;
 use super::descriptors::DescriptorSet;
-use super::image::{GpuImage, ImageView};
+use super::image::GpuImage;
 use super::pipeline::{GraphicsPipeline, PipelineLayout};
 use super::query::QueryPool;
 use crate::error::{Error, Result};
@@ -595,26 +595,31 @@ impl Recorder<'_> {
         };
     }
 
-    /// Begins dynamic rendering into a depth image alone (a shadow map's layer),
-    /// cleared to 1.0, with the viewport and scissor covering it.
-    pub fn begin_depth_rendering(&self, depth: &ImageView) {
+    /// Begins dynamic rendering into the `area` of a depth image alone (a shadow
+    /// map's tile of an atlas), cleared there to 1.0, with the viewport and scissor
+    /// covering the area.
+    pub fn begin_depth_rendering(&self, depth: &GpuImage, area: vk::Rect2D) {
         // The depth is what the frame samples later.
-        let depth_attachment = cleared_depth(depth.handle(), vk::AttachmentStoreOp::STORE);
+        let depth_attachment = cleared_depth(depth.view(), vk::AttachmentStoreOp::STORE);
         let info = vk::RenderingInfo::default().depth_attachment(&depth_attachment);
-        self.begin(info, depth.extent());
+        self.begin_area(info, area);
     }
 
-    /// Begins `info`'s rendering over all of `extent`, with the viewport and scissor
-    /// covering it.
+    /// Begins `info`'s rendering over all of `extent`.
     fn begin(&self, info: vk::RenderingInfo<'_>, extent: vk::Extent2D) {
         let area = vk::Rect2D {
             offset: vk::Offset2D { x: 0, y: 0 },
             extent,
         };
+        self.begin_area(info, area);
+    }
+
+    /// Begins `info`'s rendering over `area`, with the viewport and scissor covering it.
+    fn begin_area(&self, info: vk::RenderingInfo<'_>, area: vk::Rect2D) {
         let info = info.render_area(area).layer_count(1);
         let viewport = vk::Viewport {
-            x: 0.0,
-            y: 0.0,
+            x: area.offset.x as f32,
+            y: area.offset.y as f32,
             width: area.extent.width as f32,
             height: area.extent.height as f32,
             min_depth: 0.0,

@@ -7,7 +7,7 @@ use ash::vk;
 use super::VkResultExt;
 use super::buffer::GpuBuffer;
 use super::context::Context;
-use super::image::GpuImage;
+use super::image::{GpuImage, ImageView};
 use super::sampler::Sampler;
 use crate::error::Result;
 
@@ -134,9 +134,9 @@ impl DescriptorPool {
                 Write::Buffer { .. } => Vec::new(),
                 Write::Images { images, .. } => images
                     .iter()
-                    .map(|&(image, sampler)| vk::DescriptorImageInfo {
+                    .map(|(image, sampler)| vk::DescriptorImageInfo {
                         sampler: sampler.handle(),
-                        image_view: image.view(),
+                        image_view: image.handle(),
                         image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
                     })
                     .collect(),
@@ -181,9 +181,40 @@ pub enum Write<'a> {
     Images {
         /// The binding.
         binding: u32,
-        /// (image, sampler) per element; the image's view of all of it is bound.
-        images: Vec<(&'a GpuImage, &'a Sampler)>,
+        /// (image, sampler) per element.
+        images: Vec<(Sampled<'a>, &'a Sampler)>,
     },
+}
+
+/// What a combined image sampler shows: an image's view of all of it, or a view of
+/// one layer.
+#[derive(Clone, Copy)]
+pub enum Sampled<'a> {
+    /// The whole image, as [`GpuImage`] views it.
+    Image(&'a GpuImage),
+    /// One layer.
+    Layer(&'a ImageView),
+}
+
+impl<'a> From<&'a GpuImage> for Sampled<'a> {
+    fn from(image: &'a GpuImage) -> Self {
+        Sampled::Image(image)
+    }
+}
+
+impl<'a> From<&'a ImageView> for Sampled<'a> {
+    fn from(view: &'a ImageView) -> Self {
+        Sampled::Layer(view)
+    }
+}
+
+impl Sampled<'_> {
+    fn handle(&self) -> vk::ImageView {
+        match self {
+            Sampled::Image(image) => image.view(),
+            Sampled::Layer(view) => view.handle(),
+        }
+    }
 }
 
 impl Drop for DescriptorPool {

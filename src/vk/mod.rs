@@ -26,7 +26,7 @@ pub use buffer::GpuBuffer;
 pub use commands::{ColorTarget, ImageState, Recorder, SubmissionRing};
 pub use context::Context;
 pub use debug::{ValidationLog, ValidationReport};
-pub use descriptors::{Binding, DescriptorPool, DescriptorSetLayout, Write};
+pub use descriptors::{Binding, DescriptorPool, DescriptorSetLayout, Sampled, Write};
 pub use image::{GpuImage, ImageDesc, ImageView};
 pub use instance::{Instance, Validation};
 pub use pipeline::{

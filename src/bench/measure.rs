@@ -1,0 +1,199 @@
+//! Running one benchmark scene: warm-up frames, then frames in flight for a duration
+//! or a count, each frame's GPU pass times, host time and the interval at which frames
+//! retire; and the time to the first frame with a cold and a warm pipeline cache.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use super::scenes::{BuiltScene, Output};
+use crate::error::Result;
+use crate::render::{FrameOptions, FrameResult, PassTimes, PipelineCounts};
+use crate::sequence::EncoderPool;
+use crate::{PixelFormat, Renderer, RendererOptions, Scene};
+
+/// How long a scene is measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Measure for this long…
+    pub duration: Duration,
+    /// …or this many frames, when set.
+    pub frames: Option<u32>,
+    /// Frames drawn and waited for before anything is counted.
+    pub warmup: u32,
+    /// Frames the GPU may have queued at once.
+    pub frames_in_flight: usize,
+}
+
+/// One measured frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrameSample {
+    /// From the previous frame's retirement to this one's, as the host saw it.
+    pub interval: Duration,
+    /// GPU time per pass, where the device has timestamps.
+    pub gpu: Option<PassTimes>,
+    /// Host time spent on the frame: uniforms, recording, submission, and copying the
+    /// picture out of mapped memory.
+    pub host: Duration,
+}
+
+/// A measured scene.
+#[derive(Debug, Clone)]
+pub struct SceneRun {
+    /// The frames counted, in order.
+    pub samples: Vec<FrameSample>,
+    /// From the first counted submission until the last frame was retired (and, for
+    /// PNG output, written).
+    pub wall: Duration,
+    /// Triangles one frame's mesh draws rasterize.
+    pub triangles: u64,
+    /// What the mesh draws of the last frame made the GPU do.
+    pub counts: Option<PipelineCounts>,
+}
+
+impl SceneRun {
+    /// Frames per second over the measured wall time.
+    pub fn fps(&self) -> f64 {
+        self.samples.len() as f64 / self.wall.as_secs_f64().max(f64::EPSILON)
+    }
+}
+
+/// Draws `built` frame after frame, the camera orbiting once every 360 frames, and
+/// measures it.
+pub fn run_scene(renderer: &mut Renderer, built: &BuiltScene, limits: Limits) -> Result<SceneRun> {
+    let scene = &built.scene;
+    let camera = scene.resolved_camera();
+    let mut frames = renderer.prepare(
+        scene,
+        PixelFormat::Srgb8,
+        FrameOptions {
+            frames_in_flight: limits.frames_in_flight,
+            readback: built.output != Output::None,
+            measure: true,
+        },
+    )?;
+    let view = |k: u64| camera.orbit((k % 360) as f32 / 360.0);
+    // Warm-up: the first frame also uploads the scene; waiting for the warm-up frames
+    // leaves the queue empty, so counting starts from a clean state.
+    for k in 0..u64::from(limits.warmup.max(1)) {
+        frames.submit(&view(k))?;
+    }
+    frames.finish()?;
+
+    let output_dir = (built.output == Output::Png)
+        .then(scratch_dir)
+        .transpose()?;
+    let encoders = output_dir
+        .as_ref()
+        .map(|_| EncoderPool::new(EncoderPool::default_workers()));
+    let mut samples = Vec::new();
+    let mut counts = None;
+    let started = Instant::now();
+    let mut last_retired = started;
+    let mut retire = |done: FrameResult| -> Result<()> {
+        let now = Instant::now();
+        samples.push(FrameSample {
+            interval: now - last_retired,
+            gpu: done.gpu,
+            host: done.host + done.host_readback,
+        });
+        last_retired = now;
+        counts = done.counts.or(counts);
+        if let (Some(pool), Some(dir), Some(image)) = (&encoders, &output_dir, done.image) {
+            pool.save(dir.join(format!("{}.png", done.index)), image)?;
+        }
+        Ok(())
+    };
+    let mut k = u64::from(limits.warmup.max(1));
+    let mut submitted = 0u32;
+    loop {
+        let enough = match limits.frames {
+            Some(n) => submitted >= n,
+            None => started.elapsed() >= limits.duration && submitted > 0,
+        };
+        if enough {
+            break;
+        }
+        if let Some(done) = frames.submit(&view(k))? {
+            retire(done)?;
+        }
+        k += 1;
+        submitted += 1;
+    }
+    for done in frames.finish()? {
+        retire(done)?;
+    }
+    if let Some(pool) = encoders {
+        pool.finish()?;
+    }
+    let wall = started.elapsed();
+    if let Some(dir) = output_dir {
+        // Only our own numbered files are in it.
+        let _ = std::fs::remove_dir_all(dir);
+    }
+    // The first interval runs from the start, before any frame was queued.
+    Ok(SceneRun {
+        samples,
+        wall,
+        triangles: frames.triangles(),
+        counts,
+    })
+}
+
+/// A fresh folder under the system's temporary folder.
+fn scratch_dir() -> Result<std::path::PathBuf> {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.subsec_nanos());
+    let dir = std::env::temp_dir().join(format!("shadelab-bench-{}-{nanos}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| crate::Error::io(&dir, e))?;
+    Ok(dir)
+}
+
+/// Time to the first frame of `scene`, from opening the device to the picture in host
+/// memory, with an empty pipeline cache and then with the cache the first run left.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Startup {
+    /// With an empty pipeline cache.
+    pub cold: Duration,
+    /// With the cache the cold run saved.
+    pub warm: Duration,
+    /// Pipelines the warm run's driver says it found in the cache.
+    pub warm_cache_hits: usize,
+    /// Pipelines built in each run.
+    pub pipelines: usize,
+}
+
+/// Measures [`Startup`] with renderers made from `options` and a scratch cache folder.
+pub fn startup(options: &RendererOptions, scene: &Scene) -> Result<Startup> {
+    let dir = scratch_dir()?;
+    let result = startup_in(options, scene, &dir);
+    let _ = std::fs::remove_dir_all(&dir);
+    result
+}
+
+fn startup_in(options: &RendererOptions, scene: &Scene, cache: &Path) -> Result<Startup> {
+    let options = RendererOptions {
+        pipeline_cache_dir: Some(cache.to_owned()),
+        ..options.clone()
+    };
+    let first_frame = || -> Result<(Duration, usize, usize)> {
+        let started = Instant::now();
+        let mut renderer = Renderer::new(&options)?;
+        renderer.render(scene, PixelFormat::Srgb8)?;
+        let elapsed = started.elapsed();
+        renderer.save_pipeline_cache()?;
+        Ok((
+            elapsed,
+            renderer.pipelines_built(),
+            renderer.pipelines_from_cache(),
+        ))
+    };
+    let (cold, pipelines, _) = first_frame()?;
+    let (warm, _, warm_cache_hits) = first_frame()?;
+    Ok(Startup {
+        cold,
+        warm,
+        warm_cache_hits,
+        pipelines,
+    })
+}

@@ -1,0 +1,398 @@
+//! `shadelab bench`: GPU paths measured offscreen, in vkmark's conventions — scenes
+//! with options (`-b shading:shading=gouraud:brdf=cook-torrance`), per-scene frames
+//! per second and frame times, and a final score — and more: GPU time per pass from
+//! timestamp queries, shader invocation counts from pipeline statistics, host time per
+//! frame, sweeps over triangles and pixels with a fitted line, the time to the first
+//! frame with a cold and a warm pipeline cache, and a pixel check against the CPU
+//! reference.
+//!
+//! [`run`] measures; [`report::Report`] holds the results and writes them as a table,
+//! JSON and CSV; [`plot::plot_svg`] draws them.
+
+pub mod measure;
+pub mod plot;
+pub mod report;
+pub mod scenes;
+pub mod stats;
+pub mod validate;
+
+use std::time::Duration;
+
+use crate::error::{Error, Result};
+use crate::render::PassTimes;
+use crate::{Renderer, RendererOptions};
+use measure::{Limits, SceneRun};
+use report::{
+    Counts, DeviceReport, GpuTimes, Report, SceneReport, Settings, StartupReport, SweepPoint,
+    SweepReport,
+};
+use scenes::{SceneInputs, SceneSpec};
+use stats::{LinearFit, Summary};
+
+/// What a benchmark run measures and how.
+#[derive(Debug, Clone)]
+pub struct BenchOptions {
+    /// The scenes, in order; empty for [`scenes::default_suite`].
+    pub scenes: Vec<SceneSpec>,
+    /// What the scenes are built from.
+    pub inputs: SceneInputs,
+    /// A name for the mesh, for the report.
+    pub mesh_name: String,
+    /// How long each scene is measured.
+    pub limits: Limits,
+    /// Sweeps to run after the scenes.
+    pub sweeps: Vec<Sweep>,
+    /// Whether to check each scene against the CPU reference.
+    pub validate: bool,
+    /// Whether to measure the time to the first frame, cold and warm.
+    pub startup: bool,
+}
+
+/// A variable stepped over a range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    /// What is stepped.
+    pub variable: SweepVariable,
+    /// Its first value.
+    pub from: u64,
+    /// Its last value.
+    pub to: u64,
+    /// Values, spaced evenly on a log scale from `from` to `to`.
+    pub steps: u32,
+}
+
+/// What a sweep steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SweepVariable {
+    /// The triangles of the `vertex` scene's sphere (in its own small viewport).
+    Triangles,
+    /// The width and height of the square image of the `fragment` scene; the cost is
+    /// plotted against pixels.
+    Size,
+}
+
+impl std::str::FromStr for Sweep {
+    type Err = Error;
+
+    /// `triangles=1k..1M` or `size=256..4096`, optionally `:steps=N`.
+    fn from_str(text: &str) -> Result<Self> {
+        let bad = |why: &str| {
+            Error::InvalidSetting(format!(
+                "`{text}`: {why}; write triangles=1k..1M or size=256..4096, optionally :steps=N"
+            ))
+        };
+        let (range, steps) = match text.split_once(":steps=") {
+            Some((range, steps)) => (
+                range,
+                steps
+                    .parse::<u32>()
+                    .ok()
+                    .filter(|s| (2..=64).contains(s))
+                    .ok_or_else(|| bad("steps is a whole number from 2 to 64"))?,
+            ),
+            None => (text, 0),
+        };
+        let (name, span) = range.split_once('=').ok_or_else(|| bad("no `=`"))?;
+        let variable = match name.trim() {
+            "triangles" => SweepVariable::Triangles,
+            "size" => SweepVariable::Size,
+            _ => return Err(bad("the variable is triangles or size")),
+        };
+        let (from, to) = span.split_once("..").ok_or_else(|| bad("no `..`"))?;
+        let parse = |v: &str| scenes::parse_count(v).map_err(|e| bad(&e));
+        let (from, to) = (parse(from)?, parse(to)?);
+        if from >= to {
+            return Err(bad("the range must grow"));
+        }
+        if variable == SweepVariable::Size && to > 16384 {
+            return Err(bad("sizes go up to 16384"));
+        }
+        let steps = if steps > 0 {
+            steps
+        } else {
+            // About two points per decade of triangles, one per doubling of size.
+            match variable {
+                SweepVariable::Triangles => {
+                    (2.0 * (to as f64 / from as f64).log10()).ceil() as u32 + 1
+                }
+                SweepVariable::Size => (to as f64 / from as f64).log2().ceil() as u32 + 1,
+            }
+            .clamp(2, 64)
+        };
+        Ok(Sweep {
+            variable,
+            from,
+            to,
+            steps,
+        })
+    }
+}
+
+impl Sweep {
+    /// The values stepped through, log-spaced, first and last exact.
+    pub fn values(&self) -> Vec<u64> {
+        let ratio = self.to as f64 / self.from as f64;
+        let mut values: Vec<u64> = (0..self.steps)
+            .map(|i| {
+                let t = f64::from(i) / f64::from(self.steps - 1);
+                (self.from as f64 * ratio.powf(t)).round() as u64
+            })
+            .collect();
+        values.dedup();
+        values
+    }
+}
+
+/// What [`run`] is doing, for a progress display.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Progress<'a> {
+    /// How many steps the run has in all.
+    Total(u64),
+    /// A step begins.
+    Step(&'a str),
+    /// A step has ended.
+    Done,
+}
+
+/// Measures every scene and sweep `options` names on `renderer`'s device.
+pub fn run(
+    renderer: &mut Renderer,
+    renderer_options: &RendererOptions,
+    options: &BenchOptions,
+    progress: &mut dyn FnMut(Progress<'_>),
+) -> Result<Report> {
+    let specs = if options.scenes.is_empty() {
+        scenes::default_suite()
+    } else {
+        options.scenes.clone()
+    };
+    let sweep_steps: u64 = options.sweeps.iter().map(|s| s.values().len() as u64).sum();
+    progress(Progress::Total(
+        specs.len() as u64 + sweep_steps + u64::from(options.startup),
+    ));
+
+    let mut reports = Vec::with_capacity(specs.len());
+    for spec in &specs {
+        let id = spec.to_string();
+        progress(Progress::Step(&id));
+        let built = scenes::build(spec, &options.inputs)?;
+        let limits = Limits {
+            duration: spec.duration()?.unwrap_or(options.limits.duration),
+            frames: spec.frames()?.or(options.limits.frames),
+            ..options.limits
+        };
+        let run = measure::run_scene(renderer, &built, limits)?;
+        let validation = if options.validate {
+            Some(validate::validate(renderer, &built.scene)?)
+        } else {
+            None
+        };
+        reports.push(scene_report(spec, &built.scene, &run, validation));
+        progress(Progress::Done);
+    }
+
+    let mut sweeps = Vec::new();
+    for sweep in &options.sweeps {
+        sweeps.push(run_sweep(renderer, options, sweep, progress)?);
+    }
+
+    let startup = if options.startup {
+        progress(Progress::Step("startup"));
+        // The mesh scene as it is, at the benchmark's size.
+        let scene = scenes::build(&"offscreen".parse()?, &options.inputs)?.scene;
+        let s = measure::startup(renderer_options, &scene)?;
+        progress(Progress::Done);
+        Some(StartupReport {
+            cold_ms: ms(s.cold),
+            warm_ms: ms(s.warm),
+            speedup: s.cold.as_secs_f64() / s.warm.as_secs_f64().max(f64::EPSILON),
+            pipelines: s.pipelines,
+            warm_cache_hits: s.warm_cache_hits,
+        })
+    } else {
+        None
+    };
+
+    let adapter = renderer.adapter();
+    let score = if reports.is_empty() {
+        0
+    } else {
+        (reports.iter().map(|r| r.fps).sum::<f64>() / reports.len() as f64).round() as u64
+    };
+    Ok(Report {
+        tool: format!("shadelab {}", env!("CARGO_PKG_VERSION")),
+        device: DeviceReport {
+            name: adapter.name.clone(),
+            kind: adapter.kind.to_string(),
+            driver: format!("{} ({})", adapter.driver_name, adapter.driver_info),
+            api_version: adapter.api_version_string(),
+            uuid: crate::vk::adapter::format_uuid(&adapter.uuid),
+        },
+        settings: Settings {
+            size: options.inputs.size,
+            msaa: options.inputs.msaa,
+            frames_in_flight: options.limits.frames_in_flight,
+            duration_s: options.limits.duration.as_secs_f64(),
+            frames: options.limits.frames,
+            warmup: options.limits.warmup,
+            mesh: options.mesh_name.clone(),
+        },
+        startup,
+        scenes: reports,
+        sweeps,
+        score,
+    })
+}
+
+fn run_sweep(
+    renderer: &mut Renderer,
+    options: &BenchOptions,
+    sweep: &Sweep,
+    progress: &mut dyn FnMut(Progress<'_>),
+) -> Result<SweepReport> {
+    let mut points = Vec::new();
+    let mut scene_name = String::new();
+    for value in sweep.values() {
+        let (spec, inputs) = match sweep.variable {
+            SweepVariable::Triangles => {
+                (format!("vertex:triangles={value}"), options.inputs.clone())
+            }
+            SweepVariable::Size => {
+                let inputs = SceneInputs {
+                    size: (value as u32, value as u32),
+                    ..options.inputs.clone()
+                };
+                ("fragment".to_owned(), inputs)
+            }
+        };
+        let label = format!("sweep {spec} at {}x{}", inputs.size.0, inputs.size.1);
+        progress(Progress::Step(&label));
+        let spec: SceneSpec = spec.parse()?;
+        scene_name = spec.name.clone();
+        let built = scenes::build(&spec, &inputs)?;
+        let run = measure::run_scene(renderer, &built, options.limits)?;
+        let x = match sweep.variable {
+            SweepVariable::Triangles => run.triangles as f64,
+            SweepVariable::Size => f64::from(built.scene.image.width * built.scene.image.height),
+        };
+        let gpu: Vec<f64> = run
+            .samples
+            .iter()
+            .filter_map(|s| s.gpu.map(|g| ms(g.main)))
+            .collect();
+        let frame: Vec<f64> = run.samples.iter().map(|s| ms(s.interval)).collect();
+        points.push(SweepPoint {
+            x,
+            gpu_ms: Summary::of(&gpu).map_or(f64::NAN, |s| s.median),
+            frame_ms: Summary::of(&frame).map_or(f64::NAN, |s| s.median),
+        });
+        progress(Progress::Done);
+    }
+    let fit = |y: fn(&SweepPoint) -> f64| {
+        let xy: Vec<(f64, f64)> = points
+            .iter()
+            .map(|p| (p.x, y(p)))
+            .filter(|p| p.1.is_finite())
+            .collect();
+        LinearFit::of(&xy)
+    };
+    Ok(SweepReport {
+        variable: match sweep.variable {
+            SweepVariable::Triangles => "triangles".into(),
+            SweepVariable::Size => "pixels".into(),
+        },
+        scene: scene_name,
+        gpu_fit: fit(|p| p.gpu_ms),
+        frame_fit: fit(|p| p.frame_ms),
+        points,
+    })
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1000.0
+}
+
+fn scene_report(
+    spec: &SceneSpec,
+    scene: &crate::Scene,
+    run: &SceneRun,
+    validation: Option<validate::Validation>,
+) -> SceneReport {
+    let summary = |values: Vec<f64>| Summary::of(&values);
+    let frame_ms = summary(run.samples.iter().map(|s| ms(s.interval)).collect())
+        .expect("a run has at least one frame");
+    let host_ms = summary(run.samples.iter().map(|s| ms(s.host)).collect())
+        .expect("a run has at least one frame");
+    let gpu_of = |pass: fn(&PassTimes) -> Duration| {
+        summary(
+            run.samples
+                .iter()
+                .filter_map(|s| s.gpu.as_ref().map(|g| ms(pass(g))))
+                .collect(),
+        )
+    };
+    let gpu_ms = match (
+        gpu_of(PassTimes::total),
+        gpu_of(|g| g.shadows),
+        gpu_of(|g| g.main),
+        gpu_of(|g| g.readback),
+    ) {
+        (Some(total), Some(shadows), Some(main), Some(readback)) => Some(GpuTimes {
+            total,
+            shadows,
+            main,
+            readback,
+        }),
+        _ => None,
+    };
+    SceneReport {
+        id: spec.to_string(),
+        name: spec.name.clone(),
+        options: spec.options.iter().cloned().collect(),
+        width: scene.image.width,
+        height: scene.image.height,
+        triangles: run.triangles,
+        frames: run.samples.len(),
+        fps: run.fps(),
+        host_share: host_ms.median / frame_ms.median.max(f64::EPSILON),
+        frame_ms,
+        gpu_ms,
+        host_ms,
+        counts: run.counts.map(|c| Counts {
+            input_primitives: c.input_primitives,
+            vertex_invocations: c.vertex_invocations,
+            clipping_invocations: c.clipping_invocations,
+            clipping_primitives: c.clipping_primitives,
+            fragment_invocations: c.fragment_invocations,
+        }),
+        validation,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sweeps_parse_and_step_on_a_log_scale() {
+        let s: Sweep = "triangles=1k..1M".parse().unwrap();
+        assert_eq!(s.variable, SweepVariable::Triangles);
+        assert_eq!(
+            s.values(),
+            [1000, 3162, 10000, 31623, 100000, 316228, 1000000]
+        );
+        let s: Sweep = "size=256..4096".parse().unwrap();
+        assert_eq!(s.values(), [256, 512, 1024, 2048, 4096]);
+        let s: Sweep = "size=100..400:steps=3".parse().unwrap();
+        assert_eq!(s.values(), [100, 200, 400]);
+        for bad in [
+            "pixels=1..2",
+            "size=400..100",
+            "size=1..2:steps=1",
+            "triangles",
+            "size=1..99999",
+        ] {
+            assert!(bad.parse::<Sweep>().is_err(), "{bad}");
+        }
+    }
+}

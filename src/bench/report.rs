@@ -1,0 +1,505 @@
+//! The benchmark's results: what was measured on which device, as a terminal table,
+//! JSON (which `--compare` reads back) and CSV (one row per scene).
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use serde::{Deserialize, Serialize};
+
+use super::stats::{LinearFit, Summary};
+use super::validate::Validation;
+
+/// Everything one `shadelab bench` run measured.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    /// `shadelab` and its version.
+    pub tool: String,
+    /// The device measured.
+    pub device: DeviceReport,
+    /// How the run was set up.
+    pub settings: Settings,
+    /// Time to the first frame, cold and warm, when measured.
+    pub startup: Option<StartupReport>,
+    /// One entry per scene, in the order run.
+    pub scenes: Vec<SceneReport>,
+    /// The sweeps, when asked for.
+    pub sweeps: Vec<SweepReport>,
+    /// vkmark's score: the mean of the scenes' frames per second, rounded.
+    pub score: u64,
+}
+
+/// The device, as `shadelab info` names it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DeviceReport {
+    /// Its name.
+    pub name: String,
+    /// Discrete, integrated, virtual or CPU.
+    pub kind: String,
+    /// The driver's name and version string.
+    pub driver: String,
+    /// The Vulkan version it supports.
+    pub api_version: String,
+    /// Its UUID.
+    pub uuid: String,
+}
+
+/// How the scenes were run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Settings {
+    /// Image width and height (scenes with their own viewport say so).
+    pub size: (u32, u32),
+    /// Samples per pixel.
+    pub msaa: u32,
+    /// Frames the GPU could have queued at once.
+    pub frames_in_flight: usize,
+    /// Seconds each scene was measured, unless it counted frames.
+    pub duration_s: f64,
+    /// Frames each scene was measured for, when counting frames.
+    pub frames: Option<u32>,
+    /// Frames drawn before counting.
+    pub warmup: u32,
+    /// The mesh of the mesh scenes.
+    pub mesh: String,
+}
+
+/// Time to the first frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StartupReport {
+    /// Milliseconds with an empty pipeline cache.
+    pub cold_ms: f64,
+    /// Milliseconds with the cache the cold run left.
+    pub warm_ms: f64,
+    /// cold / warm.
+    pub speedup: f64,
+    /// Pipelines built.
+    pub pipelines: usize,
+    /// Pipelines the driver reported found in the cache on the warm run.
+    pub warm_cache_hits: usize,
+}
+
+/// One measured scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneReport {
+    /// The spec that names it, e.g. `shading:shading=phong:brdf=cook-torrance`.
+    pub id: String,
+    /// The scene's name.
+    pub name: String,
+    /// Its options as given.
+    pub options: BTreeMap<String, String>,
+    /// Image size.
+    pub width: u32,
+    /// Image size.
+    pub height: u32,
+    /// Triangles per frame.
+    pub triangles: u64,
+    /// Frames counted.
+    pub frames: usize,
+    /// Frames per second.
+    pub fps: f64,
+    /// Milliseconds between frames retiring, as the host saw them.
+    pub frame_ms: Summary,
+    /// GPU milliseconds per frame, all passes and each, where the device has timestamps.
+    pub gpu_ms: Option<GpuTimes>,
+    /// Host milliseconds per frame: recording, submission and copying out.
+    pub host_ms: Summary,
+    /// Median host time over median frame time.
+    pub host_share: f64,
+    /// Pipeline statistics of one frame's mesh draws, where the device has them.
+    pub counts: Option<Counts>,
+    /// The pixel check, when `--validate` ran.
+    pub validation: Option<Validation>,
+}
+
+/// GPU milliseconds per frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GpuTimes {
+    /// Every pass.
+    pub total: Summary,
+    /// The shadow maps.
+    pub shadows: Summary,
+    /// Background, meshes, wireframe and resolve.
+    pub main: Summary,
+    /// The copy into host-visible memory.
+    pub readback: Summary,
+}
+
+/// Pipeline statistics of one frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Counts {
+    /// Primitives read by the input assembler.
+    pub input_primitives: u64,
+    /// Vertex shader invocations.
+    pub vertex_invocations: u64,
+    /// Primitives that reached clipping.
+    pub clipping_invocations: u64,
+    /// Primitives that left clipping.
+    pub clipping_primitives: u64,
+    /// Fragment shader invocations.
+    pub fragment_invocations: u64,
+}
+
+/// A sweep: one variable stepped, the cost measured at each step, and the line fitted.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepReport {
+    /// `triangles` or `pixels`.
+    pub variable: String,
+    /// The scene each point ran.
+    pub scene: String,
+    /// (variable, median GPU ms of the main pass, median frame ms) per step.
+    pub points: Vec<SweepPoint>,
+    /// GPU main-pass milliseconds against the variable.
+    pub gpu_fit: Option<LinearFit>,
+    /// Frame milliseconds against the variable.
+    pub frame_fit: Option<LinearFit>,
+}
+
+/// One step of a sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SweepPoint {
+    /// The variable's value.
+    pub x: f64,
+    /// Median GPU milliseconds of the main pass (NaN without timestamps).
+    pub gpu_ms: f64,
+    /// Median milliseconds between frames.
+    pub frame_ms: f64,
+}
+
+impl Report {
+    /// The report as a readable table.
+    pub fn table(&self) -> String {
+        let mut out = String::new();
+        let d = &self.device;
+        let _ = writeln!(
+            out,
+            "{} — {} ({}), Vulkan {}",
+            d.name, d.kind, d.driver, d.api_version
+        );
+        let s = &self.settings;
+        let _ = writeln!(
+            out,
+            "{}x{}, {}x MSAA, {} frames in flight, mesh {}\n",
+            s.size.0, s.size.1, s.msaa, s.frames_in_flight, s.mesh
+        );
+        let id_width = self
+            .scenes
+            .iter()
+            .map(|r| r.id.len())
+            .max()
+            .unwrap_or(5)
+            .max(5);
+        let _ = writeln!(
+            out,
+            "{:<id_width$} {:>8} {:>9} {:>9} {:>9} {:>9} {:>7} {:>11} {:>11}  check",
+            "scene",
+            "fps",
+            "frame ms",
+            "p95 ms",
+            "GPU ms",
+            "main ms",
+            "host %",
+            "VS invoc.",
+            "FS invoc.",
+        );
+        for r in &self.scenes {
+            let gpu = |f: fn(&GpuTimes) -> f64| {
+                r.gpu_ms
+                    .as_ref()
+                    .map_or("-".into(), |g| format!("{:.3}", f(g)))
+            };
+            let count =
+                |f: fn(&Counts) -> u64| r.counts.as_ref().map_or("-".into(), |c| f(c).to_string());
+            let check = match r.validation {
+                None => String::new(),
+                Some(v) if v.passed => format!("ok ({} px, worst {})", v.pixels, v.worst),
+                Some(v) => format!("FAILED ({} px, worst {})", v.pixels, v.worst),
+            };
+            let _ = writeln!(
+                out,
+                "{:<id_width$} {:>8.1} {:>9.3} {:>9.3} {:>9} {:>9} {:>7.2} {:>11} {:>11}  {}",
+                r.id,
+                r.fps,
+                r.frame_ms.median,
+                r.frame_ms.p95,
+                gpu(|g| g.total.median),
+                gpu(|g| g.main.median),
+                100.0 * r.host_share,
+                count(|c| c.vertex_invocations),
+                count(|c| c.fragment_invocations),
+                check
+            );
+        }
+        if let Some(st) = &self.startup {
+            let _ = writeln!(
+                out,
+                "\nstartup: first frame {:.0} ms with an empty pipeline cache, {:.0} ms with a warm one ({:.2}x; {} of {} pipelines found in the cache)",
+                st.cold_ms, st.warm_ms, st.speedup, st.warm_cache_hits, st.pipelines
+            );
+        }
+        for sweep in &self.sweeps {
+            let _ = writeln!(out, "\nsweep of {} ({}):", sweep.variable, sweep.scene);
+            for p in &sweep.points {
+                let _ = writeln!(
+                    out,
+                    "  {:>12.0}  GPU {:>9.3} ms  frame {:>9.3} ms",
+                    p.x, p.gpu_ms, p.frame_ms
+                );
+            }
+            if let Some(fit) = sweep.gpu_fit {
+                let _ = writeln!(
+                    out,
+                    "  GPU ms = {:.4} + {:.4e} × {}  (R² = {:.4})",
+                    fit.intercept, fit.slope, sweep.variable, fit.r_squared
+                );
+            }
+        }
+        let _ = writeln!(out, "\nscore: {}", self.score);
+        out
+    }
+
+    /// The report as JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a report always serializes")
+    }
+
+    /// A report written by [`Report::to_json`].
+    pub fn from_json(text: &str) -> Result<Report, String> {
+        serde_json::from_str(text).map_err(|e| e.to_string())
+    }
+
+    /// One CSV row per scene, with a header; every figure in milliseconds.
+    pub fn to_csv(&self) -> String {
+        let mut out = String::from(
+            "device,driver,api_version,scene,options,width,height,triangles,frames,fps,\
+             frame_ms_median,frame_ms_p95,frame_ms_min,frame_ms_max,\
+             gpu_ms_median,gpu_ms_p95,gpu_ms_min,gpu_ms_max,\
+             gpu_shadows_ms_median,gpu_main_ms_median,gpu_readback_ms_median,\
+             host_ms_median,host_ms_p95,host_share,\
+             input_primitives,vertex_invocations,clipping_invocations,clipping_primitives,\
+             fragment_invocations,validated_pixels,validation_worst,validation_passed\n",
+        );
+        let d = &self.device;
+        for r in &self.scenes {
+            let options = r
+                .options
+                .iter()
+                .map(|(k, v)| format!("{k}={v}"))
+                .collect::<Vec<_>>()
+                .join(":");
+            let mut row = vec![
+                csv_field(&d.name),
+                csv_field(&d.driver),
+                csv_field(&d.api_version),
+                csv_field(&r.name),
+                csv_field(&options),
+                r.width.to_string(),
+                r.height.to_string(),
+                r.triangles.to_string(),
+                r.frames.to_string(),
+                format!("{:.3}", r.fps),
+            ];
+            let f = &r.frame_ms;
+            row.extend([f.median, f.p95, f.min, f.max].map(|v| format!("{v:.4}")));
+            match &r.gpu_ms {
+                Some(g) => {
+                    let t = &g.total;
+                    row.extend(
+                        [
+                            t.median,
+                            t.p95,
+                            t.min,
+                            t.max,
+                            g.shadows.median,
+                            g.main.median,
+                            g.readback.median,
+                        ]
+                        .map(|v| format!("{v:.4}")),
+                    );
+                }
+                None => row.extend(std::iter::repeat_n(String::new(), 7)),
+            }
+            row.extend([
+                format!("{:.4}", r.host_ms.median),
+                format!("{:.4}", r.host_ms.p95),
+                format!("{:.4}", r.host_share),
+            ]);
+            match &r.counts {
+                Some(c) => row.extend(
+                    [
+                        c.input_primitives,
+                        c.vertex_invocations,
+                        c.clipping_invocations,
+                        c.clipping_primitives,
+                        c.fragment_invocations,
+                    ]
+                    .map(|v| v.to_string()),
+                ),
+                None => row.extend(std::iter::repeat_n(String::new(), 5)),
+            }
+            match &r.validation {
+                Some(v) => row.extend([
+                    v.pixels.to_string(),
+                    v.worst.to_string(),
+                    v.passed.to_string(),
+                ]),
+                None => row.extend(std::iter::repeat_n(String::new(), 3)),
+            }
+            out.push_str(&row.join(","));
+            out.push('\n');
+        }
+        out
+    }
+}
+
+/// A CSV field, quoted when it holds a comma, a quote or a line break (RFC 4180).
+fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_owned()
+    }
+}
+
+/// `--compare`: the scenes two reports share, with b's figures over a's.
+pub fn compare(a: &Report, b: &Report) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "a: {} ({})", a.device.name, a.device.driver);
+    let _ = writeln!(out, "b: {} ({})\n", b.device.name, b.device.driver);
+    let id_width = a
+        .scenes
+        .iter()
+        .map(|r| r.id.len())
+        .max()
+        .unwrap_or(5)
+        .max(5);
+    let _ = writeln!(
+        out,
+        "{:<id_width$} {:>10} {:>10} {:>9} {:>12} {:>12}",
+        "scene", "fps a", "fps b", "b/a fps", "frame b/a", "GPU b/a"
+    );
+    let mut shared = 0;
+    for ra in &a.scenes {
+        let Some(rb) = b.scenes.iter().find(|r| r.id == ra.id) else {
+            continue;
+        };
+        shared += 1;
+        let gpu = match (&ra.gpu_ms, &rb.gpu_ms) {
+            (Some(ga), Some(gb)) if ga.total.median > 0.0 => {
+                format!("{:.3}", gb.total.median / ga.total.median)
+            }
+            _ => "-".into(),
+        };
+        let _ = writeln!(
+            out,
+            "{:<id_width$} {:>10.1} {:>10.1} {:>9.3} {:>12.3} {:>12}",
+            ra.id,
+            ra.fps,
+            rb.fps,
+            rb.fps / ra.fps.max(f64::EPSILON),
+            rb.frame_ms.median / ra.frame_ms.median.max(f64::EPSILON),
+            gpu
+        );
+    }
+    let only = |x: &Report, y: &Report| {
+        x.scenes
+            .iter()
+            .filter(|r| !y.scenes.iter().any(|s| s.id == r.id))
+            .count()
+    };
+    let _ = writeln!(
+        out,
+        "\n{shared} scenes in both; {} only in a, {} only in b",
+        only(a, b),
+        only(b, a)
+    );
+    let _ = writeln!(
+        out,
+        "score: a {}, b {} (b/a {:.3})",
+        a.score,
+        b.score,
+        b.score as f64 / (a.score as f64).max(1.0)
+    );
+    out
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    pub(crate) fn sample_report(fps: f64) -> Report {
+        let summary = Summary::of(&[1000.0 / fps]).unwrap();
+        Report {
+            tool: "shadelab 0".into(),
+            device: DeviceReport {
+                name: "llvmpipe, the \"CPU\"".into(),
+                kind: "cpu".into(),
+                driver: "llvmpipe".into(),
+                api_version: "1.3".into(),
+                uuid: "00".into(),
+            },
+            settings: Settings {
+                size: (64, 48),
+                msaa: 1,
+                frames_in_flight: 2,
+                duration_s: 1.0,
+                frames: None,
+                warmup: 3,
+                mesh: "bunny".into(),
+            },
+            startup: None,
+            scenes: vec![SceneReport {
+                id: "fragment:layers=2".into(),
+                name: "fragment".into(),
+                options: BTreeMap::from([("layers".into(), "2".into())]),
+                width: 64,
+                height: 48,
+                triangles: 16,
+                frames: 10,
+                fps,
+                frame_ms: summary,
+                gpu_ms: Some(GpuTimes {
+                    total: summary,
+                    shadows: summary,
+                    main: summary,
+                    readback: summary,
+                }),
+                host_ms: summary,
+                host_share: 0.01,
+                counts: None,
+                validation: Some(Validation {
+                    pixels: 60,
+                    worst: 1,
+                    passed: true,
+                }),
+            }],
+            sweeps: Vec::new(),
+            score: fps.round() as u64,
+        }
+    }
+
+    #[test]
+    fn json_round_trips_and_csv_quotes() {
+        let report = sample_report(50.0);
+        assert_eq!(Report::from_json(&report.to_json()).unwrap(), report);
+        let csv = report.to_csv();
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 2);
+        assert!(lines[1].starts_with(
+            "\"llvmpipe, the \"\"CPU\"\"\",llvmpipe,1.3,fragment,layers=2,64,48,16,10,50.000,"
+        ));
+        // As many fields in the row as in the header (the quoted comma is one field).
+        let header_fields = lines[0].split(',').count();
+        let row_fields = lines[1]
+            .replace("\"llvmpipe, the \"\"CPU\"\"\"", "x")
+            .split(',')
+            .count();
+        assert_eq!(header_fields, row_fields);
+    }
+
+    #[test]
+    fn compare_divides_b_by_a() {
+        let text = compare(&sample_report(50.0), &sample_report(100.0));
+        assert!(text.contains("2.000"), "{text}");
+        assert!(text.contains("0.500"), "{text}");
+        assert!(text.contains("1 scenes in both"), "{text}");
+    }
+}

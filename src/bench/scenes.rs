@@ -1,0 +1,703 @@
+//! The benchmark's scenes, named and configured as vkmark's are:
+//! `NAME[:KEY=VALUE]...`, e.g. `shading:shading=gouraud:brdf=cook-torrance`.
+
+use std::fmt;
+use std::str::FromStr;
+use std::sync::Arc;
+use std::time::Duration;
+
+use glam::{Mat4, Vec3};
+
+use crate::error::{Error, Result};
+use crate::scene::{
+    ALL_BRDFS, ALL_SHADINGS, Background, Brdf, Camera, ColorSpace, Filter, Light, LightKind,
+    Material, Sampling, Scene, SceneObject, Shading, Shape, Sky, Texture, TextureBlend, TextureMap,
+    Wrap,
+};
+
+/// A scene name with its options, as written on the command line.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SceneSpec {
+    /// Which scene.
+    pub name: String,
+    /// `KEY=VALUE` options in the order given.
+    pub options: Vec<(String, String)>,
+}
+
+impl FromStr for SceneSpec {
+    type Err = Error;
+
+    fn from_str(text: &str) -> Result<Self> {
+        let mut parts = text.split(':');
+        let name = parts.next().unwrap_or_default().trim().to_owned();
+        let kind = kind(&name)?;
+        let mut options = Vec::new();
+        for part in parts {
+            let (key, value) = part.split_once('=').ok_or_else(|| {
+                Error::InvalidSetting(format!("`{part}` in `{text}` is not KEY=VALUE"))
+            })?;
+            let (key, value) = (key.trim(), value.trim());
+            if !kind.options.iter().any(|o| o.key == key) && !COMMON.iter().any(|o| o.key == key) {
+                return Err(Error::InvalidSetting(format!(
+                    "scene `{name}` has no option `{key}`; it takes {}",
+                    kind.options
+                        .iter()
+                        .chain(COMMON)
+                        .map(|o| o.key)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )));
+            }
+            options.push((key.to_owned(), value.to_owned()));
+        }
+        Ok(SceneSpec { name, options })
+    }
+}
+
+impl fmt::Display for SceneSpec {
+    /// The spec as it parses back: `name:key=value:...`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.name)?;
+        for (key, value) in &self.options {
+            write!(f, ":{key}={value}")?;
+        }
+        Ok(())
+    }
+}
+
+impl SceneSpec {
+    fn option(&self, key: &str) -> Option<&str> {
+        // The last occurrence wins, as on a command line.
+        self.options
+            .iter()
+            .rev()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v.as_str())
+    }
+
+    fn parsed<T: FromStr>(&self, key: &str, default: T) -> Result<T>
+    where
+        T::Err: fmt::Display,
+    {
+        match self.option(key) {
+            None => Ok(default),
+            Some(v) => v
+                .parse()
+                .map_err(|e| Error::InvalidSetting(format!("{self}: option `{key}={v}`: {e}"))),
+        }
+    }
+
+    /// The scene's own `duration` (seconds), if set.
+    pub fn duration(&self) -> Result<Option<Duration>> {
+        self.option("duration")
+            .map(|v| {
+                v.parse::<f64>()
+                    .ok()
+                    .filter(|s| s.is_finite() && *s > 0.0)
+                    .map(Duration::from_secs_f64)
+                    .ok_or_else(|| {
+                        Error::InvalidSetting(format!("{self}: duration must be seconds > 0"))
+                    })
+            })
+            .transpose()
+    }
+
+    /// The scene's own `frames`, if set.
+    pub fn frames(&self) -> Result<Option<u32>> {
+        self.option("frames")
+            .map(|v| {
+                v.parse::<u32>().ok().filter(|&n| n > 0).ok_or_else(|| {
+                    Error::InvalidSetting(format!("{self}: frames must be a whole number > 0"))
+                })
+            })
+            .transpose()
+    }
+}
+
+/// One option of a scene.
+#[derive(Debug, Clone, Copy)]
+pub struct SceneOption {
+    /// Its key.
+    pub key: &'static str,
+    /// Its value when not given.
+    pub default: &'static str,
+    /// What it changes.
+    pub meaning: &'static str,
+}
+
+/// A scene of the benchmark.
+#[derive(Debug, Clone, Copy)]
+pub struct SceneKind {
+    /// Its name.
+    pub name: &'static str,
+    /// What it measures.
+    pub summary: &'static str,
+    /// Its options.
+    pub options: &'static [SceneOption],
+}
+
+const fn opt(key: &'static str, default: &'static str, meaning: &'static str) -> SceneOption {
+    SceneOption {
+        key,
+        default,
+        meaning,
+    }
+}
+
+/// Options every scene takes.
+pub const COMMON: &[SceneOption] = &[
+    opt("duration", "--duration", "seconds to measure this scene"),
+    opt(
+        "frames",
+        "--frames",
+        "frames to measure (instead of a duration)",
+    ),
+];
+
+/// Every scene, in the order `--list-scenes` shows them.
+pub const SCENES: &[SceneKind] = &[
+    SceneKind {
+        name: "shading",
+        summary: "the default mesh (or --mesh) under the default scene's three lights, one model and shading mode",
+        options: &[
+            opt("shading", "phong", "flat, gouraud or phong"),
+            opt(
+                "brdf",
+                "blinn-phong",
+                "any reflection model of `shadelab render --brdf list`",
+            ),
+        ],
+    },
+    SceneKind {
+        name: "vertex",
+        summary: "vertex throughput: a finely tessellated sphere in a small viewport",
+        options: &[
+            opt(
+                "triangles",
+                "1000000",
+                "triangles of the sphere (k and M suffixes allowed)",
+            ),
+            opt("viewport", "256x256", "image size, instead of --size"),
+            opt("shading", "gouraud", "flat, gouraud or phong"),
+            opt("brdf", "blinn-phong", "reflection model"),
+        ],
+    },
+    SceneKind {
+        name: "fragment",
+        summary: "fragment throughput: full-screen squares of a few triangles each",
+        options: &[
+            opt(
+                "layers",
+                "1",
+                "squares drawn over each other, farthest first (overdraw)",
+            ),
+            opt("shading", "phong", "flat, gouraud or phong"),
+            opt("brdf", "blinn-phong", "reflection model"),
+        ],
+    },
+    SceneKind {
+        name: "texture",
+        summary: "texture sampling: a checkered floor seen at a grazing angle, filling the view",
+        options: &[
+            opt("filter", "trilinear", "nearest, linear or trilinear"),
+            opt("anisotropy", "1", "maximum anisotropy, 1 (off) to 16"),
+        ],
+    },
+    SceneKind {
+        name: "shadows",
+        summary: "shadow mapping: the default mesh on a floor under shadow-casting lights",
+        options: &[
+            opt(
+                "lights",
+                "1",
+                "shadow-casting lights, 1 to 8 (directional and spot in turn)",
+            ),
+            opt("map", "2048", "shadow map size in texels"),
+        ],
+    },
+    SceneKind {
+        name: "offscreen",
+        summary: "offscreen output: the default scene rendered only, read back, or read back and written as PNG files",
+        options: &[opt(
+            "output",
+            "readback",
+            "none (render only), readback (copy to the host), or png (and encode to files on worker threads)",
+        )],
+    },
+];
+
+fn kind(name: &str) -> Result<&'static SceneKind> {
+    SCENES.iter().find(|k| k.name == name).ok_or_else(|| {
+        Error::InvalidSetting(format!(
+            "no benchmark scene `{name}`; there are {} (--list-scenes)",
+            SCENES.iter().map(|k| k.name).collect::<Vec<_>>().join(", ")
+        ))
+    })
+}
+
+/// The default suite: every shading mode × model on the default mesh, then one run of
+/// each other scene, with the texture filters and output modes side by side.
+pub fn default_suite() -> Vec<SceneSpec> {
+    let mut suite: Vec<String> = Vec::new();
+    for shading in ALL_SHADINGS {
+        for brdf in ALL_BRDFS {
+            suite.push(format!("shading:shading={shading}:brdf={brdf}"));
+        }
+    }
+    suite.extend(
+        [
+            "vertex",
+            "fragment",
+            "fragment:layers=4",
+            "texture:filter=nearest",
+            "texture:filter=linear",
+            "texture:filter=trilinear",
+            "texture:filter=trilinear:anisotropy=16",
+            "shadows:lights=1",
+            "shadows:lights=4",
+            "offscreen:output=none",
+            "offscreen:output=readback",
+            "offscreen:output=png",
+        ]
+        .map(String::from),
+    );
+    suite
+        .iter()
+        .map(|s| s.parse().expect("the suite's specs parse"))
+        .collect()
+}
+
+/// What the frame loop does with each frame of a scene.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Output {
+    /// Nothing: the picture stays on the GPU.
+    None,
+    /// Copied into host memory.
+    Readback,
+    /// Copied back and written as PNG files by encoder threads.
+    Png,
+}
+
+/// A benchmark scene made concrete.
+#[derive(Debug, Clone)]
+pub struct BuiltScene {
+    /// What is drawn.
+    pub scene: Scene,
+    /// What happens to each frame.
+    pub output: Output,
+}
+
+/// What scenes are built from: the benchmark's mesh scene (the default scene, or the
+/// default scene with `--mesh`), the image size and the samples per pixel.
+#[derive(Debug, Clone)]
+pub struct SceneInputs {
+    /// The scene of the `shading`, `shadows` and `offscreen` scenes.
+    pub base: Scene,
+    /// Image width and height.
+    pub size: (u32, u32),
+    /// Samples per pixel.
+    pub msaa: u32,
+}
+
+/// Builds the scene `spec` describes.
+pub fn build(spec: &SceneSpec, inputs: &SceneInputs) -> Result<BuiltScene> {
+    let shading = |default: Shading| spec.parsed("shading", default);
+    let brdf = || spec.parsed("brdf", Brdf::BlinnPhong);
+    let mut output = Output::None;
+    let mut scene = match spec.name.as_str() {
+        "shading" => {
+            let mut scene = inputs.base.clone();
+            let (brdf, shading) = (brdf()?, shading(Shading::Phong)?);
+            for material in &mut scene.materials {
+                material.brdf = brdf;
+                material.shading = shading;
+            }
+            scene
+        }
+        "vertex" => {
+            let triangles = parse_count(spec.option("triangles").unwrap_or("1000000"))
+                .map_err(|e| Error::InvalidSetting(format!("{spec}: {e}")))?;
+            let mut scene = sphere_of(triangles, brdf()?, shading(Shading::Gouraud)?);
+            let (w, h) = match spec.option("viewport") {
+                Some(v) => {
+                    parse_size(v).map_err(|e| Error::InvalidSetting(format!("{spec}: {e}")))?
+                }
+                None => (256, 256),
+            };
+            scene.image.width = w;
+            scene.image.height = h;
+            return finish(scene, inputs.msaa, Output::None);
+        }
+        "fragment" => {
+            let layers: u32 = spec.parsed("layers", 1)?;
+            if !(1..=64).contains(&layers) {
+                return Err(Error::InvalidSetting(format!(
+                    "{spec}: layers must be 1 to 64"
+                )));
+            }
+            full_screen_layers(layers, brdf()?, shading(Shading::Phong)?)
+        }
+        "texture" => {
+            let filter: Filter = spec.parsed("filter", Filter::Trilinear)?;
+            let anisotropy: f32 = spec.parsed("anisotropy", 1.0)?;
+            if !(1.0..=16.0).contains(&anisotropy) {
+                return Err(Error::InvalidSetting(format!(
+                    "{spec}: anisotropy must be 1 to 16"
+                )));
+            }
+            textured_floor(filter, anisotropy)?
+        }
+        "shadows" => {
+            let lights: usize = spec.parsed("lights", 1)?;
+            let map: u32 = spec.parsed("map", 2048)?;
+            if !(1..=8).contains(&lights) {
+                return Err(Error::InvalidSetting(format!(
+                    "{spec}: lights must be 1 to 8"
+                )));
+            }
+            let mut scene = shadowed(&inputs.base, lights);
+            scene.image.shadow_map_size = map;
+            scene
+        }
+        "offscreen" => {
+            output = match spec.option("output").unwrap_or("readback") {
+                "none" => Output::None,
+                "readback" => Output::Readback,
+                "png" => Output::Png,
+                other => {
+                    return Err(Error::InvalidSetting(format!(
+                        "{spec}: output `{other}` is none, readback or png"
+                    )));
+                }
+            };
+            inputs.base.clone()
+        }
+        _ => unreachable!("SceneSpec::from_str accepts known names only"),
+    };
+    scene.image.width = inputs.size.0;
+    scene.image.height = inputs.size.1;
+    finish(scene, inputs.msaa, output)
+}
+
+fn finish(mut scene: Scene, msaa: u32, output: Output) -> Result<BuiltScene> {
+    scene.image.msaa = msaa;
+    // The orbit needs a fixed camera: the framing of the scene as it is.
+    scene.camera = Some(scene.resolved_camera());
+    scene.check()?;
+    Ok(BuiltScene { scene, output })
+}
+
+/// `1000`, `1k`, `1.5M`.
+pub fn parse_count(text: &str) -> std::result::Result<u64, String> {
+    let t = text.trim();
+    let (number, scale) = match t.chars().last() {
+        Some('k' | 'K') => (&t[..t.len() - 1], 1e3),
+        Some('m' | 'M') => (&t[..t.len() - 1], 1e6),
+        _ => (t, 1.0),
+    };
+    let value: f64 = number
+        .parse()
+        .map_err(|_| format!("`{text}` is not a count such as 5000, 20k or 1M"))?;
+    let count = (value * scale).round();
+    if !(1.0..=1e9).contains(&count) {
+        return Err(format!("`{text}` must be between 1 and 1e9"));
+    }
+    Ok(count as u64)
+}
+
+fn parse_size(text: &str) -> std::result::Result<(u32, u32), String> {
+    let bad = || format!("`{text}` is not WIDTHxHEIGHT, e.g. 256x256");
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?);
+    if w == 0 || h == 0 {
+        return Err(bad());
+    }
+    Ok((w, h))
+}
+
+/// A plain material of `brdf`, evaluated as `shading` says.
+fn plain(brdf: Brdf, shading: Shading) -> Material {
+    Material {
+        shading,
+        ..Material::new(brdf.name(), brdf)
+    }
+}
+
+/// Three lights as the default scene has: warm key, cool fill, directional rim.
+fn three_lights() -> Vec<Light> {
+    vec![
+        Light {
+            color: Vec3::new(1.0, 0.96, 0.9),
+            intensity: 2.2,
+            ..Light::new(LightKind::Point {
+                position: Vec3::new(9.0, 14.0, 16.0),
+            })
+        },
+        Light {
+            color: Vec3::new(0.55, 0.65, 0.9),
+            intensity: 0.9,
+            ..Light::new(LightKind::Point {
+                position: Vec3::new(-14.0, 5.0, 9.0),
+            })
+        },
+        Light {
+            intensity: 1.2,
+            ..Light::new(LightKind::Directional {
+                direction: Vec3::new(0.3, -0.6, 1.0),
+            })
+        },
+    ]
+}
+
+fn object(name: &str, mesh: crate::scene::Mesh, transform: Mat4, material: usize) -> SceneObject {
+    SceneObject {
+        name: name.into(),
+        mesh: Arc::new(mesh),
+        transform,
+        material,
+    }
+}
+
+/// A UV sphere of about `triangles` triangles: 2·stacks·slices with slices = 2·stacks.
+fn sphere_of(triangles: u64, brdf: Brdf, shading: Shading) -> Scene {
+    let stacks = ((triangles as f64 / 4.0).sqrt().round() as u32).clamp(2, 4096);
+    let mesh = Shape::Sphere {
+        stacks,
+        slices: 2 * stacks,
+    }
+    .mesh();
+    Scene {
+        materials: vec![plain(brdf, shading)],
+        objects: vec![object("sphere", mesh, Mat4::IDENTITY, 0)],
+        lights: Some(three_lights()),
+        ambient_light: Vec3::splat(0.05),
+        ..Scene::default()
+    }
+}
+
+/// `layers` squares facing the camera, each filling the whole view, farthest first so
+/// each is shaded in full (no early depth rejection).
+fn full_screen_layers(layers: u32, brdf: Brdf, shading: Shading) -> Scene {
+    let camera = Camera {
+        position: Vec3::new(0.0, 0.0, 2.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_degrees: 60.0,
+        near: 0.1,
+        far: 100.0,
+    };
+    let objects = (0..layers)
+        .map(|i| {
+            // Layer i at z = −i·0.1, scaled so it still covers the view there.
+            let z = -((layers - 1 - i) as f32) * 0.1;
+            let scale = (2.0 - z) / 2.0;
+            let mesh = Shape::Plane {
+                size: 6.0,
+                segments: 2,
+            }
+            .mesh();
+            let transform = Mat4::from_translation(Vec3::new(0.0, 0.0, z))
+                * Mat4::from_scale(Vec3::splat(scale))
+                * Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2);
+            object("square", mesh, transform, 0)
+        })
+        .collect();
+    Scene {
+        camera: Some(camera),
+        materials: vec![plain(brdf, shading)],
+        objects,
+        lights: Some(three_lights()),
+        ambient_light: Vec3::splat(0.05),
+        ..Scene::default()
+    }
+}
+
+/// A 1024² checker repeated 32 times across a large floor seen at a grazing angle,
+/// under a sky: every texture level from the finest to the coarsest is sampled.
+fn textured_floor(filter: Filter, anisotropy: f32) -> Result<Scene> {
+    let size = 1024u32;
+    let mut texels = Vec::with_capacity((size * size * 4) as usize);
+    for y in 0..size {
+        for x in 0..size {
+            let v = if ((x / 64) + (y / 64)) % 2 == 0 {
+                230
+            } else {
+                40
+            };
+            texels.extend_from_slice(&[v, v, v, 255]);
+        }
+    }
+    let texture = Arc::new(Texture::from_rgba8(
+        "bench checker",
+        size,
+        size,
+        texels,
+        ColorSpace::Srgb,
+    )?);
+    let mut mesh = Shape::Plane {
+        size: 200.0,
+        segments: 8,
+    }
+    .mesh();
+    for v in &mut mesh.vertices {
+        v.uv = [v.uv[0] * 32.0, v.uv[1] * 32.0];
+    }
+    let material = Material {
+        diffuse_map: Some(TextureMap {
+            texture,
+            sampling: Sampling {
+                filter,
+                wrap: Wrap::Repeat,
+                anisotropy,
+            },
+        }),
+        blend: TextureBlend::Albedo,
+        ..plain(Brdf::Lambert, Shading::Phong)
+    };
+    let mut scene = Scene {
+        camera: Some(Camera {
+            position: Vec3::new(0.0, 1.0, 0.0),
+            target: Vec3::new(0.0, 0.6, -10.0),
+            up: Vec3::Y,
+            fov_y_degrees: 60.0,
+            near: 0.05,
+            far: 300.0,
+        }),
+        materials: vec![material],
+        objects: vec![object("floor", mesh, Mat4::IDENTITY, 0)],
+        lights: Some(three_lights()),
+        ambient_light: Vec3::splat(0.1),
+        ..Scene::default()
+    };
+    scene.image.background = Background::Sky(Sky::default());
+    Ok(scene)
+}
+
+/// `base`'s meshes standing on a floor under `lights` shadow-casting lights, from
+/// different sides, directional and spot in turn.
+fn shadowed(base: &Scene, lights: usize) -> Scene {
+    let mut scene = base.clone();
+    let bounds = scene.bounds().unwrap_or(crate::scene::Aabb {
+        min: Vec3::splat(-1.0),
+        max: Vec3::splat(1.0),
+    });
+    let (centre, radius) = (bounds.center(), bounds.radius().max(1e-3));
+    let floor_material = scene.materials.len();
+    scene.materials.push(plain(Brdf::Lambert, Shading::Phong));
+    let floor = Shape::Plane {
+        size: 8.0 * radius,
+        segments: 1,
+    }
+    .mesh();
+    scene.objects.push(object(
+        "floor",
+        floor,
+        Mat4::from_translation(Vec3::new(centre.x, bounds.min.y, centre.z)),
+        floor_material,
+    ));
+    scene.lights = Some(
+        (0..lights)
+            .map(|i| {
+                let angle = i as f32 / lights as f32 * std::f32::consts::TAU;
+                let from = Vec3::new(angle.cos(), 1.6, angle.sin()).normalize();
+                let kind = if i % 2 == 0 {
+                    LightKind::Directional { direction: -from }
+                } else {
+                    LightKind::Spot {
+                        position: centre + from * 4.0 * radius,
+                        direction: -from,
+                        cutoff_degrees: 30.0,
+                        exponent: 2.0,
+                    }
+                };
+                Light {
+                    intensity: 1.5 / lights as f32,
+                    shadows: true,
+                    ..Light::new(kind)
+                }
+            })
+            .collect(),
+    );
+    scene.camera = None;
+    scene
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn specs_parse_and_print_back() {
+        let spec: SceneSpec = "shading:shading=gouraud:brdf=cook-torrance"
+            .parse()
+            .unwrap();
+        assert_eq!(spec.name, "shading");
+        assert_eq!(
+            spec.to_string(),
+            "shading:shading=gouraud:brdf=cook-torrance"
+        );
+        assert!("nosuch".parse::<SceneSpec>().is_err());
+        let e = "shading:colour=red"
+            .parse::<SceneSpec>()
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("colour") && e.contains("brdf"), "{e}");
+        assert!("shading:phong".parse::<SceneSpec>().is_err());
+        let timed: SceneSpec = "fragment:duration=0.5:frames=9".parse().unwrap();
+        assert_eq!(timed.duration().unwrap(), Some(Duration::from_millis(500)));
+        assert_eq!(timed.frames().unwrap(), Some(9));
+    }
+
+    #[test]
+    fn counts_take_suffixes() {
+        assert_eq!(parse_count("1k"), Ok(1000));
+        assert_eq!(parse_count("1.5M"), Ok(1_500_000));
+        assert_eq!(parse_count("250"), Ok(250));
+        assert!(parse_count("lots").is_err() && parse_count("0").is_err());
+    }
+
+    #[test]
+    fn the_suite_covers_every_model_and_shading_mode() {
+        let suite = default_suite();
+        let shading = suite.iter().filter(|s| s.name == "shading").count();
+        assert_eq!(shading, ALL_BRDFS.len() * ALL_SHADINGS.len());
+        for kind in SCENES {
+            assert!(suite.iter().any(|s| s.name == kind.name), "{}", kind.name);
+        }
+    }
+
+    #[test]
+    fn every_scene_builds_with_its_options() {
+        let inputs = SceneInputs {
+            base: Scene::default_scene().unwrap(),
+            size: (64, 48),
+            msaa: 1,
+        };
+        for spec in default_suite() {
+            let built = build(&spec, &inputs).unwrap_or_else(|e| panic!("{spec}: {e}"));
+            assert!(built.scene.camera.is_some(), "{spec}");
+        }
+        let vertex = build(
+            &"vertex:triangles=20k:viewport=32x16".parse().unwrap(),
+            &inputs,
+        )
+        .unwrap();
+        let triangles: usize = vertex
+            .scene
+            .objects
+            .iter()
+            .map(|o| o.mesh.indices.len() / 3)
+            .sum();
+        assert!((19_000..=21_000).contains(&triangles), "{triangles}");
+        assert_eq!(
+            (vertex.scene.image.width, vertex.scene.image.height),
+            (32, 16)
+        );
+        let layers = build(&"fragment:layers=3".parse().unwrap(), &inputs).unwrap();
+        assert_eq!(layers.scene.objects.len(), 3);
+        let lit = build(&"shadows:lights=3".parse().unwrap(), &inputs).unwrap();
+        assert!(lit.scene.lights.unwrap().iter().all(|l| l.shadows));
+        assert!(build(&"shadows:lights=9".parse().unwrap(), &inputs).is_err());
+        assert!(build(&"offscreen:output=tape".parse().unwrap(), &inputs).is_err());
+    }
+}

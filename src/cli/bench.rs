@@ -1,0 +1,231 @@
+//! `shadelab bench`: the command line of the benchmark (the measuring is in
+//! `shadelab::bench`).
+
+use std::io::{IsTerminal as _, Write as _};
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::{Context as _, Result, bail};
+use shadelab::bench::measure::Limits;
+use shadelab::bench::report::{self, Report};
+use shadelab::bench::scenes::{self, SceneInputs, SceneSpec};
+use shadelab::bench::{self as bench, BenchOptions, Progress, Sweep};
+use shadelab::{Renderer, RendererOptions, Scene};
+
+/// Measure GPU paths offscreen, in vkmark's conventions. Examples:
+///   shadelab bench                                     the default suite
+///   shadelab bench -b shading:shading=gouraud -b shading:shading=phong:brdf=cook-torrance -s 1920x1080
+///   shadelab bench --sweep triangles=1k..1M --sweep size=256..2048 --plot cost.svg
+///   shadelab bench --compare lavapipe.json nvidia.json
+#[derive(Debug, clap::Args)]
+#[command(verbatim_doc_comment)]
+pub struct BenchArgs {
+    /// A scene to run, NAME[:KEY=VALUE]... (repeatable); without any, the default suite.
+    /// `--list-scenes` names them. Example: -b shading:shading=gouraud:brdf=phong
+    #[arg(short = 'b', long = "benchmark", value_name = "SCENE")]
+    benchmarks: Vec<SceneSpec>,
+
+    /// List the scenes and their options, and the default suite.
+    #[arg(short = 'L', long)]
+    list_scenes: bool,
+
+    /// Image size. Example: -s 1920x1080
+    #[arg(short, long, value_name = "WIDTHxHEIGHT", default_value = "800x600", value_parser = crate::parse_size)]
+    size: (u32, u32),
+
+    /// Seconds each scene is measured (a scene's own `:duration=` wins). Example: --duration 5
+    #[arg(long, value_name = "SECONDS", default_value_t = 2.0)]
+    duration: f64,
+
+    /// Measure this many frames per scene instead of a duration. Example: --frames 200
+    #[arg(long, value_name = "N")]
+    frames: Option<u32>,
+
+    /// Frames drawn before anything is counted. Example: --warmup 10
+    #[arg(long, value_name = "N", default_value_t = 5)]
+    warmup: u32,
+
+    /// Frames the GPU may have queued at once. Example: --frames-in-flight 2
+    #[arg(long, value_name = "N", default_value_t = 3)]
+    frames_in_flight: usize,
+
+    /// Samples per pixel. Example: --msaa 4
+    #[arg(long, value_name = "N", default_value = "1", value_parser = clap::builder::PossibleValuesParser::new(["1", "2", "4", "8"]))]
+    msaa: String,
+
+    /// The mesh of the mesh scenes (shading, shadows, offscreen) instead of the bunny: an
+    /// OBJ file or a shape. Example: --mesh assets/models/crate.obj
+    #[arg(long, value_name = "FILE|SHAPE")]
+    mesh: Option<String>,
+
+    /// Step a variable and fit a line to the cost (repeatable): triangles=FROM..TO
+    /// (the vertex scene) or size=FROM..TO (the fragment scene, square images), with
+    /// an optional :steps=N. Example: --sweep triangles=1k..1M
+    #[arg(long = "sweep", value_name = "VARIABLE=FROM..TO")]
+    sweeps: Vec<Sweep>,
+
+    /// Check a few pixels of every scene against the CPU reference; a failed check
+    /// fails the run. Example: --validate
+    #[arg(long)]
+    validate: bool,
+
+    /// Measure the time to the first frame with a cold and a warm pipeline cache (the
+    /// default suite always does). Example: --startup
+    #[arg(long)]
+    startup: bool,
+
+    /// Write every figure as JSON (what --compare reads). Example: --json lavapipe.json
+    #[arg(long, value_name = "FILE")]
+    json: Option<PathBuf>,
+
+    /// Write one CSV row per scene. Example: --csv results.csv
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+
+    /// Draw frame times per scene, and the sweeps, as SVG. Example: --plot bench.svg
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
+
+    /// Print b's figures over a's for the scenes two JSON reports share, and measure
+    /// nothing. Example: --compare before.json after.json
+    #[arg(long, num_args = 2, value_names = ["A.json", "B.json"])]
+    compare: Vec<PathBuf>,
+
+    /// Seconds the GPU may take for one frame before it counts as hung. Example: --timeout 120
+    #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+    timeout: f64,
+}
+
+pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<()> {
+    if args.list_scenes {
+        list_scenes();
+        return Ok(());
+    }
+    if let [a, b] = args.compare.as_slice() {
+        let read = |path: &PathBuf| -> Result<Report> {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read {}", path.display()))?;
+            Report::from_json(&text)
+                .map_err(anyhow::Error::msg)
+                .with_context(|| {
+                    format!("{} is not a shadelab bench --json report", path.display())
+                })
+        };
+        say!("{}", report::compare(&read(a)?, &read(b)?));
+        return Ok(());
+    }
+    if !(args.duration.is_finite() && args.duration > 0.0) {
+        bail!("--duration must be a positive number of seconds");
+    }
+    if !(args.timeout.is_finite() && args.timeout > 0.0) {
+        bail!("--timeout must be a positive number of seconds");
+    }
+    if args.frames_in_flight == 0 || args.frames_in_flight > 16 {
+        bail!("--frames-in-flight must be 1 to 16");
+    }
+    for out in [&args.json, &args.csv, &args.plot].into_iter().flatten() {
+        crate::check_output_dir(out)?;
+    }
+
+    let mut base = Scene::default_scene()?;
+    let mesh_name = match &args.mesh {
+        Some(spec) => {
+            base = base
+                .with_mesh_file(spec)
+                .with_context(|| format!("cannot load mesh `{spec}`"))?;
+            spec.clone()
+        }
+        None => "the Stanford bunny (the default scene)".into(),
+    };
+    renderer_options.timeout = Duration::from_secs_f64(args.timeout);
+    let mut renderer = Renderer::new(&renderer_options)?;
+    crate::warn_if_software(renderer.adapter());
+    let options = BenchOptions {
+        startup: args.startup || args.benchmarks.is_empty(),
+        scenes: args.benchmarks.clone(),
+        inputs: SceneInputs {
+            base,
+            size: args.size,
+            msaa: args.msaa.parse()?,
+        },
+        mesh_name,
+        limits: Limits {
+            duration: Duration::from_secs_f64(args.duration),
+            frames: args.frames,
+            warmup: args.warmup,
+            frames_in_flight: args.frames_in_flight,
+        },
+        sweeps: args.sweeps.clone(),
+        validate: args.validate,
+    };
+
+    // A progress bar on the terminal only: piped or redirected output stays clean.
+    let bar = if std::io::stdout().is_terminal() {
+        indicatif::ProgressBar::new(0)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let mut progress = |p: Progress<'_>| match p {
+        Progress::Total(n) => bar.set_length(n),
+        Progress::Step(what) => bar.set_message(what.to_owned()),
+        Progress::Done => bar.inc(1),
+    };
+    let report = bench::run(&mut renderer, &renderer_options, &options, &mut progress);
+    bar.finish_and_clear();
+    let report = report?;
+
+    say!("{}", report.table());
+    if let Some(path) = &args.json {
+        write(path, &report.to_json())?;
+    }
+    if let Some(path) = &args.csv {
+        write(path, &report.to_csv())?;
+    }
+    if let Some(path) = &args.plot {
+        shadelab::bench::plot::plot_svg(&report, path)?;
+    }
+    let log = renderer.validation_log().report();
+    if !log.is_clean() {
+        bail!(
+            "the validation layer reported {} error(s) and {} warning(s)",
+            log.errors,
+            log.warnings
+        );
+    }
+    let failed: Vec<&str> = report
+        .scenes
+        .iter()
+        .filter(|s| s.validation.is_some_and(|v| !v.passed))
+        .map(|s| s.id.as_str())
+        .collect();
+    if !failed.is_empty() {
+        bail!(
+            "{} scene(s) drew a wrong picture (--validate): {}; their figures are not to be trusted",
+            failed.len(),
+            failed.join(", ")
+        );
+    }
+    Ok(())
+}
+
+fn write(path: &PathBuf, text: &str) -> Result<()> {
+    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
+}
+
+fn list_scenes() {
+    say!("Scenes (-b NAME[:KEY=VALUE]...), with their options and defaults:");
+    for kind in scenes::SCENES {
+        say!("\n{:<10} {}", kind.name, kind.summary);
+        for o in kind.options.iter().chain(scenes::COMMON) {
+            say!("    {:<11} {:<11} {}", o.key, o.default, o.meaning);
+        }
+    }
+    say!("\nThe default suite (shadelab bench with no -b):");
+    for spec in scenes::default_suite() {
+        say!("    {spec}");
+    }
+}

@@ -1,0 +1,258 @@
+//! Image sequences: a camera orbit rendered frame after frame to numbered files, with
+//! the GPU drawing frame k + 1 while frame k is read back, and PNG (or EXR) encoding
+//! on worker threads, so the GPU, the copy and the encoders overlap. A sequence can
+//! be split across machines: shard K of M renders frames K, K + M, K + 2M, …, as a
+//! batch scheduler's indexed jobs (a Kubernetes Indexed Job, a Slurm array) expect.
+
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+use std::sync::mpsc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use crate::error::{Error, Result};
+use crate::render::{FrameOptions, FrameResult, Image, PixelFormat, Renderer};
+use crate::scene::Scene;
+
+/// Which frames of a sequence one job renders: those whose number is `index` modulo
+/// `count`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// This job's number, from 0.
+    pub index: u32,
+    /// How many jobs share the sequence.
+    pub count: u32,
+}
+
+impl Shard {
+    /// The whole sequence.
+    pub const ALL: Shard = Shard { index: 0, count: 1 };
+
+    /// The frame numbers of this shard among `frames`.
+    pub fn frames(self, frames: u32) -> impl Iterator<Item = u32> {
+        (self.index..frames).step_by(self.count as usize)
+    }
+}
+
+impl FromStr for Shard {
+    type Err = String;
+
+    /// `K/M` with 0 ≤ K < M.
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        let bad = || format!("`{s}` is not K/M with 0 <= K < M, e.g. 0/4");
+        let (k, m) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count): (u32, u32) = (
+            k.trim().parse().map_err(|_| bad())?,
+            m.trim().parse().map_err(|_| bad())?,
+        );
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+/// The file of frame `frame` of a sequence of `frames` named after `out`:
+/// `orbit.png` → `orbit-0007.png`, with at least four digits and as many as the last
+/// frame needs.
+pub fn frame_path(out: &Path, frame: u32, frames: u32) -> PathBuf {
+    let digits = frames.saturating_sub(1).max(1).ilog10() as usize + 1;
+    let width = digits.max(4);
+    let stem = out
+        .file_stem()
+        .map_or_else(|| "frame".into(), |s| s.to_string_lossy().into_owned());
+    let name = match out.extension() {
+        Some(ext) => format!("{stem}-{frame:0width$}.{}", ext.to_string_lossy()),
+        None => format!("{stem}-{frame:0width$}"),
+    };
+    out.with_file_name(name)
+}
+
+/// Worker threads that save images, fed through a bounded queue so a slow disk or
+/// encoder holds the renderer back instead of filling memory.
+pub struct EncoderPool {
+    queue: Option<mpsc::SyncSender<(PathBuf, Image)>>,
+    workers: Vec<JoinHandle<Result<()>>>,
+}
+
+impl EncoderPool {
+    /// `workers` threads (at least one), with room for two images each in the queue.
+    pub fn new(workers: usize) -> EncoderPool {
+        let workers = workers.max(1);
+        let (queue, jobs) = mpsc::sync_channel::<(PathBuf, Image)>(2 * workers);
+        let jobs = std::sync::Arc::new(std::sync::Mutex::new(jobs));
+        let workers = (0..workers)
+            .map(|_| {
+                let jobs = std::sync::Arc::clone(&jobs);
+                std::thread::spawn(move || -> Result<()> {
+                    loop {
+                        // Holding the lock only while taking a job lets the others encode.
+                        let job = jobs
+                            .lock()
+                            .unwrap_or_else(|poisoned| poisoned.into_inner())
+                            .recv();
+                        let Ok((path, image)) = job else {
+                            return Ok(());
+                        };
+                        image.save(&path)?;
+                    }
+                })
+            })
+            .collect();
+        EncoderPool {
+            queue: Some(queue),
+            workers,
+        }
+    }
+
+    /// The number of encoder threads for this machine: one per core, leaving one for
+    /// the renderer where there are more than two.
+    pub fn default_workers() -> usize {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        if cores > 2 { cores - 1 } else { cores }
+    }
+
+    /// Queues `image` to be saved as `path`; waits while the queue is full. An error
+    /// means a worker has stopped: [`EncoderPool::finish`] says why.
+    pub fn save(&self, path: PathBuf, image: Image) -> Result<()> {
+        let queue = self.queue.as_ref().expect("the queue is open until finish");
+        queue
+            .send((path, image))
+            .map_err(|_| Error::InvalidSetting("an image encoder stopped".into()))
+    }
+
+    /// Waits for every queued image to be saved; the first error of any worker.
+    pub fn finish(mut self) -> Result<()> {
+        self.queue = None;
+        let mut first = Ok(());
+        for worker in self.workers.drain(..) {
+            let outcome = worker
+                .join()
+                .unwrap_or_else(|_| Err(Error::InvalidSetting("an image encoder panicked".into())));
+            if first.is_ok() {
+                first = outcome;
+            }
+        }
+        first
+    }
+}
+
+impl Drop for EncoderPool {
+    fn drop(&mut self) {
+        // Closing the queue ends the workers; an unfinished pool's errors are lost.
+        self.queue = None;
+        for worker in self.workers.drain(..) {
+            let _ = worker.join();
+        }
+    }
+}
+
+/// How an orbit is rendered.
+#[derive(Debug, Clone)]
+pub struct OrbitOptions {
+    /// Frames in the whole orbit (one full turn).
+    pub frames: u32,
+    /// Which of them this job renders.
+    pub shard: Shard,
+    /// Named like `frame_path` says after this file; its extension picks PNG or EXR.
+    pub out: PathBuf,
+    /// Frames the GPU may have queued at once.
+    pub frames_in_flight: usize,
+    /// Encoder threads.
+    pub encoders: usize,
+}
+
+/// What an orbit took.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OrbitStats {
+    /// Frames written.
+    pub frames: u32,
+    /// From the first submission to the last file written.
+    pub elapsed: Duration,
+}
+
+impl OrbitStats {
+    /// Frames written per second.
+    pub fn frames_per_second(&self) -> f64 {
+        f64::from(self.frames) / self.elapsed.as_secs_f64().max(f64::EPSILON)
+    }
+}
+
+/// Renders this shard's frames of one turn of the camera round the scene's target
+/// and writes them as numbered files; `progress` is told of each frame written.
+pub fn render_orbit(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    options: &OrbitOptions,
+    mut progress: impl FnMut(u32),
+) -> Result<OrbitStats> {
+    let format = PixelFormat::for_path(&options.out)?;
+    let camera = scene.resolved_camera();
+    let mut frames = renderer.prepare(
+        scene,
+        format,
+        FrameOptions {
+            frames_in_flight: options.frames_in_flight,
+            readback: true,
+            measure: false,
+        },
+    )?;
+    let numbers: Vec<u32> = options.shard.frames(options.frames).collect();
+    let encoders = EncoderPool::new(options.encoders);
+    let started = Instant::now();
+    let mut written = 0;
+    let mut save = |done: FrameResult| -> Result<()> {
+        let number = numbers[done.index as usize];
+        let image = done.image.expect("orbits read every frame back");
+        encoders.save(frame_path(&options.out, number, options.frames), image)?;
+        written += 1;
+        progress(number);
+        Ok(())
+    };
+    for &number in &numbers {
+        let view = camera.orbit(number as f32 / options.frames as f32);
+        if let Some(done) = frames.submit(&view)? {
+            save(done)?;
+        }
+    }
+    for done in frames.finish()? {
+        save(done)?;
+    }
+    drop(frames);
+    encoders.finish()?;
+    Ok(OrbitStats {
+        frames: written,
+        elapsed: started.elapsed(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_split_a_sequence_without_gaps_or_overlaps() {
+        let shards: Vec<Shard> = (0..3).map(|k| format!("{k}/3").parse().unwrap()).collect();
+        let mut all: Vec<u32> = shards.iter().flat_map(|s| s.frames(10)).collect();
+        all.sort_unstable();
+        assert_eq!(all, (0..10).collect::<Vec<_>>());
+        assert_eq!(shards[1].frames(10).collect::<Vec<_>>(), [1, 4, 7]);
+        for bad in ["3/3", "1/0", "1", "a/b", "-1/2"] {
+            assert!(bad.parse::<Shard>().is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn frames_are_numbered_with_enough_digits() {
+        let out = Path::new("out/orbit.png");
+        assert_eq!(frame_path(out, 7, 120), Path::new("out/orbit-0007.png"));
+        assert_eq!(
+            frame_path(out, 12345, 20000),
+            Path::new("out/orbit-12345.png")
+        );
+        assert_eq!(
+            frame_path(Path::new("a.exr"), 0, 1),
+            Path::new("a-0000.exr")
+        );
+    }
+}
