@@ -1,16 +1,21 @@
 # The two commands of the README, each installing missing system packages first:
 #   make render   renders the embedded default scene to render.png
 #   make test     runs the whole test suite under the Vulkan validation layer
+# and, besides them:
+#   make bench    runs the benchmark's default suite (docs/benchmarks.md)
 
 CARGO ?= cargo
 
-.PHONY: render test deps check clean
+.PHONY: render test bench deps check clean
 
 deps:
 	@./scripts/install-deps.sh
 
 render: deps
 	$(CARGO) run --release --quiet -- render
+
+bench: deps
+	$(CARGO) run --release --quiet -- bench
 
 # CI sets nothing else: SHADELAB_REQUIRE_VALIDATION=1 makes a missing validation layer
 # an error instead of a note, so the suite cannot silently run unvalidated.

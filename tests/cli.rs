@@ -1,112 +1,13 @@
 //! The `shadelab` binary end to end: what it writes, what it prints, and how it
 //! refuses bad input (one clear message, a non-zero exit, no panic, no file).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use std::sync::OnceLock;
+mod common;
 
-use shadelab::Validation;
+use std::path::Path;
 
-/// True when VK_LAYER_KHRONOS_validation is installed, or required (as CI requires it
-/// with SHADELAB_REQUIRE_VALIDATION=1): then every command runs with `--validation`,
-/// which fails it on any message, and on a missing layer.
-fn validation_available() -> bool {
-    static AVAILABLE: OnceLock<bool> = OnceLock::new();
-    *AVAILABLE.get_or_init(|| {
-        std::env::var("SHADELAB_REQUIRE_VALIDATION").is_ok_and(|v| v == "1")
-            || shadelab::vk::Instance::new(Validation::Auto).is_ok_and(|i| i.validation_enabled())
-    })
-}
-
-fn shadelab(dir: &Path, args: &[&str]) -> Output {
-    shadelab_with_env(dir, args, &[])
-}
-
-fn shadelab_with_env(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_shadelab"));
-    command
-        .current_dir(dir)
-        .args(args)
-        .env_remove("SHADELAB_DEVICE")
-        // The pipeline cache goes to the build folder, not the user's home.
-        .env(
-            "XDG_CACHE_HOME",
-            PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-cache"),
-        );
-    if validation_available() {
-        command.env("SHADELAB_VALIDATION", "1");
-    }
-    for (key, value) in env {
-        command.env(key, value);
-    }
-    command.output().expect("the shadelab binary runs")
-}
-
-/// A fresh, empty folder for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("cli")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn files_in(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-fn stdout(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stdout).into_owned()
-}
-
-/// Runs a command that must fail: exit code 1, one error message (it may span lines,
-/// as a TOML error pointing at its line does) containing every `expected` fragment,
-/// no panic, and no file in `dir` beyond `inputs`.
-fn assert_refused(
-    dir: &Path,
-    args: &[&str],
-    env: &[(&str, &str)],
-    inputs: &[&str],
-    expected: &[&str],
-) {
-    let output = shadelab_with_env(dir, args, env);
-    let err = stderr(&output);
-    assert_eq!(
-        output.status.code(),
-        Some(1),
-        "{args:?} should fail with 1:\n{err}"
-    );
-    assert!(!err.contains("panicked"), "{args:?} panicked:\n{err}");
-    assert_eq!(
-        err.matches("error:").count(),
-        1,
-        "{args:?} should print one error:\n{err}"
-    );
-    let message = &err[err.find("error:").unwrap_or(0)..];
-    for fragment in expected {
-        assert!(
-            message.contains(fragment),
-            "{args:?}: `{message}` lacks `{fragment}`"
-        );
-    }
-    let mut left: Vec<String> = files_in(dir);
-    left.retain(|f| !inputs.contains(&f.as_str()));
-    assert!(left.is_empty(), "{args:?} left files behind: {left:?}");
-}
+use common::cli::{
+    assert_refused, files_in, repo, scratch, shadelab, shadelab_with_env, stderr, stdout,
+};
 
 #[test]
 fn render_without_arguments_draws_the_default_scene() {
@@ -270,7 +171,12 @@ fn device_can_be_picked_by_index_name_and_uuid() {
 #[test]
 fn help_gives_an_example_for_every_flag() {
     let dir = scratch("help");
-    for command in [&["render", "--help"][..], &["info", "--help"], &["--help"]] {
+    for command in [
+        &["render", "--help"][..],
+        &["bench", "--help"],
+        &["info", "--help"],
+        &["--help"],
+    ] {
         let output = shadelab(&dir, command);
         assert!(output.status.success());
         let help = stdout(&output);

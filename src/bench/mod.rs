@@ -238,10 +238,24 @@ pub fn run(
             mesh: options.mesh_name.clone(),
         },
         startup,
+        offscreen_efficiency: offscreen_efficiency(&reports),
         scenes: reports,
         sweeps,
         score,
     })
+}
+
+/// `offscreen:output=png` frames per second over `offscreen:output=none`'s.
+fn offscreen_efficiency(reports: &[SceneReport]) -> Option<f64> {
+    let fps = |output: &str| {
+        reports
+            .iter()
+            .find(|r| {
+                r.name == "offscreen" && r.options.get("output").map(String::as_str) == Some(output)
+            })
+            .map(|r| r.fps)
+    };
+    Some(fps("png")? / fps("none")?.max(f64::EPSILON))
 }
 
 fn run_sweep(

@@ -65,6 +65,7 @@ fn frame_times(report: &Report, area: &Area<'_>) -> DrawResult {
         .disable_y_mesh()
         .disable_y_axis()
         .x_desc("milliseconds")
+        .x_label_formatter(&|x| format!("{x:.0}"))
         .draw()?;
     let frame = RGBColor(90, 120, 200);
     let gpu = RGBColor(230, 140, 50);
@@ -115,6 +116,8 @@ fn sweep_chart(sweep: &SweepReport, area: &Area<'_>) -> DrawResult {
         .configure_mesh()
         .x_desc(sweep.variable.as_str())
         .y_desc("milliseconds")
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{y:.1}"))
         .draw()?;
     let series = [
         (

@@ -24,6 +24,9 @@ pub struct Report {
     pub scenes: Vec<SceneReport>,
     /// The sweeps, when asked for.
     pub sweeps: Vec<SweepReport>,
+    /// End-to-end offscreen throughput over render-only: `offscreen:output=png`
+    /// frames per second over `offscreen:output=none`'s, when both ran.
+    pub offscreen_efficiency: Option<f64>,
     /// vkmark's score: the mean of the scenes' frames per second, rounded.
     pub score: u64,
 }
@@ -252,6 +255,13 @@ impl Report {
                 );
             }
         }
+        if let Some(ratio) = self.offscreen_efficiency {
+            let _ = writeln!(
+                out,
+                "\noffscreen: end to end (rendered, read back, PNG files written) at {:.1}% of the render-only frame rate",
+                100.0 * ratio
+            );
+        }
         let _ = writeln!(out, "\nscore: {}", self.score);
         out
     }
@@ -472,6 +482,7 @@ pub(crate) mod tests {
                 }),
             }],
             sweeps: Vec::new(),
+            offscreen_efficiency: None,
             score: fps.round() as u64,
         }
     }

@@ -25,7 +25,7 @@ pub struct BenchArgs {
     #[arg(short = 'b', long = "benchmark", value_name = "SCENE")]
     benchmarks: Vec<SceneSpec>,
 
-    /// List the scenes and their options, and the default suite.
+    /// List the scenes and their options, and the default suite. Example: --list-scenes
     #[arg(short = 'L', long)]
     list_scenes: bool,
 

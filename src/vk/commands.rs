@@ -133,13 +133,6 @@ impl SubmissionRing {
         *pending = true;
         Ok(())
     }
-
-    /// Records with `record`, submits, and waits for the GPU to finish: one
-    /// submission on slot 0.
-    pub fn run_once(&mut self, record: impl FnOnce(&Recorder<'_>) -> Result<()>) -> Result<()> {
-        self.submit(0, record)?;
-        self.wait(0)
-    }
 }
 
 impl Drop for SubmissionRing {
@@ -148,8 +141,11 @@ impl Drop for SubmissionRing {
         // right after this: let them finish first. A wait that fails marks the context
         // lost, and then nothing is destroyed.
         for slot in &mut self.slots {
-            if slot.pending && slot.fence.wait(self.timeout).is_err() {
-                break;
+            if self.ctx.is_lost() {
+                break; // a wait already failed: nothing will be destroyed anyway
+            }
+            if slot.pending {
+                let _ = slot.fence.wait(self.timeout);
             }
         }
         // SAFETY: owned here; no submission is pending (or the context is lost and this
@@ -306,7 +302,8 @@ pub struct ColorTarget<'a> {
 }
 
 /// Records commands into one command buffer. Resources passed in must stay alive
-/// until the submission completes, which [`CommandPool::run_once`] ensures by waiting.
+/// until the submission completes: their owners outlive the [`SubmissionRing`], whose
+/// drop waits for every pending submission.
 pub struct Recorder<'a> {
     device: &'a ash::Device,
     cmd: vk::CommandBuffer,

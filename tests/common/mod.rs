@@ -251,3 +251,4 @@ pub fn difference(a: &Image, b: &Image, gain: f32) -> Image {
     }
     Image::new(w, h, Pixels::LinearF32(pixels)).expect("sizes match")
 }
+pub mod cli;

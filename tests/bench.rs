@@ -1,0 +1,262 @@
+//! `shadelab bench` and `shadelab render --frames` end to end, on small scenes: what
+//! they print and write, that the figures are consistent with each other and with the
+//! geometry, and how they refuse bad input.
+
+mod common;
+
+use common::cli::{assert_refused, files_in, scratch, shadelab, stderr, stdout};
+use shadelab::bench::report::Report;
+
+/// Runs `shadelab bench` with `args` at a small size and a few frames per scene; the
+/// report it wrote as JSON.
+fn bench(dir: &std::path::Path, args: &[&str]) -> Report {
+    let mut all = vec![
+        "bench", "-s", "64x48", "--frames", "4", "--warmup", "1", "--json", "out.json",
+    ];
+    all.extend_from_slice(args);
+    let output = shadelab(dir, &all);
+    assert!(output.status.success(), "{all:?}:\n{}", stderr(&output));
+    let text = std::fs::read_to_string(dir.join("out.json")).unwrap();
+    Report::from_json(&text).unwrap()
+}
+
+#[test]
+fn a_bench_run_measures_each_scene_and_writes_every_format() {
+    let dir = scratch("bench-formats");
+    let report = bench(
+        &dir,
+        &[
+            "-b",
+            "shading:shading=gouraud:brdf=cook-torrance",
+            "-b",
+            "fragment:layers=2",
+            "-b",
+            "offscreen:output=none",
+            "-b",
+            "offscreen:output=png",
+            "--csv",
+            "out.csv",
+            "--plot",
+            "out.svg",
+            "--validate",
+        ],
+    );
+    let ids: Vec<&str> = report.scenes.iter().map(|s| s.id.as_str()).collect();
+    assert_eq!(
+        ids,
+        [
+            "shading:shading=gouraud:brdf=cook-torrance",
+            "fragment:layers=2",
+            "offscreen:output=none",
+            "offscreen:output=png"
+        ]
+    );
+    for scene in &report.scenes {
+        assert_eq!(scene.frames, 4, "{}", scene.id);
+        assert!(scene.fps > 0.0 && scene.frame_ms.median > 0.0, "{scene:?}");
+        let f = &scene.frame_ms;
+        assert!(
+            f.min <= f.median && f.median <= f.p95 && f.p95 <= f.max,
+            "{f:?}"
+        );
+        let v = scene.validation.expect("--validate checks every scene");
+        assert!(v.passed && v.pixels >= 8, "{}: {v:?}", scene.id);
+        // lavapipe has timestamps and pipeline statistics.
+        let gpu = scene.gpu_ms.expect("timestamps");
+        assert!(gpu.main.median > 0.0 && gpu.total.median >= gpu.main.median);
+        assert!(scene.counts.is_some());
+    }
+    // Two full-screen layers drawn back to front: every pixel is shaded twice (helper
+    // invocations along the triangles' edges may add a little).
+    let fragment = &report.scenes[1];
+    let shaded = fragment.counts.unwrap().fragment_invocations;
+    assert!((2 * 64 * 48..=3 * 64 * 48).contains(&shaded), "{shaded}");
+    assert_eq!(fragment.triangles, 2 * 8);
+    // Render only: no copy. PNG output: the copy shows in the GPU times.
+    assert_eq!(report.scenes[2].gpu_ms.unwrap().readback.max, 0.0);
+    assert!(report.scenes[3].gpu_ms.unwrap().readback.median > 0.0);
+    assert!(report.offscreen_efficiency.is_some_and(|r| r > 0.0));
+    let mean_fps = report.scenes.iter().map(|s| s.fps).sum::<f64>() / 4.0;
+    assert_eq!(report.score, mean_fps.round() as u64);
+
+    let csv = std::fs::read_to_string(dir.join("out.csv")).unwrap();
+    assert_eq!(
+        csv.lines().count(),
+        5,
+        "a header and a row per scene:\n{csv}"
+    );
+    assert!(
+        csv.lines()
+            .nth(2)
+            .unwrap()
+            .contains(",fragment,layers=2,64,48,16,4,")
+    );
+    let svg = std::fs::read_to_string(dir.join("out.svg")).unwrap();
+    assert!(svg.contains("fragment:layers=2") && svg.starts_with("<svg"));
+    // The PNG scene's files were written to a scratch folder and removed.
+    assert_eq!(files_in(&dir), ["out.csv", "out.json", "out.svg"]);
+}
+
+#[test]
+fn sweeps_fit_a_line_and_compare_divides_two_runs() {
+    let dir = scratch("bench-sweep");
+    let report = bench(
+        &dir,
+        &[
+            "-b",
+            "vertex:triangles=2k",
+            "--sweep",
+            "triangles=1k..16k:steps=3",
+            "--sweep",
+            "size=32..128:steps=3",
+        ],
+    );
+    assert_eq!(report.sweeps.len(), 2);
+    let triangles = &report.sweeps[0];
+    assert_eq!(triangles.variable, "triangles");
+    let xs: Vec<f64> = triangles.points.iter().map(|p| p.x).collect();
+    assert_eq!(xs.len(), 3);
+    assert!(xs.windows(2).all(|w| w[1] > w[0]), "{xs:?}");
+    assert!(triangles.gpu_fit.is_some() && triangles.frame_fit.is_some());
+    let pixels = &report.sweeps[1];
+    assert_eq!(
+        pixels.points.iter().map(|p| p.x).collect::<Vec<_>>(),
+        [32.0 * 32.0, 64.0 * 64.0, 128.0 * 128.0]
+    );
+    // More pixels cost more (16× from the first point to the last).
+    let gpu: Vec<f64> = pixels.points.iter().map(|p| p.gpu_ms).collect();
+    assert!(gpu[2] > gpu[0], "{gpu:?}");
+
+    std::fs::copy(dir.join("out.json"), dir.join("a.json")).unwrap();
+    let output = shadelab(&dir, &["bench", "--compare", "a.json", "out.json"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let text = stdout(&output);
+    assert!(
+        text.contains("vertex:triangles=2k") && text.contains("1.000"),
+        "{text}"
+    );
+    assert!(text.contains("1 scenes in both"), "{text}");
+}
+
+#[test]
+fn the_scenes_are_listed_and_bad_specs_refused() {
+    let dir = scratch("bench-list");
+    let output = shadelab(&dir, &["bench", "--list-scenes"]);
+    assert!(output.status.success());
+    let text = stdout(&output);
+    for name in [
+        "shading",
+        "vertex",
+        "fragment",
+        "texture",
+        "shadows",
+        "offscreen",
+    ] {
+        assert!(text.contains(&format!("\n{name}")), "{name} in:\n{text}");
+    }
+    assert!(text.contains("shading:shading=gouraud:brdf=cook-torrance"));
+    // Malformed specs are usage errors, refused before anything runs (clap's exit
+    // code 2, with the reason).
+    for (args, expected) in [
+        (
+            &["bench", "-b", "nosuch"][..],
+            &["no benchmark scene `nosuch`", "shading"][..],
+        ),
+        (
+            &["bench", "-b", "shading:colour=red"],
+            &["no option `colour`", "brdf"],
+        ),
+        (&["bench", "--sweep", "pixels=1..4"], &["triangles or size"]),
+    ] {
+        let output = shadelab(&dir, args);
+        assert_eq!(output.status.code(), Some(2), "{args:?}");
+        let err = stderr(&output);
+        assert!(expected.iter().all(|e| err.contains(e)), "{args:?}: {err}");
+    }
+    // Values a scene cannot take, and unreadable reports: one error, exit code 1.
+    for (args, expected) in [
+        (
+            &["bench", "-b", "shading:brdf=nosuch", "-s", "8x8"][..],
+            &["nosuch"][..],
+        ),
+        (
+            &["bench", "-b", "shadows:lights=12", "-s", "8x8"],
+            &["lights must be 1 to 8"],
+        ),
+        (
+            &["bench", "--compare", "missing.json", "other.json"],
+            &["missing.json"],
+        ),
+        (&["bench", "--duration", "0"], &["--duration"]),
+    ] {
+        assert_refused(&dir, args, &[], &[], expected);
+    }
+}
+
+#[test]
+fn an_orbit_is_rendered_to_numbered_files_and_split_into_shards() {
+    let dir = scratch("orbit");
+    let args = |shard: Option<&'static str>| {
+        let mut a = vec![
+            "render",
+            "--size",
+            "48x32",
+            "--msaa",
+            "1",
+            "--frames",
+            "6",
+            "--out",
+            "orbit.png",
+        ];
+        if let Some(s) = shard {
+            a.extend(["--shard", s]);
+        }
+        a
+    };
+    let output = shadelab(&dir, &args(None));
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(
+        stdout(&output).contains("wrote 6 of 6 frames"),
+        "{}",
+        stdout(&output)
+    );
+    let all: Vec<String> = (0..6).map(|k| format!("orbit-{k:04}.png")).collect();
+    assert_eq!(files_in(&dir), all);
+    let frames: Vec<image::RgbaImage> = all
+        .iter()
+        .map(|f| image::open(dir.join(f)).unwrap().into_rgba8())
+        .collect();
+    assert!(frames.iter().all(|f| f.dimensions() == (48, 32)));
+    // The camera moves round the bunny: no two frames alike.
+    assert!(frames.windows(2).all(|w| w[0] != w[1]));
+
+    // Two shards write the odd and the even frames, the same pictures as one job.
+    let sharded = scratch("orbit-shards");
+    for shard in ["0/2", "1/2"] {
+        let output = shadelab(&sharded, &args(Some(shard)));
+        assert!(output.status.success(), "{}", stderr(&output));
+        assert!(
+            stdout(&output).contains("wrote 3 of 6 frames"),
+            "{}",
+            stdout(&output)
+        );
+    }
+    assert_eq!(files_in(&sharded), all);
+    for name in &all {
+        let one = image::open(sharded.join(name)).unwrap().into_rgba8();
+        let whole = image::open(dir.join(name)).unwrap().into_rgba8();
+        assert!(
+            one == whole,
+            "{name} differs between the shard and the whole run"
+        );
+    }
+    // A shard outside the job count is a usage error (clap's exit code 2).
+    let output = shadelab(&sharded, &["render", "--frames", "4", "--shard", "2/2"]);
+    assert_eq!(output.status.code(), Some(2));
+    assert!(
+        stderr(&output).contains("0 <= K < M"),
+        "{}",
+        stderr(&output)
+    );
+    assert_eq!(files_in(&sharded), all);
+}
