@@ -16,6 +16,10 @@ fn bench(dir: &std::path::Path, args: &[&str]) -> Report {
     all.extend_from_slice(args);
     let output = shadelab(dir, &all);
     assert!(output.status.success(), "{all:?}:\n{}", stderr(&output));
+    // The table, and no progress bar: the output is not a terminal.
+    let (out, err) = (stdout(&output), stderr(&output));
+    assert!(out.contains("score: "), "{out}");
+    assert!(!out.contains('\r') && !err.contains('\r'), "{out}{err}");
     let text = std::fs::read_to_string(dir.join("out.json")).unwrap();
     Report::from_json(&text).unwrap()
 }
@@ -95,6 +99,17 @@ fn a_bench_run_measures_each_scene_and_writes_every_format() {
     assert!(svg.contains("fragment:layers=2") && svg.starts_with("<svg"));
     // The PNG scene's files were written to a scratch folder and removed.
     assert_eq!(files_in(&dir), ["out.csv", "out.json", "out.svg"]);
+}
+
+#[test]
+fn any_mesh_can_be_benched() {
+    let dir = scratch("bench-mesh");
+    let report = bench(&dir, &["-b", "shading:shading=flat", "--mesh", "cube"]);
+    let scene = &report.scenes[0];
+    assert_eq!(scene.triangles, 12);
+    assert_eq!(report.settings.mesh, "cube");
+    // Flat shading draws the faceted cube: three vertices of its own per triangle.
+    assert_eq!(scene.counts.unwrap().vertex_invocations, 36);
 }
 
 #[test]
