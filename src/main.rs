@@ -296,6 +296,19 @@ fn info(selector: &DeviceSelector) -> Result<()> {
     Ok(())
 }
 
+/// An error when the validation layer reported anything (with `--validation`).
+fn validation_verdict(renderer: &Renderer) -> Result<()> {
+    let report = renderer.validation_log().report();
+    if !report.is_clean() {
+        bail!(
+            "the validation layer reported {} error(s) and {} warning(s)",
+            report.errors,
+            report.warnings
+        );
+    }
+    Ok(())
+}
+
 fn warn_if_software(adapter: &AdapterInfo) {
     if adapter.is_software() {
         log::warn!(
@@ -381,7 +394,6 @@ fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> 
     let elapsed = started.elapsed();
     image.save(&args.out)?;
 
-    let report = renderer.validation_log().report();
     say!(
         "wrote {} ({}x{}, {}x MSAA, on {}) in {:.2} s",
         args.out.display(),
@@ -391,14 +403,7 @@ fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> 
         renderer.adapter().name,
         elapsed.as_secs_f64()
     );
-    if !report.is_clean() {
-        bail!(
-            "the validation layer reported {} error(s) and {} warning(s)",
-            report.errors,
-            report.warnings
-        );
-    }
-    Ok(())
+    validation_verdict(&renderer)
 }
 
 /// Applies `--brdf`, `--shading` and `--param` to every material of the scene.
@@ -522,13 +527,5 @@ fn render_orbit(
         stats.frames_per_second(),
         renderer.adapter().name
     );
-    let report = renderer.validation_log().report();
-    if !report.is_clean() {
-        bail!(
-            "the validation layer reported {} error(s) and {} warning(s)",
-            report.errors,
-            report.warnings
-        );
-    }
-    Ok(())
+    validation_verdict(renderer)
 }

@@ -188,14 +188,7 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
     if let Some(path) = &args.plot {
         shadelab::bench::plot::plot_svg(&report, path)?;
     }
-    let log = renderer.validation_log().report();
-    if !log.is_clean() {
-        bail!(
-            "the validation layer reported {} error(s) and {} warning(s)",
-            log.errors,
-            log.warnings
-        );
-    }
+    crate::validation_verdict(&renderer)?;
     let failed: Vec<&str> = report
         .scenes
         .iter()

@@ -256,22 +256,20 @@ impl Frames {
             ..
         } = self;
         let frame = &slots[slot];
+        let recording = FrameRecording {
+            slot,
+            frame,
+            gpu_scene,
+            shadows,
+            textures,
+            targets,
+            pipelines,
+            clear: *clear,
+            eye: camera.position,
+            upload,
+        };
         ring.submit(slot, |rec| {
-            record_frame(
-                rec,
-                &FrameRecording {
-                    slot,
-                    frame,
-                    gpu_scene,
-                    shadows,
-                    textures,
-                    targets,
-                    pipelines,
-                    clear: *clear,
-                    eye: camera.position,
-                    upload,
-                },
-            );
+            recording.record(rec);
             Ok(())
         })?;
         self.uploaded = true;
@@ -371,80 +369,71 @@ struct FrameRecording<'a> {
     upload: bool,
 }
 
-/// Records one frame: uploads (first frame only), shadow maps, the background, the
-/// meshes (opaque, then transparent back to front), the wireframe, the resolve, and
-/// the copy back; with timestamps between the passes and statistics over the meshes.
-fn record_frame(rec: &Recorder<'_>, f: &FrameRecording<'_>) {
-    let FrameRecording {
-        slot,
-        frame,
-        gpu_scene,
-        shadows,
-        textures,
-        targets,
-        pipelines,
-        clear,
-        eye,
-        upload,
-    } = *f;
-    let stamp = |query: u32| {
-        if let Some(pool) = &frame.timestamps {
-            rec.write_timestamp(pool, query, vk::PipelineStageFlags2::ALL_COMMANDS);
-        }
-    };
-    if let Some(pool) = &frame.timestamps {
-        rec.reset_queries(pool);
-    }
-    if let Some(pool) = &frame.statistics {
-        rec.reset_queries(pool);
-    }
-    if upload {
-        gpu_scene.record_uploads(rec);
-        textures.record_uploads(rec);
-    }
-    stamp(0);
-    let layout = &pipelines.layout;
-    let stages = pipelines.push_stages;
-    rec.bind_descriptor_set(layout, gpu_scene.descriptor_set(slot));
-    // The shadow pipeline only ever draws into layers it has; without a shadow-casting
-    // light the one layer is just cleared.
-    shadows.record(rec, pipelines.shadow.as_deref(), layout, gpu_scene, stages);
-    stamp(1);
-    targets.begin(rec, [clear.x, clear.y, clear.z, 1.0]);
-    if let Some(background) = &pipelines.background {
-        rec.bind_pipeline(background);
-        rec.draw(3);
-    }
-    let mut bound = None;
-    for draw in gpu_scene.draws_from(eye) {
-        if bound != Some(draw.variant) {
-            rec.bind_pipeline(&pipelines.meshes[&draw.variant]);
-            // Counting begins once a mesh pipeline is bound: lavapipe (Mesa 22.3)
-            // crashes on a statistics query begun before any graphics pipeline is.
-            if bound.is_none()
-                && let Some(pool) = &frame.statistics
-            {
-                rec.begin_query(pool, 0);
+impl FrameRecording<'_> {
+    /// Records one frame: uploads (first frame only), shadow maps, the background, the
+    /// meshes (opaque, then transparent back to front), the wireframe, the resolve, and
+    /// the copy back; with timestamps between the passes and statistics over the meshes.
+    fn record(&self, rec: &Recorder<'_>) {
+        let (frame, pipelines, gpu_scene) = (self.frame, self.pipelines, self.gpu_scene);
+        let stamp = |query: u32| {
+            if let Some(pool) = &frame.timestamps {
+                rec.write_timestamp(pool, query, vk::PipelineStageFlags2::ALL_COMMANDS);
             }
-            bound = Some(draw.variant);
+        };
+        if let Some(pool) = &frame.timestamps {
+            rec.reset_queries(pool);
         }
-        rec.push_constants(layout, stages, bytemuck::bytes_of(&draw.constants));
-        gpu_scene.record_draw(rec, draw);
-    }
-    if let Some(pool) = frame.statistics.as_ref().filter(|_| bound.is_some()) {
-        rec.end_query(pool, 0);
-    }
-    if let Some(wireframe) = &pipelines.wireframe {
-        rec.bind_pipeline(wireframe);
-        for draw in gpu_scene.draws() {
+        if let Some(pool) = &frame.statistics {
+            rec.reset_queries(pool);
+        }
+        if self.upload {
+            gpu_scene.record_uploads(rec);
+            self.textures.record_uploads(rec);
+        }
+        stamp(0);
+        let layout = &pipelines.layout;
+        let stages = pipelines.push_stages;
+        rec.bind_descriptor_set(layout, gpu_scene.descriptor_set(self.slot));
+        // Without a shadow-casting light the atlas is only cleared.
+        self.shadows
+            .record(rec, pipelines.shadow.as_deref(), layout, gpu_scene, stages);
+        stamp(1);
+        self.targets.begin(rec, self.clear.extend(1.0).to_array());
+        if let Some(background) = &pipelines.background {
+            rec.bind_pipeline(background);
+            rec.draw(3);
+        }
+        let mut bound = None;
+        for draw in gpu_scene.draws_from(self.eye) {
+            if bound != Some(draw.variant) {
+                rec.bind_pipeline(&pipelines.meshes[&draw.variant]);
+                // Counting begins once a mesh pipeline is bound: lavapipe (Mesa 22.3)
+                // crashes on a statistics query begun before any graphics pipeline is.
+                if bound.is_none()
+                    && let Some(pool) = &frame.statistics
+                {
+                    rec.begin_query(pool, 0);
+                }
+                bound = Some(draw.variant);
+            }
             rec.push_constants(layout, stages, bytemuck::bytes_of(&draw.constants));
-            gpu_scene.record_wireframe(rec, draw);
+            gpu_scene.record_draw(rec, draw);
         }
+        if let Some(pool) = frame.statistics.as_ref().filter(|_| bound.is_some()) {
+            rec.end_query(pool, 0);
+        }
+        if let Some(wireframe) = &pipelines.wireframe {
+            rec.bind_pipeline(wireframe);
+            for draw in gpu_scene.draws() {
+                rec.push_constants(layout, stages, bytemuck::bytes_of(&draw.constants));
+                gpu_scene.record_wireframe(rec, draw);
+            }
+        }
+        self.targets.end(rec);
+        stamp(2);
+        if let Some(readback) = &frame.readback {
+            self.targets.copy(rec, readback);
+        }
+        stamp(3);
     }
-    targets.end(rec);
-    stamp(2);
-    if let Some(readback) = &frame.readback {
-        targets.copy(rec, readback);
-    }
-    stamp(3);
 }
