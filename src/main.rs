@@ -366,6 +366,9 @@ fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> 
     scene.check()?;
 
     if args.backend == "cpu" {
+        if args.frames.is_some() {
+            bail!("--frames renders orbits on the GPU; use --backend vulkan");
+        }
         let started = Instant::now();
         let image = shadelab::reference::render(&scene, format)?;
         let elapsed = started.elapsed();

@@ -203,6 +203,10 @@ fn the_scenes_are_listed_and_bad_specs_refused() {
             &["missing.json"],
         ),
         (&["bench", "--duration", "0"], &["--duration"]),
+        (
+            &["render", "--backend", "cpu", "--frames", "3"],
+            &["--backend vulkan"],
+        ),
     ] {
         assert_refused(&dir, args, &[], &[], expected);
     }

@@ -65,6 +65,15 @@ impl Instance {
                 .any(|e| e.extension_name_as_c_str() == Ok(name))
         };
         let debug_utils = validation_enabled && has_extension(ash::ext::debug_utils::NAME);
+        // The layer's own extension, through which its synchronization validation
+        // (hazards between commands and between submissions) is switched on.
+        let validation_features = validation_enabled && {
+            // SAFETY: as above, for the layer's extensions.
+            unsafe { entry.enumerate_instance_extension_properties(Some(VALIDATION_LAYER)) }
+                .unwrap_or_default()
+                .iter()
+                .any(|e| e.extension_name_as_c_str() == Ok(ash::ext::validation_features::NAME))
+        };
         // Lets the loader list portability drivers (MoltenVK) instead of hiding them.
         let portability = has_extension(ash::khr::portability_enumeration::NAME);
 
@@ -74,6 +83,9 @@ impl Instance {
         }
         if portability {
             extension_names.push(ash::khr::portability_enumeration::NAME.as_ptr());
+        }
+        if validation_features {
+            extension_names.push(ash::ext::validation_features::NAME.as_ptr());
         }
         let layer_names: Vec<*const c_char> = if validation_enabled {
             vec![VALIDATION_LAYER.as_ptr()]
@@ -100,6 +112,12 @@ impl Instance {
             .enabled_extension_names(&extension_names);
         if debug_utils {
             create_info = create_info.push_next(&mut messenger_info);
+        }
+        let enabled_checks = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+        let mut features =
+            vk::ValidationFeaturesEXT::default().enabled_validation_features(&enabled_checks);
+        if validation_features {
+            create_info = create_info.push_next(&mut features);
         }
 
         // SAFETY: every pointer in `create_info` refers to locals alive for the call.
