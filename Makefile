@@ -6,10 +6,13 @@
 
 CARGO ?= cargo
 
-.PHONY: render test bench deps check clean
+.PHONY: render test bench deps test-deps check clean
 
 deps:
 	@./scripts/install-deps.sh
+
+test-deps:
+	@./scripts/install-deps.sh --test
 
 render: deps
 	$(CARGO) run --release --quiet -- render
@@ -18,9 +21,10 @@ bench: deps
 	$(CARGO) run --release --quiet -- bench
 
 # CI sets nothing else: SHADELAB_REQUIRE_VALIDATION=1 makes a missing validation layer
-# an error instead of a note, so the suite cannot silently run unvalidated.
-test: deps
-	SHADELAB_REQUIRE_VALIDATION=1 $(CARGO) test --all-targets
+# an error instead of a note, and SHADELAB_REQUIRE_BROWSER=1 a missing chromium, so
+# the suite cannot silently run unvalidated or leave the gallery page unchecked.
+test: test-deps
+	SHADELAB_REQUIRE_VALIDATION=1 SHADELAB_REQUIRE_BROWSER=1 $(CARGO) test --all-targets
 	SHADELAB_REQUIRE_VALIDATION=1 $(CARGO) test --doc
 
 # What CI checks besides the tests.

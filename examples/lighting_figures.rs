@@ -29,7 +29,7 @@ fn main() -> Result<(), shadelab::Error> {
     );
     std::fs::create_dir_all(&out).map_err(|e| shadelab::Error::Io {
         path: out.clone(),
-        source: e,
+        reason: e,
     })?;
     let mut renderer = Renderer::new(&RendererOptions::default())?;
     let mut save = |name: &str, scene: &Scene| -> Result<(), shadelab::Error> {

@@ -5,10 +5,15 @@
 #   libshaderc-dev glslang-dev spirv-tools
 #                            the static libraries build.rs compiles shaders with
 #   vulkan-validationlayers  VK_LAYER_KHRONOS_validation, which the tests run under
+# and, with --test, what only the tests need:
+#   chromium                 the headless browser the gallery page is checked in
 # As root it runs apt-get; otherwise through sudo; without sudo it prints the command.
 set -eu
 
 PACKAGES="mesa-vulkan-drivers libvulkan1 libshaderc-dev glslang-dev spirv-tools vulkan-validationlayers"
+if [ "${1:-}" = "--test" ]; then
+    PACKAGES="$PACKAGES chromium"
+fi
 
 if ! command -v cargo >/dev/null 2>&1; then
     echo "shadelab needs Rust (cargo): see https://rustup.rs" >&2

@@ -73,13 +73,14 @@ pub enum Error {
     #[error("the GPU did not finish within {0:?} (a hung or overloaded device)")]
     Timeout(Duration),
 
-    /// A file could not be read or written.
-    #[error("{}: {source}", path.display())]
+    /// A file could not be read or written. (The reason is in the message, and not
+    /// also offered as a `source`, so that a report of the error chain says it once.)
+    #[error("{}: {reason}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
         /// What went wrong.
-        source: std::io::Error,
+        reason: std::io::Error,
     },
 
     /// An OBJ file could not be parsed.
@@ -163,10 +164,10 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
     /// An I/O error on `path`.
-    pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+    pub(crate) fn io(path: impl Into<PathBuf>, reason: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
-            source,
+            reason,
         }
     }
 }

@@ -53,6 +53,7 @@ const EXAMPLES: &str = "Examples:
   shadelab render --scene assets/scenes/spheres.toml --out spheres.exr
   shadelab render --frames 120 --out orbit/frame.png   a camera orbit, frame-0000.png …
   shadelab bench                                    the benchmark's default suite
+  shadelab gallery --out gallery                    the lecture's figures and an index.html
   shadelab info                                     list the Vulkan devices";
 
 #[derive(Debug, Subcommand)]
@@ -64,6 +65,9 @@ enum Command {
     /// Measure GPU paths offscreen: frame rates and times, GPU time per pass, shader
     /// invocations, sweeps, startup; vkmark's scenes and options.
     Bench(Box<cli::bench::BenchArgs>),
+    /// Render every figure of the lecture, with an index.html of pictures, captions
+    /// and the command behind each.
+    Gallery(Box<cli::gallery::GalleryArgs>),
 }
 
 #[derive(Debug, clap::Args)]
@@ -206,6 +210,7 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
 
 mod cli {
     pub mod bench;
+    pub mod gallery;
 }
 
 fn main() -> ExitCode {
@@ -242,6 +247,9 @@ fn run(cli: Cli) -> Result<()> {
         Command::Info => info(&selector),
         Command::Render(ref args) => render(&cli, args, selector),
         Command::Bench(ref args) => cli::bench::bench(args, renderer_options(&cli, selector, None)),
+        Command::Gallery(ref args) => {
+            cli::gallery::gallery(args, renderer_options(&cli, selector, None))
+        }
     }
 }
 
@@ -296,6 +304,14 @@ fn info(selector: &DeviceSelector) -> Result<()> {
     Ok(())
 }
 
+/// `value` seconds from the flag `flag`: positive and not absurdly large.
+fn seconds(value: f64, flag: &str) -> Result<Duration> {
+    Duration::try_from_secs_f64(value)
+        .ok()
+        .filter(|d| !d.is_zero())
+        .ok_or_else(|| anyhow::anyhow!("{flag} must be a positive number of seconds"))
+}
+
 /// An error when the validation layer reported anything (with `--validation`).
 fn validation_verdict(renderer: &Renderer) -> Result<()> {
     let report = renderer.validation_log().report();
@@ -319,18 +335,9 @@ fn warn_if_software(adapter: &AdapterInfo) {
     }
 }
 
-fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> {
-    if args.brdf.as_deref() == Some("list") {
-        list_brdfs();
-        return Ok(());
-    }
-    // Refuse what cannot be written before spending time on the frame.
-    let format = PixelFormat::for_path(&args.out)?;
-    check_output_dir(&args.out)?;
-    if !(args.timeout.is_finite() && args.timeout > 0.0) {
-        bail!("--timeout must be a positive number of seconds");
-    }
-
+/// The scene the flags describe: `--scene` (or the default scene) with every override
+/// applied, checked.
+fn load_scene(args: &RenderArgs) -> Result<Scene> {
     let mut scene = match &args.scene {
         Some(path) => Scene::load(path)?,
         None => Scene::default_scene()?,
@@ -364,6 +371,19 @@ fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> 
     override_materials(&mut scene, args)?;
     override_surroundings(&mut scene, args)?;
     scene.check()?;
+    Ok(scene)
+}
+
+fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> {
+    if args.brdf.as_deref() == Some("list") {
+        list_brdfs();
+        return Ok(());
+    }
+    // Refuse what cannot be written before spending time on the frame.
+    let format = PixelFormat::for_path(&args.out)?;
+    check_output_dir(&args.out)?;
+    let timeout = seconds(args.timeout, "--timeout")?;
+    let scene = load_scene(args)?;
 
     if args.backend == "cpu" {
         if args.frames.is_some() {
@@ -385,7 +405,7 @@ fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> 
     }
 
     let mut renderer = Renderer::new(&RendererOptions {
-        timeout: Duration::from_secs_f64(args.timeout),
+        timeout,
         ..renderer_options(cli, selector, Some(args.no_pipeline_cache))
     })?;
     warn_if_software(renderer.adapter());

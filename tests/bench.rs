@@ -139,7 +139,7 @@ fn sweeps_fit_a_line_and_compare_divides_two_runs() {
         [32.0 * 32.0, 64.0 * 64.0, 128.0 * 128.0]
     );
     // More pixels cost more (16× from the first point to the last).
-    let gpu: Vec<f64> = pixels.points.iter().map(|p| p.gpu_ms).collect();
+    let gpu: Vec<f64> = pixels.points.iter().map(|p| p.gpu_ms.unwrap()).collect();
     assert!(gpu[2] > gpu[0], "{gpu:?}");
 
     std::fs::copy(dir.join("out.json"), dir.join("a.json")).unwrap();
@@ -182,6 +182,7 @@ fn the_scenes_are_listed_and_bad_specs_refused() {
             &["no option `colour`", "brdf"],
         ),
         (&["bench", "--sweep", "pixels=1..4"], &["triangles or size"]),
+        (&["bench", "--frames", "0"], &["--frames"]),
     ] {
         let output = shadelab(&dir, args);
         assert_eq!(output.status.code(), Some(2), "{args:?}");

@@ -293,3 +293,19 @@ fn mesh_files_are_found_relative_to_the_scene_file() {
     let scene = Scene::load(dir.join("scene.toml")).unwrap();
     assert_eq!(scene.objects[0].mesh.triangle_count(), 1);
 }
+
+#[test]
+fn the_default_scene_file_renders_from_the_repository_as_it_does_embedded() {
+    // `shadelab render --scene assets/scenes/default.toml` must find the bunny the
+    // embedded copy is built with.
+    let from_file =
+        Scene::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/default.toml"))
+            .unwrap();
+    let embedded = Scene::default_scene().unwrap();
+    assert_eq!(from_file.objects.len(), embedded.objects.len());
+    assert_eq!(
+        from_file.objects[0].mesh.vertices,
+        embedded.objects[0].mesh.vertices
+    );
+    assert_eq!(from_file.materials, embedded.materials);
+}

@@ -57,8 +57,13 @@ impl SceneRun {
     }
 }
 
-/// Draws `built` frame after frame, the camera orbiting once every 360 frames, and
-/// measures it.
+/// Frames per turn of the orbiting camera: every device sees the same dozen views in
+/// turn, so runs of different lengths (a slow device's 40 frames, a fast one's 4000)
+/// measure the same mix of views.
+const ORBIT_VIEWS: u64 = 12;
+
+/// Draws `built` frame after frame (the camera stepping round the scene, where the
+/// scene orbits) and measures it.
 pub fn run_scene(renderer: &mut Renderer, built: &BuiltScene, limits: Limits) -> Result<SceneRun> {
     let scene = &built.scene;
     let camera = scene.resolved_camera();
@@ -71,7 +76,13 @@ pub fn run_scene(renderer: &mut Renderer, built: &BuiltScene, limits: Limits) ->
             measure: true,
         },
     )?;
-    let view = |k: u64| camera.orbit((k % 360) as f32 / 360.0);
+    let view = |k: u64| {
+        if built.orbit {
+            camera.orbit((k % ORBIT_VIEWS) as f32 / ORBIT_VIEWS as f32)
+        } else {
+            camera
+        }
+    };
     // Warm-up: the first frame also uploads the scene; waiting for the warm-up frames
     // leaves the queue empty, so counting starts from a clean state.
     for k in 0..u64::from(limits.warmup.max(1)) {
@@ -130,7 +141,6 @@ pub fn run_scene(renderer: &mut Renderer, built: &BuiltScene, limits: Limits) ->
         // Only our own numbered files are in it.
         let _ = std::fs::remove_dir_all(dir);
     }
-    // The first interval runs from the start, before any frame was queued.
     Ok(SceneRun {
         samples,
         wall,

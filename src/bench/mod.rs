@@ -176,12 +176,7 @@ pub fn run(
         let id = spec.to_string();
         progress(Progress::Step(&id));
         let built = scenes::build(spec, &options.inputs)?;
-        let limits = Limits {
-            duration: spec.duration()?.unwrap_or(options.limits.duration),
-            frames: spec.frames()?.or(options.limits.frames),
-            ..options.limits
-        };
-        let run = measure::run_scene(renderer, &built, limits)?;
+        let run = measure::run_scene(renderer, &built, scene_limits(spec, options.limits)?)?;
         let validation = if options.validate {
             Some(validate::validate(renderer, &built.scene)?)
         } else {
@@ -258,6 +253,20 @@ fn offscreen_efficiency(reports: &[SceneReport]) -> Option<f64> {
     Some(fps("png")? / fps("none")?.max(f64::EPSILON))
 }
 
+/// The run's limits with the scene's own `duration` or `frames`, which win.
+fn scene_limits(spec: &SceneSpec, run: Limits) -> Result<Limits> {
+    let (duration, frames) = (spec.duration()?, spec.frames()?);
+    Ok(Limits {
+        duration: duration.unwrap_or(run.duration),
+        frames: match (duration, frames) {
+            (_, Some(n)) => Some(n),
+            (Some(_), None) => None,
+            (None, None) => run.frames,
+        },
+        ..run
+    })
+}
+
 fn run_sweep(
     renderer: &mut Renderer,
     options: &BenchOptions,
@@ -297,16 +306,15 @@ fn run_sweep(
         let frame: Vec<f64> = run.samples.iter().map(|s| ms(s.interval)).collect();
         points.push(SweepPoint {
             x,
-            gpu_ms: Summary::of(&gpu).map_or(f64::NAN, |s| s.median),
-            frame_ms: Summary::of(&frame).map_or(f64::NAN, |s| s.median),
+            gpu_ms: Summary::of(&gpu).map(|s| s.median),
+            frame_ms: Summary::of(&frame).map_or(0.0, |s| s.median),
         });
         progress(Progress::Done);
     }
-    let fit = |y: fn(&SweepPoint) -> f64| {
+    let fit = |y: fn(&SweepPoint) -> Option<f64>| {
         let xy: Vec<(f64, f64)> = points
             .iter()
-            .map(|p| (p.x, y(p)))
-            .filter(|p| p.1.is_finite())
+            .filter_map(|p| y(p).map(|y| (p.x, y)))
             .collect();
         LinearFit::of(&xy)
     };
@@ -317,7 +325,7 @@ fn run_sweep(
         },
         scene: scene_name,
         gpu_fit: fit(|p| p.gpu_ms),
-        frame_fit: fit(|p| p.frame_ms),
+        frame_fit: fit(|p| Some(p.frame_ms)),
         points,
     })
 }
@@ -386,6 +394,26 @@ fn scene_report(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_scenes_own_limits_win() {
+        let run = Limits {
+            duration: Duration::from_secs(2),
+            frames: Some(50),
+            warmup: 1,
+            frames_in_flight: 3,
+        };
+        let limits = |spec: &str| scene_limits(&spec.parse().unwrap(), run).unwrap();
+        assert_eq!(limits("fragment"), run);
+        let timed = limits("fragment:duration=0.5");
+        assert_eq!(
+            (timed.duration, timed.frames),
+            (Duration::from_millis(500), None)
+        );
+        assert_eq!(limits("fragment:frames=7").frames, Some(7));
+        assert!(scene_limits(&"fragment:duration=-1".parse().unwrap(), run).is_err());
+        assert!(scene_limits(&"fragment:duration=1e300".parse().unwrap(), run).is_err());
+    }
 
     #[test]
     fn sweeps_parse_and_step_on_a_log_scale() {

@@ -99,8 +99,7 @@ fn sweep_chart(sweep: &SweepReport, area: &Area<'_>) -> DrawResult {
     let y_max = sweep
         .points
         .iter()
-        .flat_map(|p| [p.gpu_ms, p.frame_ms])
-        .filter(|v| v.is_finite())
+        .flat_map(|p| [p.gpu_ms.unwrap_or(0.0), p.frame_ms])
         .fold(0.0f64, f64::max)
         .max(1e-3);
     let mut chart = ChartBuilder::on(area)
@@ -137,8 +136,7 @@ fn sweep_chart(sweep: &SweepReport, area: &Area<'_>) -> DrawResult {
         let points: Vec<(f64, f64)> = sweep
             .points
             .iter()
-            .map(|p| (p.x, if gpu { p.gpu_ms } else { p.frame_ms }))
-            .filter(|p| p.1.is_finite())
+            .filter_map(|p| if gpu { p.gpu_ms } else { Some(p.frame_ms) }.map(|y| (p.x, y)))
             .collect();
         chart
             .draw_series(points.iter().map(|&p| Circle::new(p, 4, color.filled())))?
@@ -180,11 +178,16 @@ mod tests {
         let points: Vec<SweepPoint> = (1..=4)
             .map(|i| SweepPoint {
                 x: 1000.0 * i as f64,
-                gpu_ms: 0.5 * i as f64,
+                gpu_ms: Some(0.5 * i as f64),
                 frame_ms: 0.6 * i as f64,
             })
             .collect();
-        let fit = LinearFit::of(&points.iter().map(|p| (p.x, p.gpu_ms)).collect::<Vec<_>>());
+        let fit = LinearFit::of(
+            &points
+                .iter()
+                .map(|p| (p.x, p.gpu_ms.unwrap()))
+                .collect::<Vec<_>>(),
+        );
         report.sweeps.push(SweepReport {
             variable: "triangles".into(),
             scene: "vertex".into(),

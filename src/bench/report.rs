@@ -161,8 +161,8 @@ pub struct SweepReport {
 pub struct SweepPoint {
     /// The variable's value.
     pub x: f64,
-    /// Median GPU milliseconds of the main pass (NaN without timestamps).
-    pub gpu_ms: f64,
+    /// Median GPU milliseconds of the main pass (none without timestamps).
+    pub gpu_ms: Option<f64>,
     /// Median milliseconds between frames.
     pub frame_ms: f64,
 }
@@ -241,10 +241,11 @@ impl Report {
         for sweep in &self.sweeps {
             let _ = writeln!(out, "\nsweep of {} ({}):", sweep.variable, sweep.scene);
             for p in &sweep.points {
+                let gpu = p.gpu_ms.map_or("-".into(), |g| format!("{g:.3}"));
                 let _ = writeln!(
                     out,
-                    "  {:>12.0}  GPU {:>9.3} ms  frame {:>9.3} ms",
-                    p.x, p.gpu_ms, p.frame_ms
+                    "  {:>12.0}  GPU {gpu:>9} ms  frame {:>9.3} ms",
+                    p.x, p.frame_ms
                 );
             }
             if let Some(fit) = sweep.gpu_fit {

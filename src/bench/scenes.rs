@@ -93,8 +93,8 @@ impl SceneSpec {
             .map(|v| {
                 v.parse::<f64>()
                     .ok()
-                    .filter(|s| s.is_finite() && *s > 0.0)
-                    .map(Duration::from_secs_f64)
+                    .filter(|s| *s > 0.0)
+                    .and_then(|s| Duration::try_from_secs_f64(s).ok())
                     .ok_or_else(|| {
                         Error::InvalidSetting(format!("{self}: duration must be seconds > 0"))
                     })
@@ -285,6 +285,10 @@ pub struct BuiltScene {
     pub scene: Scene,
     /// What happens to each frame.
     pub output: Output,
+    /// Whether the camera circles the scene from frame to frame (objects seen from
+    /// all round); views built for one direction (full-screen layers, a floor at a
+    /// grazing angle) keep it still.
+    pub orbit: bool,
 }
 
 /// What scenes are built from: the benchmark's mesh scene (the default scene, or the
@@ -326,7 +330,7 @@ pub fn build(spec: &SceneSpec, inputs: &SceneInputs) -> Result<BuiltScene> {
             };
             scene.image.width = w;
             scene.image.height = h;
-            return finish(scene, inputs.msaa, Output::None);
+            return finish(scene, inputs.msaa, Output::None, true);
         }
         "fragment" => {
             let layers: u32 = spec.parsed("layers", 1)?;
@@ -376,15 +380,20 @@ pub fn build(spec: &SceneSpec, inputs: &SceneInputs) -> Result<BuiltScene> {
     };
     scene.image.width = inputs.size.0;
     scene.image.height = inputs.size.1;
-    finish(scene, inputs.msaa, output)
+    let orbit = !matches!(spec.name.as_str(), "fragment" | "texture");
+    finish(scene, inputs.msaa, output, orbit)
 }
 
-fn finish(mut scene: Scene, msaa: u32, output: Output) -> Result<BuiltScene> {
+fn finish(mut scene: Scene, msaa: u32, output: Output, orbit: bool) -> Result<BuiltScene> {
     scene.image.msaa = msaa;
     // The orbit needs a fixed camera: the framing of the scene as it is.
     scene.camera = Some(scene.resolved_camera());
     scene.check()?;
-    Ok(BuiltScene { scene, output })
+    Ok(BuiltScene {
+        scene,
+        output,
+        orbit,
+    })
 }
 
 /// `1000`, `1k`, `1.5M`.

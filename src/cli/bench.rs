@@ -3,7 +3,6 @@
 
 use std::io::{IsTerminal as _, Write as _};
 use std::path::PathBuf;
-use std::time::Duration;
 
 use anyhow::{Context as _, Result, bail};
 use shadelab::bench::measure::Limits;
@@ -38,10 +37,11 @@ pub struct BenchArgs {
     duration: f64,
 
     /// Measure this many frames per scene instead of a duration. Example: --frames 200
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
     frames: Option<u32>,
 
-    /// Frames drawn before anything is counted. Example: --warmup 10
+    /// Frames drawn before anything is counted (at least one: the first frame uploads
+    /// the scene). Example: --warmup 10
     #[arg(long, value_name = "N", default_value_t = 5)]
     warmup: u32,
 
@@ -114,12 +114,8 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
         say!("{}", report::compare(&read(a)?, &read(b)?));
         return Ok(());
     }
-    if !(args.duration.is_finite() && args.duration > 0.0) {
-        bail!("--duration must be a positive number of seconds");
-    }
-    if !(args.timeout.is_finite() && args.timeout > 0.0) {
-        bail!("--timeout must be a positive number of seconds");
-    }
+    let duration = crate::seconds(args.duration, "--duration")?;
+    let timeout = crate::seconds(args.timeout, "--timeout")?;
     if args.frames_in_flight == 0 || args.frames_in_flight > 16 {
         bail!("--frames-in-flight must be 1 to 16");
     }
@@ -137,7 +133,7 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
         }
         None => "the Stanford bunny (the default scene)".into(),
     };
-    renderer_options.timeout = Duration::from_secs_f64(args.timeout);
+    renderer_options.timeout = timeout;
     let mut renderer = Renderer::new(&renderer_options)?;
     crate::warn_if_software(renderer.adapter());
     let options = BenchOptions {
@@ -150,9 +146,10 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
         },
         mesh_name,
         limits: Limits {
-            duration: Duration::from_secs_f64(args.duration),
+            duration,
             frames: args.frames,
-            warmup: args.warmup,
+            // The first frame uploads the scene: it never counts.
+            warmup: args.warmup.max(1),
             frames_in_flight: args.frames_in_flight,
         },
         sweeps: args.sweeps.clone(),

@@ -240,6 +240,9 @@ impl Frames {
         let index = self.next;
         let slot = (index % self.slots.len() as u64) as usize;
         let previous = self.collect(slot)?;
+        // Already waited for by `collect`, unless an earlier wait on the slot failed:
+        // its uniforms are written only once the GPU is done with them.
+        self.ring.wait(slot)?;
         let started = Instant::now();
         self.uniforms.set_camera(camera, self.aspect);
         self.gpu_scene.write_uniforms(slot, &self.uniforms)?;

@@ -223,7 +223,8 @@ impl Scene {
     /// gold, Cook-Torrance, per fragment) under three lights, 1280×720.
     pub fn default_scene() -> Result<Scene> {
         let read_mesh = |source: &MeshRef<'_>| match source {
-            MeshRef::File("bunny.obj") => Ok(vec![MeshPart {
+            // The file names the bunny as it lies in the repository, next to scenes/.
+            MeshRef::File("../bunny.obj") => Ok(vec![MeshPart {
                 name: "bunny".into(),
                 mesh: obj::parse_obj(BUNNY_OBJ, Path::new("bunny.obj"))?,
                 material: None,

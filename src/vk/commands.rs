@@ -118,9 +118,17 @@ impl SubmissionRing {
         // SAFETY: the buffer is not pending (waited above); beginning it resets it,
         // which its pool allows (RESET_COMMAND_BUFFER).
         unsafe { device.begin_command_buffer(*cmd, &begin) }.call("vkBeginCommandBuffer")?;
-        record(&Recorder { device, cmd: *cmd })?;
-        // SAFETY: recording was begun above.
-        unsafe { device.end_command_buffer(*cmd) }.call("vkEndCommandBuffer")?;
+        let recorded = record(&Recorder { device, cmd: *cmd }).and_then(|()| {
+            // SAFETY: recording was begun above.
+            unsafe { device.end_command_buffer(*cmd) }.call("vkEndCommandBuffer")
+        });
+        if let Err(e) = recorded {
+            // A buffer left recording cannot be begun again: back to the initial state.
+            // SAFETY: not pending; its pool allows resetting it.
+            let _ =
+                unsafe { device.reset_command_buffer(*cmd, vk::CommandBufferResetFlags::empty()) };
+            return Err(e);
+        }
         // SAFETY: the fence is not in use by a pending submission.
         unsafe { device.reset_fences(&[fence.fence]) }.call("vkResetFences")?;
         let cmd_infos = [vk::CommandBufferSubmitInfo::default().command_buffer(*cmd)];

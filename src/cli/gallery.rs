@@ -1,0 +1,299 @@
+//! `shadelab gallery`: every figure of the lecture rendered to PNG files, with an
+//! `index.html` that shows each beside its caption, its explanation and the
+//! `shadelab render` command that drew it. The figures are listed in
+//! `assets/gallery/gallery.toml`; each image is one command line over a scene file in
+//! `assets/`, parsed and rendered exactly as `shadelab render` would.
+
+use std::fmt::Write as _;
+use std::io::IsTerminal as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context as _, Result, bail};
+use clap::Parser;
+use serde::Deserialize;
+use shadelab::{PixelFormat, Renderer, RendererOptions};
+
+/// Render every figure of the lecture and an index.html showing them. Example:
+///   shadelab gallery --out gallery && xdg-open gallery/index.html
+#[derive(Debug, clap::Args)]
+#[command(verbatim_doc_comment)]
+pub struct GalleryArgs {
+    /// The folder to write the pictures and index.html into (created if missing).
+    /// Example: --out gallery
+    #[arg(short, long, value_name = "DIR", default_value = "gallery")]
+    out: PathBuf,
+
+    /// The repository root the figures' scene files are found under (its assets/);
+    /// by default the current folder if it has assets/gallery, else the source tree
+    /// this binary was built from. Example: --root ~/src/shadelab
+    #[arg(long, value_name = "DIR")]
+    root: Option<PathBuf>,
+
+    /// Render every picture at this size instead of its own (small for a quick look).
+    /// Example: --size 160x120
+    #[arg(long, value_name = "WIDTHxHEIGHT", value_parser = crate::parse_size)]
+    size: Option<(u32, u32)>,
+
+    /// Only the figures with these ids (repeatable). Example: --only cut-off
+    #[arg(long, value_name = "ID")]
+    only: Vec<String>,
+}
+
+/// `assets/gallery/gallery.toml`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Manifest {
+    title: String,
+    intro: String,
+    figure: Vec<Figure>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Figure {
+    id: String,
+    title: String,
+    text: String,
+    images: Vec<Picture>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Picture {
+    caption: String,
+    /// `shadelab render` arguments, separated by spaces (no quoting).
+    args: String,
+}
+
+/// `shadelab render ARGS`, parsed as the render command parses its flags.
+#[derive(Debug, Parser)]
+#[command(no_binary_name = true)]
+struct RenderLine {
+    #[command(flatten)]
+    args: crate::RenderArgs,
+}
+
+/// One picture written.
+struct Rendered {
+    file: String,
+    width: u32,
+    height: u32,
+}
+
+pub fn gallery(args: &GalleryArgs, options: RendererOptions) -> Result<()> {
+    let root = match &args.root {
+        Some(root) => root.clone(),
+        None if Path::new("assets/gallery/gallery.toml").is_file() => PathBuf::from("."),
+        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")),
+    };
+    let manifest_path = root.join("assets/gallery/gallery.toml");
+    let text = std::fs::read_to_string(&manifest_path).with_context(|| {
+        format!(
+            "cannot read {}; give the repository with --root",
+            manifest_path.display()
+        )
+    })?;
+    let manifest: Manifest = toml::from_str(&text)
+        .with_context(|| format!("{} is not a gallery manifest", manifest_path.display()))?;
+    for id in &args.only {
+        if !manifest.figure.iter().any(|f| &f.id == id) {
+            bail!(
+                "no figure `{id}`; the figures are {}",
+                manifest
+                    .figure
+                    .iter()
+                    .map(|f| f.id.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+    }
+    let figures: Vec<&Figure> = manifest
+        .figure
+        .iter()
+        .filter(|f| args.only.is_empty() || args.only.contains(&f.id))
+        .collect();
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+
+    let mut renderer = Renderer::new(&options)?;
+    crate::warn_if_software(renderer.adapter());
+    let count: usize = figures.iter().map(|f| f.images.len()).sum();
+    // A progress bar on the terminal only.
+    let bar = if std::io::stdout().is_terminal() {
+        indicatif::ProgressBar::new(count as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let mut rendered: Vec<Vec<Rendered>> = Vec::new();
+    for figure in &figures {
+        let mut pictures = Vec::new();
+        for (k, picture) in figure.images.iter().enumerate() {
+            bar.set_message(format!("{} {}", figure.id, k + 1));
+            let file = format!("{}-{}.png", figure.id, k + 1);
+            let image =
+                render_picture(&mut renderer, &root, picture, args.size).with_context(|| {
+                    format!(
+                        "figure `{}`, picture {}: `{}`",
+                        figure.id,
+                        k + 1,
+                        picture.args
+                    )
+                })?;
+            image.save(args.out.join(&file))?;
+            pictures.push(Rendered {
+                file,
+                width: image.width(),
+                height: image.height(),
+            });
+            bar.inc(1);
+        }
+        rendered.push(pictures);
+    }
+    bar.finish_and_clear();
+    crate::validation_verdict(&renderer)?;
+
+    let index = args.out.join("index.html");
+    std::fs::write(&index, page(&manifest, &figures, &rendered))
+        .with_context(|| format!("cannot write {}", index.display()))?;
+    say!(
+        "wrote {} pictures of {} figures and {} on {}",
+        count,
+        figures.len(),
+        index.display(),
+        renderer.adapter().name
+    );
+    Ok(())
+}
+
+/// Parses and renders one picture's command line, with paths from `root`.
+fn render_picture(
+    renderer: &mut Renderer,
+    root: &Path,
+    picture: &Picture,
+    size: Option<(u32, u32)>,
+) -> Result<shadelab::Image> {
+    let mut line = RenderLine::try_parse_from(picture.args.split_whitespace())
+        .map_err(|e| anyhow::anyhow!("{}", e.render().to_string().trim()))?;
+    let args = &mut line.args;
+    // Scene, mesh and image files are named from the repository's root.
+    for path in [
+        &mut args.scene,
+        &mut args.environment,
+        &mut args.backdrop,
+        &mut args.texture,
+    ]
+    .into_iter()
+    .flatten()
+    {
+        *path = root.join(&*path);
+    }
+    if let Some(mesh) = &mut args.mesh
+        && shadelab::scene::Shape::parse(mesh)
+            .map_err(anyhow::Error::msg)?
+            .is_none()
+    {
+        *mesh = root.join(&*mesh).to_string_lossy().into_owned();
+    }
+    if size.is_some() {
+        args.size = size;
+    }
+    let scene = crate::load_scene(args)?;
+    Ok(renderer.render(&scene, PixelFormat::Srgb8)?)
+}
+
+/// The index page: every figure with its pictures, captions and commands, and a check
+/// that runs when the page loads: every picture must have loaded at its size (the
+/// page's title and `data-check` say whether they did).
+fn page(manifest: &Manifest, figures: &[&Figure], rendered: &[Vec<Rendered>]) -> String {
+    let mut html = String::new();
+    let _ = write!(
+        html,
+        "<!doctype html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
+         <title>{title}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n\
+         <h1>{title}</h1>\n<p class=\"intro\">{intro}</p>\n<nav>",
+        title = escape(&manifest.title),
+        intro = prose(&manifest.intro),
+    );
+    for figure in figures {
+        let _ = write!(
+            html,
+            "<a href=\"#{}\">{}</a> ",
+            escape(&figure.id),
+            escape(&figure.title)
+        );
+    }
+    html.push_str("</nav>\n");
+    for (figure, pictures) in figures.iter().zip(rendered) {
+        let _ = write!(
+            html,
+            "<section id=\"{id}\">\n<h2>{title}</h2>\n<p>{text}</p>\n<div class=\"row\">\n",
+            id = escape(&figure.id),
+            title = escape(&figure.title),
+            text = prose(&figure.text),
+        );
+        for (picture, image) in figure.images.iter().zip(pictures) {
+            let _ = writeln!(
+                html,
+                "<figure><img src=\"{file}\" width=\"{w}\" height=\"{h}\" data-width=\"{w}\" \
+                 data-height=\"{h}\" alt=\"{caption}\"><figcaption>{caption}<br>\
+                 <code>shadelab render {args}</code></figcaption></figure>",
+                file = escape(&image.file),
+                w = image.width,
+                h = image.height,
+                caption = escape(&picture.caption),
+                args = escape(&picture.args),
+            );
+        }
+        html.push_str("</div>\n</section>\n");
+    }
+    html.push_str(CHECK_SCRIPT);
+    html.push_str("</body>\n</html>\n");
+    html
+}
+
+/// A paragraph of the manifest: escaped, with `backquoted` spans as code.
+fn prose(text: &str) -> String {
+    escape(text.trim())
+        .split('`')
+        .enumerate()
+        .map(|(i, part)| {
+            if i % 2 == 1 {
+                format!("<code>{part}</code>")
+            } else {
+                part.to_owned()
+            }
+        })
+        .collect()
+}
+
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+const STYLE: &str = "body{font-family:sans-serif;max-width:1400px;margin:2em auto;padding:0 1em;\
+color:#222;background:#fafafa}h2{margin-top:2em}p{max-width:60em;line-height:1.45}\
+nav a{margin-right:1em;white-space:nowrap}.row{display:flex;flex-wrap:wrap;gap:1em}\
+figure{margin:0;max-width:330px}figcaption{font-size:0.85em;margin-top:0.3em}\
+code{font-size:0.85em;color:#555;word-break:break-all}img{display:block;background:#ddd}";
+
+/// Sets the title and `data-check` of the page once everything has loaded:
+/// `GALLERY-CHECK OK n` when every picture loaded at the size it was written at,
+/// else `GALLERY-CHECK FAILED` with the pictures that did not.
+const CHECK_SCRIPT: &str = r#"<script>
+window.addEventListener('load', () => {
+  const pictures = Array.from(document.images);
+  const bad = pictures.filter(p => !(p.complete && p.naturalWidth === Number(p.dataset.width)
+                                       && p.naturalHeight === Number(p.dataset.height)));
+  const verdict = bad.length === 0
+    ? 'GALLERY-CHECK OK ' + pictures.length
+    : 'GALLERY-CHECK FAILED ' + bad.map(p => p.getAttribute('src') + ' (' + p.naturalWidth + 'x' + p.naturalHeight + ')').join(' ');
+  document.body.dataset.check = verdict;
+  document.title = verdict;
+});
+</script>
+"#;
