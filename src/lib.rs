@@ -17,6 +17,7 @@
 #![warn(missing_docs)]
 
 pub mod bench;
+pub mod brdf_analysis;
 pub mod color;
 pub mod error;
 pub mod reference;

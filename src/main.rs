@@ -54,6 +54,8 @@ const EXAMPLES: &str = "Examples:
   shadelab render --frames 120 --out orbit/frame.png   a camera orbit, frame-0000.png …
   shadelab bench                                    the benchmark's default suite
   shadelab gallery --out gallery                    the lecture's figures and an index.html
+  shadelab brdf                                     energy conservation and reciprocity of each model
+  shadelab brdf --fit-blinn 8 --plot lobes.svg      Blinn-Phong's exponent for Phong's p = 8; lobes
   shadelab info                                     list the Vulkan devices";
 
 #[derive(Debug, Subcommand)]
@@ -68,6 +70,10 @@ enum Command {
     /// Render every figure of the lecture, with an index.html of pictures, captions
     /// and the command behind each.
     Gallery(Box<cli::gallery::GalleryArgs>),
+    /// Check the BRDF properties of the lecture numerically for each model: energy
+    /// conservation (directional albedo) and reciprocity, with the renderer's GLSL;
+    /// fit Blinn-Phong's exponent to Phong's; plot lobes.
+    Brdf(Box<cli::brdf::BrdfArgs>),
 }
 
 #[derive(Debug, clap::Args)]
@@ -195,7 +201,8 @@ fn parse_param(text: &str) -> Result<(String, ParamValue), String> {
 /// worth a panic: the rest of the output is dropped.
 macro_rules! say {
     ($($arg:tt)*) => {{
-        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+        let line = format!($($arg)*);
+        let _ = std::io::Write::write_all(&mut std::io::stdout().lock(), (line + "\n").as_bytes());
     }};
 }
 
@@ -210,6 +217,7 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
 
 mod cli {
     pub mod bench;
+    pub mod brdf;
     pub mod gallery;
 }
 
@@ -250,6 +258,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Gallery(ref args) => {
             cli::gallery::gallery(args, renderer_options(&cli, selector, None))
         }
+        Command::Brdf(ref args) => cli::brdf::brdf(args, &renderer_options(&cli, selector, None)),
     }
 }
 
@@ -313,8 +322,25 @@ fn seconds(value: f64, flag: &str) -> Result<Duration> {
 }
 
 /// An error when the validation layer reported anything (with `--validation`).
-fn validation_verdict(renderer: &Renderer) -> Result<()> {
-    let report = renderer.validation_log().report();
+/// A progress bar of `len` steps on the terminal only: piped or redirected output
+/// stays clean.
+fn progress_bar(len: u64) -> indicatif::ProgressBar {
+    use std::io::IsTerminal as _;
+    let bar = if std::io::stdout().is_terminal() {
+        indicatif::ProgressBar::new(len)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+/// Fails when the validation layer reported anything on the device `log` watches.
+fn validation_verdict(log: &shadelab::vk::ValidationLog) -> Result<()> {
+    let report = log.report();
     if !report.is_clean() {
         bail!(
             "the validation layer reported {} error(s) and {} warning(s)",
@@ -426,7 +452,7 @@ fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> 
         renderer.adapter().name,
         elapsed.as_secs_f64()
     );
-    validation_verdict(&renderer)
+    validation_verdict(&renderer.validation_log())
 }
 
 /// Applies `--brdf`, `--shading` and `--param` to every material of the scene.
@@ -550,5 +576,5 @@ fn render_orbit(
         stats.frames_per_second(),
         renderer.adapter().name
     );
-    validation_verdict(renderer)
+    validation_verdict(&renderer.validation_log())
 }

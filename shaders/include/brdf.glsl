@@ -12,7 +12,7 @@
 #ifndef BRDF_GLSL
 #define BRDF_GLSL
 
-#include "scene.glsl"
+#include "material.glsl"
 
 #define MODEL_LAMBERT 0u
 #define MODEL_PHONG 1u
@@ -238,6 +238,25 @@ Lobes ward(Material m, vec3 n, vec3 t, vec3 b, vec3 s, vec3 v) {
     float lobe = exp(-(tx * tx + ty * ty) / (n_dot_h * n_dot_h))
                / (4.0 * PI * ax * ay * sqrt(n_dot_s * n_dot_v));
     return Lobes(m.diffuse / PI * n_dot_s, m.specular * lobe * n_dot_s);
+}
+
+// The reflection of `model` (MODEL_* above) at a surface with unit normal n, tangent t
+// and bitangent b. With a specialization constant for `model` the switch folds away.
+// Mirror and glass reflect no light source: they see the environment (lighting.glsl).
+Lobes brdf_lobes(uint model, Material m, vec3 n, vec3 t, vec3 b, vec3 s, vec3 v) {
+    switch (model) {
+        case MODEL_LAMBERT: return lambert(m, n, s);
+        case MODEL_PHONG: return phong(m, n, s, v);
+        case MODEL_BLINN_PHONG: return blinn_phong(m, n, s, v);
+        case MODEL_PHONG_NORMALIZED: return phong_normalized(m, n, s, v);
+        case MODEL_BLINN_PHONG_NORMALIZED: return blinn_phong_normalized(m, n, s, v);
+        case MODEL_OREN_NAYAR: return oren_nayar(m, n, s, v);
+        case MODEL_COOK_TORRANCE: return cook_torrance_ggx(m, n, s, v);
+        case MODEL_COOK_TORRANCE_BECKMANN: return cook_torrance_beckmann(m, n, s, v);
+        case MODEL_ANISO_GGX: return aniso_ggx(m, n, t, b, s, v);
+        case MODEL_WARD: return ward(m, n, t, b, s, v);
+        default: return Lobes(vec3(0.0), vec3(0.0));
+    }
 }
 
 #endif

@@ -133,20 +133,7 @@ void light_incidence(Light light, vec3 p, out vec3 s, out float weight) {
 
 // The reflection of the pipeline's model for one light.
 Lobes model_lobes(Material m, Surface surface, vec3 s, vec3 v) {
-    vec3 n = surface.normal;
-    switch (MODEL) {
-        case MODEL_LAMBERT: return lambert(m, n, s);
-        case MODEL_PHONG: return phong(m, n, s, v);
-        case MODEL_BLINN_PHONG: return blinn_phong(m, n, s, v);
-        case MODEL_PHONG_NORMALIZED: return phong_normalized(m, n, s, v);
-        case MODEL_BLINN_PHONG_NORMALIZED: return blinn_phong_normalized(m, n, s, v);
-        case MODEL_OREN_NAYAR: return oren_nayar(m, n, s, v);
-        case MODEL_COOK_TORRANCE: return cook_torrance_ggx(m, n, s, v);
-        case MODEL_COOK_TORRANCE_BECKMANN: return cook_torrance_beckmann(m, n, s, v);
-        case MODEL_ANISO_GGX: return aniso_ggx(m, n, surface.tangent, surface.bitangent, s, v);
-        case MODEL_WARD: return ward(m, n, surface.tangent, surface.bitangent, s, v);
-        default: return Lobes(vec3(0.0), vec3(0.0));
-    }
+    return brdf_lobes(MODEL, m, surface.normal, surface.tangent, surface.bitangent, s, v);
 }
 
 // What the pipeline's COMPONENT shows at `surface` seen along `v` (unit, towards the

@@ -5,6 +5,8 @@
 #ifndef SCENE_GLSL
 #define SCENE_GLSL
 
+#include "material.glsl"
+
 #define MAX_LIGHTS 8
 #define MAX_TEXTURES 16
 #define LIGHT_POINT 0u
@@ -58,28 +60,6 @@ struct Object {
 
 layout(set = 0, binding = 1, std430) readonly buffer Objects {
     Object objects[];
-};
-
-// Every parameter of every model; each model reads the ones docs/lighting.md lists.
-struct Material {
-    vec3 ambient;          // ka
-    float shininess;       // p
-    vec3 diffuse;          // kd, ρ, or the base colour
-    float sigma;           // Oren-Nayar's σ, radians
-    vec3 specular;         // ks, ρs, or a mirror's reflectance
-    float roughness;       // perceptual roughness; α = roughness²
-    float metallic;
-    float f0;              // dielectric reflectance at normal incidence
-    float alpha_x;         // α along the tangent
-    float alpha_y;         // α along the bitangent
-    float ior;             // glass: index of refraction
-    float opacity;         // αm
-    int diffuse_texture;   // slot of `textures`, or −1
-    int specular_texture;  // slot of `textures`, or −1
-    uint blend;            // TEXTURE_BLEND_* of lighting.glsl
-    uint _pad0;
-    uint _pad1;
-    uint _pad2;
 };
 
 layout(set = 0, binding = 2, std430) readonly buffer Materials {

@@ -1,7 +1,6 @@
 //! `shadelab bench`: the command line of the benchmark (the measuring is in
 //! `shadelab::bench`).
 
-use std::io::{IsTerminal as _, Write as _};
 use std::path::PathBuf;
 
 use anyhow::{Context as _, Result, bail};
@@ -156,16 +155,7 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
         validate: args.validate,
     };
 
-    // A progress bar on the terminal only: piped or redirected output stays clean.
-    let bar = if std::io::stdout().is_terminal() {
-        indicatif::ProgressBar::new(0)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = crate::progress_bar(0);
     let mut progress = |p: Progress<'_>| match p {
         Progress::Total(n) => bar.set_length(n),
         Progress::Step(what) => bar.set_message(what.to_owned()),
@@ -185,7 +175,7 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
     if let Some(path) = &args.plot {
         shadelab::bench::plot::plot_svg(&report, path)?;
     }
-    crate::validation_verdict(&renderer)?;
+    crate::validation_verdict(&renderer.validation_log())?;
     let failed: Vec<&str> = report
         .scenes
         .iter()

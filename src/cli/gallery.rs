@@ -5,8 +5,6 @@
 //! `assets/`, parsed and rendered exactly as `shadelab render` would.
 
 use std::fmt::Write as _;
-use std::io::IsTerminal as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context as _, Result, bail};
@@ -120,12 +118,7 @@ pub fn gallery(args: &GalleryArgs, options: RendererOptions) -> Result<()> {
     let mut renderer = Renderer::new(&options)?;
     crate::warn_if_software(renderer.adapter());
     let count: usize = figures.iter().map(|f| f.images.len()).sum();
-    // A progress bar on the terminal only.
-    let bar = if std::io::stdout().is_terminal() {
-        indicatif::ProgressBar::new(count as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = crate::progress_bar(count as u64);
     let mut rendered: Vec<Vec<Rendered>> = Vec::new();
     for figure in &figures {
         let mut pictures = Vec::new();
@@ -152,7 +145,7 @@ pub fn gallery(args: &GalleryArgs, options: RendererOptions) -> Result<()> {
         rendered.push(pictures);
     }
     bar.finish_and_clear();
-    crate::validation_verdict(&renderer)?;
+    crate::validation_verdict(&renderer.validation_log())?;
 
     let index = args.out.join("index.html");
     std::fs::write(&index, page(&manifest, &figures, &rendered))

@@ -184,7 +184,7 @@ impl GpuObject {
     }
 }
 
-/// `Material` in scene.glsl (std430, 96 bytes).
+/// `Material` in material.glsl (std430, 96 bytes).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct GpuMaterial {

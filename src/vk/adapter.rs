@@ -66,6 +66,8 @@ pub struct AdapterLimits {
     pub timestamp_valid_bits: u32,
     /// Largest sampler anisotropy.
     pub max_sampler_anisotropy: f32,
+    /// Most workgroups of one dispatch along x, y and z.
+    pub max_compute_work_group_count: [u32; 3],
 }
 
 /// Optional features the renderer uses when the device has them.
@@ -280,6 +282,7 @@ fn describe(instance: &ash::Instance, index: usize, handle: vk::PhysicalDevice) 
             timestamp_valid_bits: graphics_queue_family
                 .map_or(0, |i| families[i as usize].timestamp_valid_bits),
             max_sampler_anisotropy: props.limits.max_sampler_anisotropy,
+            max_compute_work_group_count: props.limits.max_compute_work_group_count,
         },
         unsuitable,
         features: AdapterFeatures {
@@ -363,6 +366,7 @@ mod tests {
                 timestamp_period: 1.0,
                 timestamp_valid_bits: 64,
                 max_sampler_anisotropy: 1.0,
+                max_compute_work_group_count: [65535; 3],
             },
             unsuitable: unsuitable.map(str::to_owned),
             features: AdapterFeatures::default(),

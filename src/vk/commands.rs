@@ -13,7 +13,7 @@ use super::buffer::GpuBuffer;
 use super::context::Context;
 use super::descriptors::DescriptorSet;
 use super::image::GpuImage;
-use super::pipeline::{GraphicsPipeline, PipelineLayout};
+use super::pipeline::{ComputePipeline, GraphicsPipeline, PipelineLayout};
 use super::query::QueryPool;
 use crate::error::{Error, Result};
 
@@ -452,19 +452,44 @@ impl Recorder<'_> {
         };
     }
 
-    /// Binds descriptor set 0 of `layout`; it stays bound across pipelines of
-    /// compatible layouts.
+    /// Binds descriptor set 0 of `layout` for graphics pipelines; it stays bound
+    /// across pipelines of compatible layouts.
     pub fn bind_descriptor_set(&self, layout: &PipelineLayout, set: DescriptorSet) {
+        self.bind_set(vk::PipelineBindPoint::GRAPHICS, layout, set);
+    }
+
+    /// Binds a compute pipeline.
+    pub fn bind_compute_pipeline(&self, pipeline: &ComputePipeline) {
+        // SAFETY: recording; the pipeline is alive until the submission completes.
+        unsafe {
+            self.device.cmd_bind_pipeline(
+                self.cmd,
+                vk::PipelineBindPoint::COMPUTE,
+                pipeline.handle(),
+            )
+        };
+    }
+
+    /// Binds descriptor set 0 of `layout` for compute pipelines.
+    pub fn bind_compute_descriptor_set(&self, layout: &PipelineLayout, set: DescriptorSet) {
+        self.bind_set(vk::PipelineBindPoint::COMPUTE, layout, set);
+    }
+
+    fn bind_set(&self, point: vk::PipelineBindPoint, layout: &PipelineLayout, set: DescriptorSet) {
         // SAFETY: recording; layout and set are alive and compatible.
         unsafe {
-            self.device.cmd_bind_descriptor_sets(
-                self.cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                layout.handle(),
-                0,
-                &[set.0],
-                &[],
-            )
+            self.device
+                .cmd_bind_descriptor_sets(self.cmd, point, layout.handle(), 0, &[set.0], &[])
+        };
+    }
+
+    /// Runs the bound compute pipeline over `groups` workgroups (x, y, z).
+    pub fn dispatch(&self, groups: [u32; 3]) {
+        // SAFETY: recording outside a rendering, with a compute pipeline bound and its
+        // descriptor set and push constants set.
+        unsafe {
+            self.device
+                .cmd_dispatch(self.cmd, groups[0], groups[1], groups[2])
         };
     }
 

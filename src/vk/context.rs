@@ -60,9 +60,12 @@ impl Context {
         let queue_info = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(queue_family)
             .queue_priorities(&priorities)];
+        // maintenance4 is required of every Vulkan 1.3 device; it is enabled because
+        // glslang's SPIR-V 1.6 gives compute shaders their workgroup size as LocalSizeId.
         let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
             .dynamic_rendering(true)
-            .synchronization2(true);
+            .synchronization2(true)
+            .maintenance4(true);
         let optional = adapter.features;
         let features = vk::PhysicalDeviceFeatures::default()
             .sampler_anisotropy(optional.sampler_anisotropy)

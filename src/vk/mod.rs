@@ -6,7 +6,7 @@
 //! [`instance`] (loader, instance, validation messenger), [`adapter`] (physical
 //! devices and the choice among them), [`context`] (logical device, queue, memory
 //! allocator), [`buffer`] and [`image`] (memory-backed resources), [`descriptors`]
-//! and [`pipeline`] (what shaders see and run as), [`commands`] (recording,
+//! and [`pipeline`] (what shaders see and run as, graphics and compute), [`commands`] (recording,
 //! submission, barriers), [`query`] (GPU timestamps and pipeline statistics).
 
 pub mod adapter;
@@ -30,7 +30,8 @@ pub use descriptors::{Binding, DescriptorPool, DescriptorSetLayout, Sampled, Wri
 pub use image::{GpuImage, ImageDesc, ImageView};
 pub use instance::{Instance, Validation};
 pub use pipeline::{
-    GraphicsPipeline, GraphicsPipelineDesc, PipelineCache, PipelineLayout, VertexLayout,
+    ComputePipeline, GraphicsPipeline, GraphicsPipelineDesc, PipelineCache, PipelineLayout,
+    VertexLayout,
 };
 pub use query::QueryPool;
 pub use sampler::{Sampler, SamplerDesc};

@@ -1,4 +1,5 @@
-//! Shader modules, pipeline layouts and graphics pipelines on dynamic rendering.
+//! Shader modules, pipeline layouts, graphics pipelines on dynamic rendering, and
+//! compute pipelines.
 
 use std::sync::Arc;
 
@@ -143,24 +144,8 @@ impl GraphicsPipeline {
             .map(|spirv| ShaderModule::new(ctx, spirv))
             .transpose()?;
 
-        let map_entries: Vec<vk::SpecializationMapEntry> = desc
-            .specialization
-            .iter()
-            .enumerate()
-            .map(|(i, &(constant_id, _))| vk::SpecializationMapEntry {
-                constant_id,
-                offset: (i * 4) as u32,
-                size: 4,
-            })
-            .collect();
-        let data: Vec<u8> = desc
-            .specialization
-            .iter()
-            .flat_map(|&(_, value)| value.to_ne_bytes())
-            .collect();
-        let specialization = vk::SpecializationInfo::default()
-            .map_entries(&map_entries)
-            .data(&data);
+        let constants = SpecializationConstants::new(&desc.specialization);
+        let specialization = constants.info();
         let mut stages = vec![
             vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::VERTEX)
@@ -303,6 +288,93 @@ impl Drop for GraphicsPipeline {
         if let Some(device) = self.ctx.device_to_destroy_with() {
             unsafe { device.destroy_pipeline(self.pipeline, None) };
         }
+    }
+}
+
+/// A compute `VkPipeline`: one shader, run by [`super::Recorder::dispatch`].
+pub struct ComputePipeline {
+    pipeline: vk::Pipeline,
+    ctx: Arc<Context>,
+}
+
+impl ComputePipeline {
+    /// Builds a pipeline of the compute shader `spirv` with `layout`, its
+    /// specialization constants (id, value) set to `specialization`, through `cache`.
+    pub fn new(
+        ctx: &Arc<Context>,
+        layout: &PipelineLayout,
+        spirv: &[u32],
+        specialization: &[(u32, u32)],
+        cache: &PipelineCache,
+    ) -> Result<Self> {
+        let module = ShaderModule::new(ctx, spirv)?;
+        let constants = SpecializationConstants::new(specialization);
+        let specialization = constants.info();
+        let stage = vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::COMPUTE)
+            .module(module.module)
+            .name(c"main")
+            .specialization_info(&specialization);
+        let info = vk::ComputePipelineCreateInfo::default()
+            .stage(stage)
+            .layout(layout.handle());
+        // SAFETY: every pointer in `info` refers to locals alive for the call, and the
+        // module is alive until after it.
+        let pipelines = unsafe {
+            ctx.device()
+                .create_compute_pipelines(cache.cache, &[info], None)
+        }
+        .map_err(|(_, result)| result)
+        .call("vkCreateComputePipelines")?;
+        Ok(ComputePipeline {
+            pipeline: pipelines[0],
+            ctx: Arc::clone(ctx),
+        })
+    }
+
+    pub(crate) fn handle(&self) -> vk::Pipeline {
+        self.pipeline
+    }
+}
+
+impl Drop for ComputePipeline {
+    fn drop(&mut self) {
+        // SAFETY: owned here; no pending submission uses it.
+        if let Some(device) = self.ctx.device_to_destroy_with() {
+            unsafe { device.destroy_pipeline(self.pipeline, None) };
+        }
+    }
+}
+
+/// Specialization constants (id, 32-bit value) laid out for a
+/// `VkSpecializationInfo`, which points into this.
+struct SpecializationConstants {
+    entries: Vec<vk::SpecializationMapEntry>,
+    data: Vec<u8>,
+}
+
+impl SpecializationConstants {
+    fn new(constants: &[(u32, u32)]) -> Self {
+        let entries = constants
+            .iter()
+            .enumerate()
+            .map(|(i, &(constant_id, _))| vk::SpecializationMapEntry {
+                constant_id,
+                offset: (i * 4) as u32,
+                size: 4,
+            })
+            .collect();
+        let data = constants
+            .iter()
+            .flat_map(|&(_, value)| value.to_ne_bytes())
+            .collect();
+        SpecializationConstants { entries, data }
+    }
+
+    fn info(&self) -> vk::SpecializationInfo<'_> {
+        vk::SpecializationInfo::default()
+            .map_entries(&self.entries)
+            .data(&self.data)
     }
 }
 

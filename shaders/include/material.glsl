@@ -1,0 +1,29 @@
+// The parameters of a surface, as the Materials buffer holds them. On its own so that
+// brdf.glsl, and a shader that only evaluates reflection models (brdf_eval.comp), need
+// nothing else of the scene. The Rust side is GpuMaterial in src/render/gpu_types.rs.
+#ifndef MATERIAL_GLSL
+#define MATERIAL_GLSL
+
+// Every parameter of every model; each model reads the ones docs/lighting.md lists.
+struct Material {
+    vec3 ambient;          // ka
+    float shininess;       // p
+    vec3 diffuse;          // kd, ρ, or the base colour
+    float sigma;           // Oren-Nayar's σ, radians
+    vec3 specular;         // ks, ρs, or a mirror's reflectance
+    float roughness;       // perceptual roughness; α = roughness²
+    float metallic;
+    float f0;              // dielectric reflectance at normal incidence
+    float alpha_x;         // α along the tangent
+    float alpha_y;         // α along the bitangent
+    float ior;             // glass: index of refraction
+    float opacity;         // αm
+    int diffuse_texture;   // slot of `textures`, or −1
+    int specular_texture;  // slot of `textures`, or −1
+    uint blend;            // TEXTURE_BLEND_* of lighting.glsl
+    uint _pad0;
+    uint _pad1;
+    uint _pad2;
+};
+
+#endif

@@ -1,0 +1,249 @@
+//! The reflection models evaluated on the GPU by `shaders/brdf_eval.comp`, which calls
+//! the renderer's own `brdf_lobes`: one compute pipeline per model (the `MODEL`
+//! specialization constant, as the renderer's pipelines have it), one dispatch per run
+//! of materials of one model, every material at every pair of directions.
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+use std::time::Duration;
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+use super::directions::DirectionPair;
+use super::evaluate::Evaluator;
+use crate::error::{Error, Result};
+use crate::reference::brdf::Lobes;
+use crate::render::gpu_types::GpuMaterial;
+use crate::scene::{Brdf, Family, Material};
+use crate::vk::{
+    Binding, ComputePipeline, Context, DescriptorPool, DescriptorSetLayout, GpuBuffer,
+    PipelineCache, PipelineLayout, SubmissionRing, ValidationLog, Write,
+};
+
+/// Invocations per workgroup (`local_size_x` of brdf_eval.comp).
+const WORKGROUP_SIZE: u32 = 64;
+/// Bytes of one `DirectionPair` of brdf_eval.comp: two vec4.
+const PAIR_BYTES: usize = 32;
+/// Bytes of the values of one material at one pair: two vec4 (diffuse, specular).
+const VALUE_BYTES: usize = 32;
+
+/// The push constants of brdf_eval.comp.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Counts {
+    pair_count: u32,
+    first_material: u32,
+}
+
+/// Evaluates reflection models with the renderer's GLSL on a Vulkan device.
+///
+/// Fields drop in this order: the ring first (its drop waits for the GPU), then the
+/// pipelines, their layouts and the cache, and the context last.
+pub struct GpuEvaluator {
+    ring: SubmissionRing,
+    pipelines: BTreeMap<Brdf, ComputePipeline>,
+    pipeline_layout: PipelineLayout,
+    set_layout: DescriptorSetLayout,
+    cache: PipelineCache,
+    ctx: Arc<Context>,
+}
+
+impl GpuEvaluator {
+    /// An evaluator on `ctx`'s device; each submission may take `timeout`.
+    pub fn new(ctx: Arc<Context>, timeout: Duration) -> Result<Self> {
+        let storage = |binding| Binding {
+            binding,
+            kind: vk::DescriptorType::STORAGE_BUFFER,
+            count: 1,
+            stages: vk::ShaderStageFlags::COMPUTE,
+        };
+        // Materials, direction pairs, values: the bindings of brdf_eval.comp.
+        let set_layout = DescriptorSetLayout::new(&ctx, &[storage(0), storage(1), storage(2)])?;
+        let pipeline_layout = PipelineLayout::new(
+            &ctx,
+            &[&set_layout],
+            size_of::<Counts>() as u32,
+            vk::ShaderStageFlags::COMPUTE,
+        )?;
+        Ok(GpuEvaluator {
+            ring: SubmissionRing::new(&ctx, 1, timeout)?,
+            pipelines: BTreeMap::new(),
+            pipeline_layout,
+            set_layout,
+            cache: PipelineCache::new(&ctx, &[])?,
+            ctx,
+        })
+    }
+
+    /// What the validation layer has reported on this device.
+    pub fn validation_log(&self) -> Arc<ValidationLog> {
+        self.ctx.validation_log()
+    }
+
+    /// The device, as its driver names it.
+    pub fn device_name(&self) -> &str {
+        &self.ctx.adapter().name
+    }
+
+    fn pipeline(&mut self, brdf: Brdf) -> Result<&ComputePipeline> {
+        if !self.pipelines.contains_key(&brdf) {
+            let pipeline = ComputePipeline::new(
+                &self.ctx,
+                &self.pipeline_layout,
+                crate::shaders::BRDF_EVAL_COMP,
+                // MODEL, constant_id 0 of variant.glsl.
+                &[(0, brdf.id())],
+                &self.cache,
+            )?;
+            self.pipelines.insert(brdf, pipeline);
+        }
+        Ok(&self.pipelines[&brdf])
+    }
+}
+
+impl Evaluator for GpuEvaluator {
+    fn evaluate(
+        &mut self,
+        materials: &[Material],
+        pairs: &[DirectionPair],
+    ) -> Result<Vec<Vec<Lobes>>> {
+        if materials.is_empty() || pairs.is_empty() {
+            return Ok(vec![Vec::new(); materials.len()]);
+        }
+        if let Some(m) = materials
+            .iter()
+            .find(|m| m.brdf.family() == Family::Environment)
+        {
+            return Err(Error::InvalidSetting(format!(
+                "{} reflects the environment, not a light: it has no lobe to evaluate",
+                m.brdf
+            )));
+        }
+        let pair_count = u32::try_from(pairs.len())
+            .ok()
+            .filter(|&n| {
+                n.div_ceil(WORKGROUP_SIZE)
+                    <= self.ctx.adapter().limits.max_compute_work_group_count[0]
+            })
+            .ok_or_else(|| {
+                Error::InvalidSetting(format!(
+                    "{} direction pairs are too many for one dispatch",
+                    pairs.len()
+                ))
+            })?;
+        let material_count = u32::try_from(materials.len())
+            .ok()
+            .filter(|&n| n <= self.ctx.adapter().limits.max_compute_work_group_count[1])
+            .ok_or_else(|| {
+                Error::InvalidSetting(format!(
+                    "{} materials are too many for one dispatch",
+                    materials.len()
+                ))
+            })?;
+        let gpu_materials: Vec<GpuMaterial> = materials
+            .iter()
+            .map(|m| GpuMaterial::new(m, -1, -1))
+            .collect();
+        let pair_data: Vec<[f32; 8]> = pairs
+            .iter()
+            .map(|p| [p.s.x, p.s.y, p.s.z, 0.0, p.v.x, p.v.y, p.v.z, 0.0])
+            .collect();
+        debug_assert_eq!(size_of::<[f32; 8]>(), PAIR_BYTES);
+        let usage = vk::BufferUsageFlags::STORAGE_BUFFER;
+        let material_buffer = GpuBuffer::with_data(
+            &self.ctx,
+            "brdf materials",
+            usage,
+            bytemuck::cast_slice(&gpu_materials),
+        )?;
+        let pair_buffer = GpuBuffer::with_data(
+            &self.ctx,
+            "brdf direction pairs",
+            usage,
+            bytemuck::cast_slice(&pair_data),
+        )?;
+        let value_bytes = (materials.len() * pairs.len() * VALUE_BYTES) as u64;
+        let value_buffer = GpuBuffer::new(
+            &self.ctx,
+            "brdf values",
+            value_bytes,
+            usage,
+            MemoryLocation::GpuToCpu,
+        )?;
+        let pool = DescriptorPool::new(&self.ctx, 1, &[(vk::DescriptorType::STORAGE_BUFFER, 3)])?;
+        let buffer = |binding, buffer| Write::Buffer {
+            binding,
+            kind: vk::DescriptorType::STORAGE_BUFFER,
+            buffer,
+        };
+        let set = pool.allocate(
+            &self.set_layout,
+            &[
+                buffer(0, &material_buffer),
+                buffer(1, &pair_buffer),
+                buffer(2, &value_buffer),
+            ],
+        )?;
+        // One dispatch per run of consecutive materials of one model.
+        let mut runs: Vec<(Brdf, u32, u32)> = Vec::new();
+        for (i, m) in (0..material_count).zip(materials) {
+            match runs.last_mut() {
+                Some((brdf, _, count)) if *brdf == m.brdf => *count += 1,
+                _ => runs.push((m.brdf, i, 1)),
+            }
+        }
+        for &(brdf, _, _) in &runs {
+            self.pipeline(brdf)?;
+        }
+        let GpuEvaluator {
+            ring,
+            pipelines,
+            pipeline_layout,
+            ..
+        } = self;
+        ring.submit(0, |rec| {
+            rec.bind_compute_descriptor_set(pipeline_layout, set);
+            for &(brdf, first_material, count) in &runs {
+                rec.bind_compute_pipeline(&pipelines[&brdf]);
+                let counts = Counts {
+                    pair_count,
+                    first_material,
+                };
+                rec.push_constants(
+                    pipeline_layout,
+                    vk::ShaderStageFlags::COMPUTE,
+                    bytemuck::bytes_of(&counts),
+                );
+                rec.dispatch([pair_count.div_ceil(WORKGROUP_SIZE), count, 1]);
+            }
+            // The shader's writes become visible to the host's reads after the fence.
+            rec.memory_barrier(
+                (
+                    vk::PipelineStageFlags2::COMPUTE_SHADER,
+                    vk::AccessFlags2::SHADER_STORAGE_WRITE,
+                ),
+                (vk::PipelineStageFlags2::HOST, vk::AccessFlags2::HOST_READ),
+            );
+            Ok(())
+        })?;
+        ring.wait(0)?;
+        let values: &[[f32; 4]] = bytemuck::cast_slice(value_buffer.mapped()?);
+        Ok(values
+            .chunks_exact(2 * pairs.len())
+            .map(|material| {
+                material
+                    .chunks_exact(2)
+                    .map(|lobes| Lobes {
+                        diffuse: glam::Vec4::from(lobes[0]).truncate(),
+                        specular: glam::Vec4::from(lobes[1]).truncate(),
+                    })
+                    .collect()
+            })
+            .collect())
+    }
+
+    fn name(&self) -> String {
+        format!("the renderer's GLSL on {}", self.device_name())
+    }
+}
