@@ -3,10 +3,11 @@
 #   make test     runs the whole test suite under the Vulkan validation layer
 # and, besides them:
 #   make bench    runs the benchmark's default suite (docs/benchmarks.md)
+#   make docs-images  renders the pictures of docs/models/ and docs/brdf.md again
 
 CARGO ?= cargo
 
-.PHONY: render test bench deps test-deps check clean
+.PHONY: render test bench docs-images deps test-deps check clean
 
 deps:
 	@./scripts/install-deps.sh
@@ -19,6 +20,17 @@ render: deps
 
 bench: deps
 	$(CARGO) run --release --quiet -- bench
+
+SHADELAB = $(CARGO) run --release --quiet --
+docs-images: deps
+	$(SHADELAB) gallery --only reflection-models --out docs/images/models --size 192x144
+	rm -f docs/images/models/index.html
+	$(SHADELAB) brdf --plot docs/images/brdf/lobes-45.svg > /dev/null
+	$(SHADELAB) brdf --plot docs/images/brdf/lobes-microfacet-70.svg --plot-incidence 70 \
+		--material cook-torrance:base_color=1:metallic=1:roughness=0.3 \
+		--material cook-torrance:base_color=1:metallic=1:roughness=0.6 \
+		--material cook-torrance-beckmann:base_color=1:metallic=1:roughness=0.6 \
+		--material oren-nayar:diffuse=1:sigma=0.8 --material lambert:diffuse=1 > /dev/null
 
 # CI sets nothing else: SHADELAB_REQUIRE_VALIDATION=1 makes a missing validation layer
 # an error instead of a note, and SHADELAB_REQUIRE_BROWSER=1 a missing chromium, so

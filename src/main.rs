@@ -531,7 +531,9 @@ fn list_brdfs() {
             say!("    {:<12} {}", param.key(), param.meaning());
         }
     }
-    say!("\nShading modes (--shading): flat, gouraud, phong. Formulas: docs/lighting.md");
+    say!(
+        "\nShading modes (--shading): flat, gouraud, phong. Formulas: docs/models/, docs/lighting.md"
+    );
 }
 
 fn check_output_dir(out: &Path) -> Result<()> {

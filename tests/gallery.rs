@@ -69,6 +69,7 @@ fn the_gallery_shows_every_figure_of_the_lecture_in_a_browser() {
     // Every figure the lecture has, each with its pictures and their command lines.
     for id in [
         "phong-components",
+        "reflection-models",
         "cut-off",
         "phong-blinn",
         "oren-nayar",

@@ -1,5 +1,5 @@
 // Every reflection model, one function each. The formulas are written out in
-// docs/lighting.md; the CPU reference writes them again in src/reference/brdf.rs.
+// docs/models/ (a page per model); the CPU reference writes them again in src/reference/brdf.rs.
 //
 // Each function returns the light reflected towards the viewer per unit of incident
 // radiance Lj, split into a diffuse and a specular lobe, with the cosine of incidence

@@ -4,7 +4,7 @@
 #ifndef MATERIAL_GLSL
 #define MATERIAL_GLSL
 
-// Every parameter of every model; each model reads the ones docs/lighting.md lists.
+// Every parameter of every model; each model reads the ones its page in docs/models/ lists.
 struct Material {
     vec3 ambient;          // ka
     float shininess;       // p

@@ -69,7 +69,7 @@ pub struct Agreement {
 /// Evaluates with `inner` and checks every value against the CPU reference, keeping
 /// the largest difference: the renderer's GLSL and the reference were written apart
 /// (the reference uses other forms of the same formulas), so agreement is evidence
-/// that both are the formula of `docs/lighting.md`.
+/// that both are the formula of `docs/models/`.
 pub struct CrossChecked<E> {
     inner: E,
     agreement: Agreement,

@@ -1,5 +1,5 @@
 //! The reflection models again, in Rust, written from the formulas of
-//! `docs/lighting.md` and not from the GLSL: where a model has two common forms the
+//! `docs/models/` and not from the GLSL: where a model has two common forms the
 //! other one is used here (Smith G through Λ rather than the visibility term,
 //! Oren-Nayar through its angles, Beckmann D through tan θh), so a slip in either
 //! shows as a difference between the two backends.

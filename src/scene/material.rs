@@ -1,5 +1,5 @@
 //! Materials: a reflection model (BRDF), a shading mode and the model's parameters.
-//! The formulas are in `docs/lighting.md`; the GLSL is `shaders/include/brdf.glsl`
+//! The formulas are in `docs/models/` (a page per model); the GLSL is `shaders/include/brdf.glsl`
 //! and the independent Rust of the CPU reference is `src/reference/brdf.rs`.
 
 use std::fmt;
