@@ -31,14 +31,16 @@ layout(set = 0, binding = 2, std430) writeonly buffer Values {
     vec4 values[];
 };
 
-// A dispatch covers the materials first_material, first_material + 1, … (one model).
+// A dispatch covers the materials first_material, first_material + 1, … (one model),
+// and the pairs from first_pair on (a long list takes several dispatches).
 layout(push_constant) uniform Counts {
     uint pair_count;
     uint first_material;
+    uint first_pair;
 } counts;
 
 void main() {
-    uint k = gl_GlobalInvocationID.x;
+    uint k = counts.first_pair + gl_GlobalInvocationID.x;
     uint m = counts.first_material + gl_GlobalInvocationID.y;
     if (k >= counts.pair_count) {
         return;

@@ -333,3 +333,53 @@ fn what_cannot_be_measured_is_refused() {
         &["--plot-incidence"],
     );
 }
+
+#[test]
+fn a_list_longer_than_one_dispatch_is_evaluated_whole_under_validation() {
+    use shadelab::brdf_analysis::{CpuEvaluator, Evaluator, GpuEvaluator, directions};
+    use shadelab::vk::Context;
+    use shadelab::vk::context::ContextOptions;
+
+    let options = common::test_options();
+    let ctx = Context::new(&ContextOptions {
+        device: options.device.clone(),
+        validation: options.validation,
+    })
+    .unwrap();
+    let log = ctx.validation_log();
+    let mut gpu = GpuEvaluator::new(ctx, options.timeout).unwrap();
+    // 1000 pairs in dispatches of 128: eight of them, the last one partial; two
+    // models, so two runs of materials.
+    gpu.limit_pairs_per_dispatch(100);
+    let pairs = directions::random_pairs(1000, 3);
+    let materials: Vec<_> = [
+        "ward:diffuse=0.2:specular=0.8",
+        "ward:alpha_x=0.5:alpha_y=0.5",
+        "oren-nayar:sigma=0.5",
+    ]
+    .iter()
+    .map(|s| s.parse::<Subject>().unwrap().material)
+    .collect();
+    let got = gpu.evaluate(&materials, &pairs).unwrap();
+    let expected = CpuEvaluator.evaluate(&materials, &pairs).unwrap();
+    for (m, (g, e)) in got.iter().zip(&expected).enumerate() {
+        assert_eq!(g.len(), 1000);
+        for (k, (a, b)) in g.iter().zip(e).enumerate() {
+            let scale = b
+                .diffuse
+                .max_element()
+                .max(b.specular.max_element())
+                .max(1e-3);
+            let difference = (a.diffuse - b.diffuse)
+                .abs()
+                .max_element()
+                .max((a.specular - b.specular).abs().max_element());
+            assert!(
+                difference <= 1e-3 * scale,
+                "material {m}, pair {k}: {a:?} against {b:?}"
+            );
+        }
+    }
+    drop(gpu);
+    assert!(log.report().is_clean(), "validation: {:?}", log.report());
+}

@@ -34,6 +34,7 @@ const VALUE_BYTES: usize = 32;
 struct Counts {
     pair_count: u32,
     first_material: u32,
+    first_pair: u32,
 }
 
 /// Evaluates reflection models with the renderer's GLSL on a Vulkan device.
@@ -41,6 +42,8 @@ struct Counts {
 /// Fields drop in this order: the ring first (its drop waits for the GPU), then the
 /// pipelines, their layouts and the cache, and the context last.
 pub struct GpuEvaluator {
+    /// The most pairs one dispatch covers: the device's limit unless lowered.
+    pairs_per_dispatch: u32,
     ring: SubmissionRing,
     pipelines: BTreeMap<Brdf, ComputePipeline>,
     pipeline_layout: PipelineLayout,
@@ -67,6 +70,10 @@ impl GpuEvaluator {
             vk::ShaderStageFlags::COMPUTE,
         )?;
         Ok(GpuEvaluator {
+            // The device's workgroup-count limit along x; more pairs take several
+            // dispatches.
+            pairs_per_dispatch: ctx.adapter().limits.max_compute_work_group_count[0]
+                .saturating_mul(WORKGROUP_SIZE),
             ring: SubmissionRing::new(&ctx, 1, timeout)?,
             pipelines: BTreeMap::new(),
             pipeline_layout,
@@ -74,6 +81,15 @@ impl GpuEvaluator {
             cache: PipelineCache::new(&ctx, &[])?,
             ctx,
         })
+    }
+
+    /// Splits the pairs over dispatches of at most `pairs` (rounded up to a whole
+    /// workgroup) rather than the device's limit: how tests show that a list longer
+    /// than one dispatch is evaluated whole.
+    pub fn limit_pairs_per_dispatch(&mut self, pairs: u32) {
+        self.pairs_per_dispatch = self
+            .pairs_per_dispatch
+            .min(pairs.max(1).next_multiple_of(WORKGROUP_SIZE));
     }
 
     /// What the validation layer has reported on this device.
@@ -120,18 +136,9 @@ impl Evaluator for GpuEvaluator {
                 m.brdf
             )));
         }
-        let pair_count = u32::try_from(pairs.len())
-            .ok()
-            .filter(|&n| {
-                n.div_ceil(WORKGROUP_SIZE)
-                    <= self.ctx.adapter().limits.max_compute_work_group_count[0]
-            })
-            .ok_or_else(|| {
-                Error::InvalidSetting(format!(
-                    "{} direction pairs are too many for one dispatch",
-                    pairs.len()
-                ))
-            })?;
+        let pair_count = u32::try_from(pairs.len()).map_err(|_| {
+            Error::InvalidSetting(format!("{} direction pairs are too many", pairs.len()))
+        })?;
         let material_count = u32::try_from(materials.len())
             .ok()
             .filter(|&n| n <= self.ctx.adapter().limits.max_compute_work_group_count[1])
@@ -200,22 +207,28 @@ impl Evaluator for GpuEvaluator {
             ring,
             pipelines,
             pipeline_layout,
+            pairs_per_dispatch,
             ..
         } = self;
+        let pairs_per_dispatch = *pairs_per_dispatch;
         ring.submit(0, |rec| {
             rec.bind_compute_descriptor_set(pipeline_layout, set);
             for &(brdf, first_material, count) in &runs {
                 rec.bind_compute_pipeline(&pipelines[&brdf]);
-                let counts = Counts {
-                    pair_count,
-                    first_material,
-                };
-                rec.push_constants(
-                    pipeline_layout,
-                    vk::ShaderStageFlags::COMPUTE,
-                    bytemuck::bytes_of(&counts),
-                );
-                rec.dispatch([pair_count.div_ceil(WORKGROUP_SIZE), count, 1]);
+                for first_pair in (0..pair_count).step_by(pairs_per_dispatch as usize) {
+                    let counts = Counts {
+                        pair_count,
+                        first_material,
+                        first_pair,
+                    };
+                    rec.push_constants(
+                        pipeline_layout,
+                        vk::ShaderStageFlags::COMPUTE,
+                        bytemuck::bytes_of(&counts),
+                    );
+                    let pairs_here = (pair_count - first_pair).min(pairs_per_dispatch);
+                    rec.dispatch([pairs_here.div_ceil(WORKGROUP_SIZE), count, 1]);
+                }
             }
             // The shader's writes become visible to the host's reads after the fence.
             rec.memory_barrier(
