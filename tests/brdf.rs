@@ -125,6 +125,12 @@ fn the_default_table_meets_the_closed_forms_and_bears_out_the_lecture() {
         assert_eq!(r["energy_conserving"], Value::Bool(conserving), "{label}");
         assert_eq!(r["reciprocal"], Value::Bool(reciprocal), "{label}");
     }
+    // The qualitative Oren-Nayar model makes a little light near grazing at small σ.
+    let on = row(table, "oren-nayar:diffuse=1:sigma=0.3");
+    assert!(
+        albedo(on, 7) > 1.002 && on["energy_conserving"] == Value::Bool(false),
+        "{on}"
+    );
     // Reciprocal models are so to rounding; Phong is off by tens of percent.
     let error = |label| {
         row(table, label)["reciprocity_relative_error"]
@@ -280,7 +286,7 @@ fn the_lobes_are_drawn_in_polar_form() {
             "--pairs",
             "64",
             "--rings",
-            "16",
+            "32",
         ],
     );
     let svg = std::fs::read_to_string(dir.join("lobes.svg")).unwrap();
@@ -294,7 +300,7 @@ fn the_lobes_are_drawn_in_polar_form() {
     assert_eq!(lobes.len(), 2);
     for lobe in lobes {
         let angle = lobe["peak_angle"].as_f64().unwrap();
-        assert!((20.0..=31.0).contains(&angle), "{lobe}");
+        assert!((angle - 30.0).abs() <= 0.5, "{lobe}");
     }
     assert!(svg.matches("<polyline").count() >= 2, "no lobe drawn");
     assert!(out.contains("lobes.svg"), "{out}");
@@ -318,6 +324,21 @@ fn what_cannot_be_measured_is_refused() {
         );
     }
     assert_refused(&dir, &["brdf", "--incidence", "90"], &[], &[], &["[0, 90)"]);
+    assert_refused(
+        &dir,
+        &["brdf", "--rings", "16"],
+        &[],
+        &[],
+        &["32 to 1024 rings"],
+    );
+    // 2·1024² directions at each of eight incidences: more than a storage buffer holds.
+    assert_refused(
+        &dir,
+        &["brdf", "--rings", "1024", "--material", "lambert"],
+        &[],
+        &[],
+        &["storage buffer", "fewer --rings"],
+    );
     assert_refused(
         &dir,
         &["brdf", "--fit-blinn", "0"],

@@ -104,23 +104,39 @@ fn the_tour_points_at_functions_that_exist_in_the_files_it_names() {
             );
             for function in functions {
                 let (owner, function) = function.rsplit_once("::").unwrap_or(("", function));
-                let defined = source.contains(&format!("fn {function}("))
-                    || source.contains(&format!("fn {function}<"));
-                assert!(defined, "{name}: no fn {function} in {link}");
-                if !owner.is_empty() {
-                    assert!(
-                        source.contains(&format!("impl {owner} "))
-                            || source.contains(&format!("impl<'a> {owner}<"))
-                            || source.contains(&format!("impl {owner}<"))
-                            || source.contains(&format!("struct {owner}")),
-                        "{name}: no {owner} in {link}"
-                    );
-                }
+                assert!(
+                    defines(&source, owner, function),
+                    "{name}: no fn {function} (of `{owner}`) in {link}"
+                );
             }
         }
         let vk_calls = source_mentions_vulkan(&text);
         assert!(vk_calls, "{name} names no Vulkan object");
     }
+}
+
+/// Whether `source` defines `fn function`, inside an `impl` of `owner` when one is
+/// named (the nearest `impl` line above the definition names it).
+fn defines(source: &str, owner: &str, function: &str) -> bool {
+    source
+        .match_indices(&format!("fn {function}"))
+        .filter(|(at, _)| {
+            let next = source[at + 3 + function.len()..].chars().next();
+            matches!(next, Some('(' | '<'))
+        })
+        .any(|(at, _)| {
+            if owner.is_empty() {
+                return true;
+            }
+            source[..at]
+                .lines()
+                .rev()
+                .find(|l| l.starts_with("impl"))
+                .is_some_and(|l| {
+                    l.split(|c: char| !(c.is_alphanumeric() || c == '_'))
+                        .any(|word| word == owner)
+                })
+        })
 }
 
 fn source_mentions_vulkan(text: &str) -> bool {
@@ -215,19 +231,28 @@ fn every_model_has_a_page_with_its_glsl_its_picture_and_its_measured_properties(
                 .lines()
                 .find(|l| l.starts_with(&format!("| `{}` |", subject.label)))
                 .unwrap_or_else(|| panic!("{name}: no row for {}", subject.label));
-            let shown: Vec<f64> = line
-                .split('|')
-                .skip(2)
-                .take(row.albedo.len())
-                .map(|cell| cell.trim().parse().unwrap())
-                .collect();
-            for (a, b) in shown.iter().zip(&row.albedo) {
+            let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+            // "", label, the albedos, energy, reciprocity, "".
+            assert_eq!(
+                cells.len(),
+                row.albedo.len() + 5,
+                "{}: {line}",
+                subject.label
+            );
+            for (cell, b) in cells[2..].iter().zip(&row.albedo) {
+                let a: f64 = cell.parse().unwrap();
                 assert!(
                     (a - b).abs() <= 1.5e-3,
                     "{}: shows {a}, measures {b}",
                     subject.label
                 );
             }
+            let shown_error: f64 = cells[cells.len() - 2]
+                .split_whitespace()
+                .next()
+                .and_then(|e| e.parse().ok())
+                .unwrap_or_else(|| panic!("{}: no reciprocity error in {line}", subject.label));
+            assert_reciprocity_matches(&subject.label, shown_error, row);
             let verdict = if row.energy_conserving {
                 "| conserved |"
             } else {
@@ -241,5 +266,68 @@ fn every_model_has_a_page_with_its_glsl_its_picture_and_its_measured_properties(
                 subject.label
             );
         }
+    }
+}
+
+/// A reciprocity error as documented against one measured now: rounding (below 10⁻⁵)
+/// for both, or the same to a percent.
+fn assert_reciprocity_matches(label: &str, shown: f64, row: &brdf_analysis::Properties) {
+    let measured = row.reciprocity_relative_error;
+    let both_rounding = shown < 1e-5 && measured < 1e-5;
+    assert!(
+        both_rounding || (shown - measured).abs() <= 0.01,
+        "{label}: the docs show a reciprocity error of {shown}, measured {measured}"
+    );
+}
+
+/// The table of docs/brdf.md (the command's own output) row by row against a fresh
+/// measurement; and its fit table against a fresh fit.
+#[test]
+fn the_brdf_page_shows_what_the_command_measures() {
+    let page = read(&repo().join("docs/brdf.md"));
+    let subjects = brdf_analysis::default_subjects();
+    let settings = Settings::default();
+    let rows =
+        brdf_analysis::measure(&mut CpuEvaluator, &subjects, &settings, &mut |_| {}).unwrap();
+    for (subject, row) in subjects.iter().zip(&rows) {
+        let line = page
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(subject.label.as_str()))
+            .unwrap_or_else(|| panic!("docs/brdf.md has no row for {}", subject.label));
+        let cells: Vec<&str> = line.split_whitespace().collect();
+        // label, the albedos, max a, energy, reciprocity, reciprocal.
+        assert_eq!(cells.len(), settings.incidences.len() + 5, "{line}");
+        for (cell, b) in cells[1..]
+            .iter()
+            .zip(row.albedo.iter().chain([&row.max_albedo]))
+        {
+            let a: f64 = cell.parse().unwrap();
+            assert!(
+                (a - b).abs() <= 1.5e-3 * b.max(1.0),
+                "{}: shows {a}, measures {b}",
+                subject.label
+            );
+        }
+        let n = cells.len();
+        assert_eq!(cells[n - 3] == "kept", row.energy_conserving, "{line}");
+        assert_eq!(cells[n - 1] == "yes", row.reciprocal, "{line}");
+        assert_reciprocity_matches(&subject.label, cells[n - 2].parse().unwrap(), row);
+    }
+
+    let incidences = [0.0, 15.0, 30.0, 45.0, 60.0, 75.0];
+    let fit =
+        brdf_analysis::fit_blinn(&mut CpuEvaluator, 8.0, &incidences, settings.rings).unwrap();
+    for f in &fit.fits {
+        let line = page
+            .lines()
+            .find(|l| l.starts_with(&format!("| {}° |", f.incidence)))
+            .unwrap_or_else(|| panic!("docs/brdf.md has no fit row for {}°", f.incidence));
+        let q: f64 = line.split('|').nth(2).unwrap().trim().parse().unwrap();
+        assert!(
+            (q - f.exponent).abs() <= 0.1,
+            "{}°: shows q = {q}, fits {}",
+            f.incidence,
+            f.exponent
+        );
     }
 }

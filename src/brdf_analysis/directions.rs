@@ -166,6 +166,29 @@ mod tests {
     }
 
     #[test]
+    fn a_narrow_lobe_off_the_normal_weighs_the_cosine_where_the_lobe_lies() {
+        // Away from the horizon, ∫ (r·ω)^p cos θo dω = (n·r)·2π/(p + 2): the part of
+        // n across r integrates to zero round r. Here the grid's cells are cut by the
+        // horizon, unlike at normal incidence.
+        for (degrees, p) in [(60.0f64, 2000.0f64), (45.0, 300.0), (75.0, 5000.0)] {
+            let omega_i = incoming(degrees.to_radians());
+            let q = about_mirror(omega_i, 96);
+            let r = DVec3::new(-omega_i.x, 0.0, omega_i.z);
+            let total: f64 = q
+                .directions
+                .iter()
+                .zip(&q.weights)
+                .map(|(w, weight)| w.as_dvec3().dot(r).max(0.0).powf(p) * weight)
+                .sum();
+            let exact = r.z * 2.0 * PI / (p + 2.0);
+            assert!(
+                (total / exact - 1.0).abs() < 3e-3,
+                "θi = {degrees}°, p = {p}: {total} vs {exact}"
+            );
+        }
+    }
+
+    #[test]
     fn random_pairs_are_unit_above_the_surface_and_reproducible() {
         let pairs = random_pairs(1000, 7);
         assert_eq!(pairs, random_pairs(1000, 7));

@@ -9,7 +9,7 @@
 
 use super::directions::{self, DirectionPair};
 use super::evaluate::Evaluator;
-use super::{Claim, Subject};
+use super::{Claim, ClaimSource, Subject};
 use crate::error::{Error, Result};
 
 /// The lecture's rule: Blinn-Phong's exponent is two to four times Phong's.
@@ -111,6 +111,7 @@ pub fn fit_blinn(
     }
     let within = |f: &IncidenceFit| f.ratio >= RULE.0 && f.ratio <= RULE.1;
     let claim = Claim {
+        source: ClaimSource::Lecture,
         statement: format!(
             "Blinn-Phong needs {} to {} times Phong's exponent for the same highlight",
             RULE.0, RULE.1
@@ -180,7 +181,7 @@ mod tests {
     }
 
     #[test]
-    fn a_blinn_phong_lobe_fits_itself_at_normal_incidence_four_times_sharper() {
+    fn blinn_phong_fits_phong_at_normal_incidence_with_four_times_the_exponent() {
         // At θi = 0 the angle between n and h is half that between r and v, so for a
         // large P, cos^q(θ/2) ≈ cos^P(θ) needs q ≈ 4P (both ≈ exp(−Pθ²/2)).
         let fit = fit_blinn(&mut CpuEvaluator, 200.0, &[0.0], 64).unwrap();

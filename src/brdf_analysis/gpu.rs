@@ -139,6 +139,21 @@ impl Evaluator for GpuEvaluator {
         let pair_count = u32::try_from(pairs.len()).map_err(|_| {
             Error::InvalidSetting(format!("{} direction pairs are too many", pairs.len()))
         })?;
+        // Each buffer is seen whole by one descriptor, so it must fit the device's range.
+        let value_bytes = (materials.len() * pairs.len() * VALUE_BYTES) as u64;
+        let range = u64::from(self.ctx.adapter().limits.max_storage_buffer_range);
+        let largest = value_bytes.max((pairs.len() * PAIR_BYTES) as u64);
+        if largest > range {
+            return Err(Error::InvalidSetting(format!(
+                "{} materials at {} direction pairs need a buffer of {} MiB, more than the \
+                 {} MiB a storage buffer may have on {}: use fewer --rings, incidences or pairs",
+                materials.len(),
+                pairs.len(),
+                largest >> 20,
+                range >> 20,
+                self.ctx.adapter().name
+            )));
+        }
         let material_count = u32::try_from(materials.len())
             .ok()
             .filter(|&n| n <= self.ctx.adapter().limits.max_compute_work_group_count[1])
@@ -170,7 +185,6 @@ impl Evaluator for GpuEvaluator {
             usage,
             bytemuck::cast_slice(&pair_data),
         )?;
-        let value_bytes = (materials.len() * pairs.len() * VALUE_BYTES) as u64;
         let value_buffer = GpuBuffer::new(
             &self.ctx,
             "brdf values",

@@ -160,9 +160,10 @@ impl Settings {
                 "an incidence angle must be in [0, 90) degrees, not {bad}"
             )));
         }
-        if self.incidences.is_empty() || !(4..=1024).contains(&self.rings) || self.pairs == 0 {
+        if self.incidences.is_empty() || !(32..=1024).contains(&self.rings) || self.pairs == 0 {
             return Err(Error::InvalidSetting(
-                "the albedo needs an incidence angle and 4 to 1024 rings; reciprocity a pair"
+                "the albedo needs an incidence angle and 32 to 1024 rings (fewer would blur \
+                 the verdicts); reciprocity a pair"
                     .into(),
             ));
         }
@@ -170,9 +171,9 @@ impl Settings {
     }
 }
 
-/// Albedo above this (1 + the quadrature's error bound at the default resolution,
-/// which `directions`' tests measure at 0.1%) is energy created.
-pub const ENERGY_TOLERANCE: f64 = 5e-3;
+/// Albedo above 1 + this is energy created: the quadrature's error, which for
+/// Lambert's exact 1 is at most 7·10⁻⁴ from 32 rings up (1.5·10⁻⁴ at the default 96).
+pub const ENERGY_TOLERANCE: f64 = 1e-3;
 
 /// The largest relative reciprocity error a reciprocal model shows in 32-bit floats:
 /// the two orders round differently (most in pow of a large exponent); a model that is
@@ -291,6 +292,9 @@ pub fn measure(
 /// One statement of the lecture and whether the measurements bear it out.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Claim {
+    /// Who makes the statement: the lecture's slides, or the physics of the models
+    /// that the lecture names but does not spell out.
+    pub source: ClaimSource,
     /// The statement.
     pub statement: String,
     /// The numbers behind the verdict.
@@ -299,9 +303,29 @@ pub struct Claim {
     pub holds: Option<bool>,
 }
 
-/// The lecture's statements about BRDF properties, checked against the `rows`
-/// measured of `subjects`: each is decided by the measured numbers, and left
-/// undecided where no row measures it.
+/// Who makes a [`Claim`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ClaimSource {
+    /// The lecture's slides say it (../shared/seed/).
+    Lecture,
+    /// Not on the slides, but what the models named there are known for.
+    Physics,
+}
+
+impl fmt::Display for ClaimSource {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            ClaimSource::Lecture => "the lecture",
+            ClaimSource::Physics => "physics",
+        })
+    }
+}
+
+/// The statements about BRDF properties the table tests, checked against the `rows`
+/// measured of `subjects`: the lecture's (Phong is neither reciprocal nor
+/// energy-conserving) and those its models are known for; each is decided by the
+/// measured numbers, and left undecided where no row measures it.
 pub fn lecture_claims(
     subjects: &[Subject],
     rows: &[Properties],
@@ -314,6 +338,7 @@ pub fn lecture_claims(
 
     let phong = of(Brdf::Phong);
     claims.push(Claim {
+        source: ClaimSource::Lecture,
         statement: "Phong's model is neither reciprocal nor energy-conserving".into(),
         evidence: phong
             .iter()
@@ -346,6 +371,7 @@ pub fn lecture_claims(
     ] {
         let measured = of(model);
         claims.push(Claim {
+            source: ClaimSource::Physics,
             statement: statement.into(),
             evidence: measured
                 .iter()
@@ -377,6 +403,7 @@ pub fn lecture_claims(
     let mean = |r: &Properties| r.albedo.iter().sum::<f64>() / r.albedo.len().max(1) as f64;
     let last = settings.incidences.len().saturating_sub(1);
     claims.push(Claim {
+        source: ClaimSource::Physics,
         statement: "single-scattering Cook-Torrance loses energy as roughness grows".into(),
         evidence: format!(
             "white metal (F = 1), albedo at θi = {}° / mean over the incidences / at {}°, \

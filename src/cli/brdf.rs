@@ -334,7 +334,12 @@ fn write_table(out: &mut String, report: &Report) {
         .ok();
         writeln!(out, "{}", line.trim_end()).ok();
     }
-    writeln!(out, "\nWhat the lecture says, against these numbers:").ok();
+    writeln!(
+        out,
+        "\nWhat the lecture says, and what physics says of the models it names, against \
+         these numbers:"
+    )
+    .ok();
     for claim in &report.claims {
         write_claim(out, claim);
     }
@@ -346,7 +351,7 @@ fn write_claim(out: &mut String, claim: &Claim) {
         Some(false) => "DOES NOT HOLD",
         None => "not measured (no such material in the table)",
     };
-    writeln!(out, "  {}: {verdict}", claim.statement).ok();
+    writeln!(out, "  [{}] {}: {verdict}", claim.source, claim.statement).ok();
     if !claim.evidence.is_empty() {
         writeln!(out, "      {}", claim.evidence).ok();
     }

@@ -68,6 +68,8 @@ pub struct AdapterLimits {
     pub max_sampler_anisotropy: f32,
     /// Most workgroups of one dispatch along x, y and z.
     pub max_compute_work_group_count: [u32; 3],
+    /// Largest range of a storage buffer a descriptor can show, in bytes.
+    pub max_storage_buffer_range: u32,
 }
 
 /// Optional features the renderer uses when the device has them.
@@ -236,9 +238,15 @@ fn describe(instance: &ash::Instance, index: usize, handle: vk::PhysicalDevice) 
 
     // SAFETY: as above.
     let families = unsafe { instance.get_physical_device_queue_family_properties(handle) };
+    // One queue does everything: drawing, copies, and `shadelab brdf`'s compute work.
+    // Vulkan guarantees a family with both graphics and compute wherever it offers
+    // graphics.
     let graphics_queue_family = families
         .iter()
-        .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS))
+        .position(|f| {
+            f.queue_flags
+                .contains(vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE)
+        })
         .map(|i| i as u32);
 
     let unsuitable = if props.api_version < vk::API_VERSION_1_3 {
@@ -283,6 +291,7 @@ fn describe(instance: &ash::Instance, index: usize, handle: vk::PhysicalDevice) 
                 .map_or(0, |i| families[i as usize].timestamp_valid_bits),
             max_sampler_anisotropy: props.limits.max_sampler_anisotropy,
             max_compute_work_group_count: props.limits.max_compute_work_group_count,
+            max_storage_buffer_range: props.limits.max_storage_buffer_range,
         },
         unsuitable,
         features: AdapterFeatures {
@@ -367,6 +376,7 @@ mod tests {
                 timestamp_valid_bits: 64,
                 max_sampler_anisotropy: 1.0,
                 max_compute_work_group_count: [65535; 3],
+                max_storage_buffer_range: 1 << 27,
             },
             unsuitable: unsuitable.map(str::to_owned),
             features: AdapterFeatures::default(),
