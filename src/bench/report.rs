@@ -183,13 +183,7 @@ impl Report {
             "{}x{}, {}x MSAA, {} frames in flight, mesh {}\n",
             s.size.0, s.size.1, s.msaa, s.frames_in_flight, s.mesh
         );
-        let id_width = self
-            .scenes
-            .iter()
-            .map(|r| r.id.len())
-            .max()
-            .unwrap_or(5)
-            .max(5);
+        let id_width = id_width(&self.scenes);
         let _ = writeln!(
             out,
             "{:<id_width$} {:>8} {:>9} {:>9} {:>9} {:>9} {:>7} {:>11} {:>11}  check",
@@ -370,18 +364,17 @@ fn csv_field(text: &str) -> String {
     }
 }
 
+/// The width of a table's scene column: the longest id, at least "scene".
+fn id_width(scenes: &[SceneReport]) -> usize {
+    scenes.iter().map(|r| r.id.len()).max().unwrap_or(0).max(5)
+}
+
 /// `--compare`: the scenes two reports share, with b's figures over a's.
 pub fn compare(a: &Report, b: &Report) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "a: {} ({})", a.device.name, a.device.driver);
     let _ = writeln!(out, "b: {} ({})\n", b.device.name, b.device.driver);
-    let id_width = a
-        .scenes
-        .iter()
-        .map(|r| r.id.len())
-        .max()
-        .unwrap_or(5)
-        .max(5);
+    let id_width = id_width(&a.scenes);
     let _ = writeln!(
         out,
         "{:<id_width$} {:>10} {:>10} {:>9} {:>12} {:>12}",

@@ -28,15 +28,11 @@ impl FromStr for SceneSpec {
     type Err = Error;
 
     fn from_str(text: &str) -> Result<Self> {
-        let mut parts = text.split(':');
-        let name = parts.next().unwrap_or_default().trim().to_owned();
+        let (name, parts) = crate::scene::split_spec(text)?;
+        let name = name.to_owned();
         let kind = kind(&name)?;
         let mut options = Vec::new();
-        for part in parts {
-            let (key, value) = part.split_once('=').ok_or_else(|| {
-                Error::InvalidSetting(format!("`{part}` in `{text}` is not KEY=VALUE"))
-            })?;
-            let (key, value) = (key.trim(), value.trim());
+        for (key, value) in parts {
             if !kind.options.iter().any(|o| o.key == key) && !COMMON.iter().any(|o| o.key == key) {
                 return Err(Error::InvalidSetting(format!(
                     "scene `{name}` has no option `{key}`; it takes {}",

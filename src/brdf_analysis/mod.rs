@@ -51,8 +51,7 @@ impl FromStr for Subject {
     type Err = Error;
 
     fn from_str(text: &str) -> Result<Self> {
-        let mut parts = text.split(':');
-        let name = parts.next().unwrap_or_default().trim();
+        let (name, options) = crate::scene::split_spec(text)?;
         let brdf: Brdf = name.parse().map_err(Error::InvalidSetting)?;
         if brdf.family() == Family::Environment {
             return Err(Error::InvalidSetting(format!(
@@ -61,14 +60,9 @@ impl FromStr for Subject {
             )));
         }
         let mut material = Material::new(name, brdf);
-        for part in parts {
-            let (key, value) = part.split_once('=').ok_or_else(|| {
-                Error::InvalidSetting(format!("`{part}` in `{text}` is not KEY=VALUE"))
-            })?;
-            let value: ParamValue = value.trim().parse().map_err(Error::InvalidSetting)?;
-            material
-                .set(key.trim(), value)
-                .map_err(Error::InvalidSetting)?;
+        for (key, value) in options {
+            let value: ParamValue = value.parse().map_err(Error::InvalidSetting)?;
+            material.set(key, value).map_err(Error::InvalidSetting)?;
         }
         material.check().map_err(Error::InvalidSetting)?;
         Ok(Subject {

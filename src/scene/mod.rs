@@ -64,6 +64,23 @@ pub use texture::{ColorSpace, Filter, Sampling, Texture, TextureMap, Wrap};
 
 use crate::error::{Error, Result};
 
+/// Splits a spec written `NAME[:KEY=VALUE]...` (a benchmark scene, a material of
+/// `shadelab brdf`) into its name and its options, trimmed, in the order given.
+pub fn split_spec(text: &str) -> Result<(&str, Vec<(&str, &str)>)> {
+    let mut parts = text.split(':');
+    let name = parts.next().unwrap_or_default().trim();
+    let options = parts
+        .map(|part| {
+            part.split_once('=')
+                .map(|(key, value)| (key.trim(), value.trim()))
+                .ok_or_else(|| {
+                    Error::InvalidSetting(format!("`{part}` in `{text}` is not KEY=VALUE"))
+                })
+        })
+        .collect::<Result<_>>()?;
+    Ok((name, options))
+}
+
 /// The scene `shadelab render` draws with no arguments (`assets/scenes/default.toml`).
 pub const DEFAULT_SCENE_TOML: &str = include_str!("../../assets/scenes/default.toml");
 const DEFAULT_SCENE_NAME: &str = "<embedded default scene>";
