@@ -195,6 +195,7 @@ pub fn render_orbit(
             frames_in_flight: options.frames_in_flight,
             readback: true,
             measure: false,
+            floor: false,
         },
     )?;
     let numbers: Vec<u32> = options.shard.frames(options.frames).collect();

@@ -61,6 +61,7 @@ fn frames_in_flight_give_the_pictures_single_renders_give() {
                 frames_in_flight: 3,
                 readback: true,
                 measure: true,
+                floor: false,
             },
         )
         .unwrap();
@@ -150,6 +151,7 @@ fn pipeline_statistics_count_the_work_of_each_shading_mode() {
                     frames_in_flight: 2,
                     readback: false,
                     measure: true,
+                    floor: false,
                 },
             )
             .unwrap();

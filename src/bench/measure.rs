@@ -74,6 +74,7 @@ pub fn run_scene(renderer: &mut Renderer, built: &BuiltScene, limits: Limits) ->
             frames_in_flight: limits.frames_in_flight,
             readback: built.output != Output::None,
             measure: true,
+            floor: false,
         },
     )?;
     let view = |k: u64| {

@@ -41,6 +41,11 @@ pub struct FrameOptions {
     /// Whether each frame times its passes and counts its shader invocations (where
     /// the device can).
     pub measure: bool,
+    /// Whether every mesh is drawn with the floor pipeline instead of its own: the
+    /// vertex transformed, its normal written as the colour, with the same raster
+    /// state, and no background, shadow maps or wireframe. The same frames at the
+    /// least cost the driver allows, for the benchmark to compare the lit ones with.
+    pub floor: bool,
 }
 
 impl Default for FrameOptions {
@@ -49,6 +54,7 @@ impl Default for FrameOptions {
             frames_in_flight: 2,
             readback: true,
             measure: false,
+            floor: false,
         }
     }
 }

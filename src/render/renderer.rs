@@ -95,6 +95,8 @@ enum Pass {
     Wireframe(WireframeMethod),
     /// Depth alone, seen from a light, into a shadow map.
     Shadow,
+    /// The benchmark's floor: transform, write the normal (`FrameOptions::floor`).
+    Floor,
 }
 
 /// Renders scenes offscreen on one Vulkan device. Pipelines are built the first time
@@ -214,6 +216,7 @@ impl Renderer {
             frames_in_flight: 1,
             readback: true,
             measure: false,
+            floor: false,
         };
         let mut frames = self.prepare(scene, format, options)?;
         frames.submit(&scene.resolved_camera())?;
@@ -291,11 +294,14 @@ impl Renderer {
             samples,
             pass,
         };
-        let drawn_background = !settings.component.is_debug_view()
+        let drawn_background = !options.floor
+            && !settings.component.is_debug_view()
             && (settings.backdrop.is_some()
                 || !matches!(settings.background, Background::Color(_)));
         let clear = match &settings.background {
-            Background::Color(c) if !settings.component.is_debug_view() && !drawn_background => {
+            Background::Color(c)
+                if !options.floor && !settings.component.is_debug_view() && !drawn_background =>
+            {
                 *c * settings.exposure
             }
             _ => glam::Vec3::ZERO,
@@ -305,18 +311,23 @@ impl Renderer {
             samples: 1,
             pass: Pass::Shadow,
         };
-        let casts_shadows = shadows.slots().iter().any(Option::is_some);
+        let casts_shadows = !options.floor && shadows.slots().iter().any(Option::is_some);
         let wireframe_key = key(Pass::Wireframe(self.wireframe));
         let mut pipeline = |wanted: bool, key: PipelineKey| -> Result<_> {
             wanted.then(|| self.pipeline(key)).transpose()
         };
         let background = pipeline(drawn_background, key(Pass::Background))?;
-        let wireframe = pipeline(settings.wireframe, wireframe_key)?;
+        let wireframe = pipeline(settings.wireframe && !options.floor, wireframe_key)?;
         let shadow = pipeline(casts_shadows, shadow_key)?;
         let mut meshes = HashMap::new();
         for draw in gpu_scene.draws() {
             if let std::collections::hash_map::Entry::Vacant(entry) = meshes.entry(draw.variant) {
-                entry.insert(self.pipeline(key(Pass::Mesh(draw.variant, settings.component)))?);
+                let pass = if options.floor {
+                    Pass::Floor
+                } else {
+                    Pass::Mesh(draw.variant, settings.component)
+                };
+                entry.insert(self.pipeline(key(pass))?);
             }
         }
         let parts = FrameParts {
@@ -364,36 +375,28 @@ impl Renderer {
             return Ok(Arc::clone(pipeline));
         }
         log::debug!("building the pipeline for {key:?}");
-        let attributes = |all: bool| {
-            let mut attributes = vec![(
-                0,
-                vk::Format::R32G32B32_SFLOAT,
-                offset_of!(Vertex, position) as u32,
-            )];
-            if all {
-                attributes.extend([
-                    (
-                        1,
-                        vk::Format::R32G32B32_SFLOAT,
-                        offset_of!(Vertex, normal) as u32,
-                    ),
-                    (2, vk::Format::R32G32_SFLOAT, offset_of!(Vertex, uv) as u32),
-                    (
-                        3,
-                        vk::Format::R32G32B32A32_SFLOAT,
-                        offset_of!(Vertex, tangent) as u32,
-                    ),
-                ]);
-            }
+        // The first `count` of the vertex's attributes, at locations 0, 1, …: position,
+        // normal, texture coordinates, tangent.
+        let attributes = |count: usize| {
+            let all = [
+                (vk::Format::R32G32B32_SFLOAT, offset_of!(Vertex, position)),
+                (vk::Format::R32G32B32_SFLOAT, offset_of!(Vertex, normal)),
+                (vk::Format::R32G32_SFLOAT, offset_of!(Vertex, uv)),
+                (vk::Format::R32G32B32A32_SFLOAT, offset_of!(Vertex, tangent)),
+            ];
             Some(VertexLayout {
                 stride: size_of::<Vertex>() as u32,
-                attributes,
+                attributes: (0..)
+                    .zip(all)
+                    .take(count)
+                    .map(|(location, (format, offset))| (location, format, offset as u32))
+                    .collect(),
             })
         };
         let base = GraphicsPipelineDesc {
             vertex_spirv: shaders::MESH_VERT,
             fragment_spirv: Some(shaders::MESH_FRAG),
-            vertex_layout: attributes(true),
+            vertex_layout: attributes(4),
             color_format: key.color_format,
             depth_format: DEPTH_FORMAT,
             samples: key.samples,
@@ -432,7 +435,7 @@ impl Renderer {
             Pass::Wireframe(method) => GraphicsPipelineDesc {
                 vertex_spirv: shaders::WIRE_VERT,
                 fragment_spirv: Some(shaders::WIRE_FRAG),
-                vertex_layout: attributes(false),
+                vertex_layout: attributes(1),
                 polygon_mode: if method == WireframeMethod::Lines {
                     vk::PolygonMode::LINE
                 } else {
@@ -444,10 +447,16 @@ impl Renderer {
                 specialization: vec![(0, u32::from(method == WireframeMethod::Barycentric))],
                 ..base
             },
+            Pass::Floor => GraphicsPipelineDesc {
+                vertex_spirv: shaders::FLOOR_VERT,
+                fragment_spirv: Some(shaders::FLOOR_FRAG),
+                vertex_layout: attributes(2),
+                ..base
+            },
             Pass::Shadow => GraphicsPipelineDesc {
                 vertex_spirv: shaders::SHADOW_VERT,
                 fragment_spirv: None,
-                vertex_layout: attributes(false),
+                vertex_layout: attributes(1),
                 color_format: None,
                 depth_format: SHADOW_FORMAT,
                 samples: 1,
