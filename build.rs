@@ -3,6 +3,8 @@
 //! `$OUT_DIR/shaders.rs`, which `src/shaders.rs` includes: one `&[u32]` constant per
 //! shader, named after its file (`mesh.vert` becomes `MESH_VERT`).
 //!
+//! Every constant of `src/shader_interface.rs` is defined for every shader, as a macro.
+//!
 //! `#include "name.glsl"` resolves against the including file's folder, then
 //! `shaders/include/`. Every file read is reported with `cargo:rerun-if-changed`, so an
 //! edit to an include rebuilds the shaders that use it. A GLSL error fails the build with
@@ -13,6 +15,10 @@ use std::collections::BTreeSet;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::{env, fs};
+
+// The constants the Rust side and the GLSL share, defined once (src/shader_interface.rs).
+#[path = "src/shader_interface.rs"]
+mod shader_interface;
 
 const STAGES: &[(&str, shaderc::ShaderKind)] = &[
     ("vert", shaderc::ShaderKind::Vertex),
@@ -34,6 +40,7 @@ fn run() -> Result<(), String> {
     let out_dir = PathBuf::from(env::var("OUT_DIR").map_err(|e| e.to_string())?);
     println!("cargo:rerun-if-changed={}", shader_dir.display());
     println!("cargo:rerun-if-changed={}", include_dir.display());
+    println!("cargo:rerun-if-changed=src/shader_interface.rs");
 
     let compiler =
         shaderc::Compiler::new().map_err(|e| format!("shaderc: cannot create a compiler: {e}"))?;
@@ -96,6 +103,13 @@ fn compile(
     options.set_source_language(shaderc::SourceLanguage::GLSL);
     options.set_optimization_level(shaderc::OptimizationLevel::Performance);
     options.set_warnings_as_errors();
+    for (name, value, glsl) in shader_interface::GLSL_DEFINES {
+        let value = match glsl {
+            shader_interface::GlslType::Int => value.to_string(),
+            shader_interface::GlslType::Uint => format!("{value}u"),
+        };
+        options.add_macro_definition(name, Some(&value));
+    }
     options.set_include_callback(|requested, _kind, requester, _depth| {
         let requester_dir = Path::new(requester).parent().unwrap_or(Path::new("."));
         let candidate = [requester_dir.join(requested), include_dir.join(requested)]

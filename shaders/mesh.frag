@@ -1,7 +1,8 @@
 #version 460
 // Phong shading evaluates the model here, per fragment, with the interpolated normal
 // renormalised; Gouraud and flat shading take the light the vertex shader computed.
-// Either way the texture is applied here, per fragment.
+// Either way the texture is applied here, per fragment. Only the inputs the variant
+// reads are read (and so interpolated).
 #define FRAGMENT_STAGE
 #include "lighting.glsl"
 
@@ -18,6 +19,7 @@ layout(location = 0) out vec4 out_color;
 
 void main() {
     Material m = materials[draw.material_index];
+    vec2 uv = USES_UV ? in_uv : vec2(0.0);
     Shaded lit;
     if (SHADING == SHADING_FLAT) {
         lit = Shaded(in_face_base, in_face_specular);
@@ -27,9 +29,10 @@ void main() {
         // Two-sided lighting: a back face (seen through a hole in an open mesh) is lit
         // as the surface it is, facing the viewer.
         vec3 normal = gl_FrontFacing ? in_world_normal : -in_world_normal;
-        Surface surface = make_surface(in_world_position, normal, in_world_tangent, in_uv);
+        vec4 tangent = MODEL_USES_TANGENT ? in_world_tangent : vec4(0.0);
+        Surface surface = make_surface(in_world_position, normal, tangent, uv);
         vec3 v = normalize(frame.camera_position - in_world_position);
         lit = shade(m, surface, v);
     }
-    out_color = compose(m, lit, in_uv);
+    out_color = compose(m, lit, uv);
 }

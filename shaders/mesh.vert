@@ -5,7 +5,8 @@
 // the light: interpolated across the triangle (Gouraud), or the first vertex's for the
 // whole triangle (flat; the mesh is faceted so that vertex carries the face normal).
 // The ambient and diffuse light and the specular light travel apart, so an albedo
-// texture can colour the one and not the other.
+// texture can colour the one and not the other. Only the outputs the variant's
+// fragment shader reads are written.
 #include "lighting.glsl"
 
 layout(location = 0) in vec3 in_position;
@@ -30,38 +31,40 @@ void main() {
     Object object = objects[draw.object_index];
     vec4 world = object.model * vec4(in_position, 1.0);
     vec3 normal = mat3(object.normal_matrix) * in_normal;
-    vec4 tangent = vec4(mat3(object.model) * in_tangent.xyz, in_tangent.w);
+    vec4 tangent = MODEL_USES_TANGENT ? vec4(mat3(object.model) * in_tangent.xyz, in_tangent.w) : vec4(0.0);
+    vec2 uv = USES_UV ? in_uv : vec2(0.0);
     gl_Position = frame.view_proj * world;
 
-    out_world_position = world.xyz;
-    out_world_normal = normal;
-    out_uv = in_uv;
-    out_world_tangent = tangent;
-    out_vertex_base = vec3(0.0);
-    out_vertex_specular = vec3(0.0);
-    out_face_base = vec3(0.0);
-    out_face_specular = vec3(0.0);
-    if (SHADING != SHADING_PHONG) {
-        Surface surface = make_surface(world.xyz, normal, tangent, in_uv);
-        vec3 v = normalize(frame.camera_position - world.xyz);
-        Material m = materials[draw.material_index];
-        Shaded lit = shade(m, surface, v);
-        // As OpenGL clamps vertex colours for a fixed-point framebuffer (GL_FIXED_ONLY):
-        // the one colour, or the primary and the secondary (specular) colour apart when
-        // an albedo texture keeps them apart (GL_SEPARATE_SPECULAR_COLOR).
-        if (frame.clamp_vertex_color != 0u) {
-            if (m.diffuse_texture >= 0 && m.blend == TEXTURE_BLEND_ALBEDO) {
-                lit = Shaded(clamp(lit.base, 0.0, 1.0), clamp(lit.specular, 0.0, 1.0));
-            } else {
-                lit = Shaded(clamp(lit.base + lit.specular, 0.0, 1.0), vec3(0.0));
-            }
+    if (USES_UV) {
+        out_uv = uv;
+    }
+    if (SHADING == SHADING_PHONG) {
+        out_world_position = world.xyz;
+        out_world_normal = normal;
+        if (MODEL_USES_TANGENT) {
+            out_world_tangent = tangent;
         }
-        if (SHADING == SHADING_FLAT) {
-            out_face_base = lit.base;
-            out_face_specular = lit.specular;
+        return;
+    }
+    Surface surface = make_surface(world.xyz, normal, tangent, uv);
+    vec3 v = normalize(frame.camera_position - world.xyz);
+    Material m = materials[draw.material_index];
+    Shaded lit = shade(m, surface, v);
+    // As OpenGL clamps vertex colours for a fixed-point framebuffer (GL_FIXED_ONLY):
+    // the one colour, or the primary and the secondary (specular) colour apart when
+    // an albedo texture keeps them apart (GL_SEPARATE_SPECULAR_COLOR).
+    if (CLAMP_VERTEX_COLOR) {
+        if (DIFFUSE_MAP && BLEND == TEXTURE_BLEND_ALBEDO) {
+            lit = Shaded(clamp(lit.base, 0.0, 1.0), clamp(lit.specular, 0.0, 1.0));
         } else {
-            out_vertex_base = lit.base;
-            out_vertex_specular = lit.specular;
+            lit = Shaded(clamp(lit.base + lit.specular, 0.0, 1.0), vec3(0.0));
         }
+    }
+    if (SHADING == SHADING_FLAT) {
+        out_face_base = lit.base;
+        out_face_specular = lit.specular;
+    } else {
+        out_vertex_base = lit.base;
+        out_vertex_specular = lit.specular;
     }
 }

@@ -7,12 +7,5 @@ layout(location = 0) in vec3 in_position;
 
 void main() {
     Object object = objects[draw.object_index];
-    // The light whose map is drawn: the one using the tile.
-    uint index = 0u;
-    for (uint j = 0u; j < frame.light_count; ++j) {
-        if (frame.lights[j].shadow_tile == int(draw.shadow_tile)) {
-            index = j;
-        }
-    }
-    gl_Position = frame.lights[index].shadow_matrix * (object.model * vec4(in_position, 1.0));
+    gl_Position = frame.lights[draw.shadow_light].shadow_matrix * (object.model * vec4(in_position, 1.0));
 }

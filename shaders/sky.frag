@@ -1,6 +1,8 @@
 #version 460
-// The background: the backdrop image stretched over the frame when there is one,
-// else the environment (a sky or an environment map) seen along each pixel's ray.
+// The background, drawn after the opaque meshes where none covered the pixel (the
+// depth test against the far plane): the backdrop image stretched over the frame
+// (BACKGROUND_BACKDROP), or the environment — a sky or an environment map — seen
+// along each pixel's ray. A plain colour is the pass's clear value, with no pass.
 #include "environment.glsl"
 
 layout(location = 0) in vec2 in_ndc;
@@ -8,7 +10,7 @@ layout(location = 0) out vec4 out_color;
 
 void main() {
     vec3 color;
-    if (frame.has_backdrop != 0u) {
+    if (BACKGROUND == BACKGROUND_BACKDROP) {
         color = textureLod(backdrop, in_ndc * 0.5 + 0.5, 0.0).rgb;
     } else {
         vec4 far_point = frame.inverse_view_proj * vec4(in_ndc, 1.0, 1.0);

@@ -24,6 +24,7 @@ pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod sequence;
+pub mod shader_interface;
 pub mod shaders;
 pub mod vk;
 

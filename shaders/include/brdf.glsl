@@ -14,18 +14,7 @@
 
 #include "material.glsl"
 
-#define MODEL_LAMBERT 0u
-#define MODEL_PHONG 1u
-#define MODEL_BLINN_PHONG 2u
-#define MODEL_PHONG_NORMALIZED 3u
-#define MODEL_BLINN_PHONG_NORMALIZED 4u
-#define MODEL_OREN_NAYAR 5u
-#define MODEL_COOK_TORRANCE 6u
-#define MODEL_COOK_TORRANCE_BECKMANN 7u
-#define MODEL_ANISO_GGX 8u
-#define MODEL_WARD 9u
-#define MODEL_MIRROR 10u
-#define MODEL_GLASS 11u
+// MODEL_* ids: src/shader_interface.rs, defined for every shader by build.rs.
 
 const float PI = 3.14159265358979;
 // The smallest microfacet α (MIN_ALPHA in src/scene/material.rs).
@@ -240,7 +229,7 @@ Lobes ward(Material m, vec3 n, vec3 t, vec3 b, vec3 s, vec3 v) {
     return Lobes(m.diffuse / PI * n_dot_s, m.specular * lobe * n_dot_s);
 }
 
-// The reflection of `model` (MODEL_* above) at a surface with unit normal n, tangent t
+// The reflection of `model` (MODEL_*) at a surface with unit normal n, tangent t
 // and bitangent b. With a specialization constant for `model` the switch folds away.
 // Mirror and glass reflect no light source: they see the environment (lighting.glsl).
 Lobes brdf_lobes(uint model, Material m, vec3 n, vec3 t, vec3 b, vec3 s, vec3 v) {

@@ -4,6 +4,7 @@
 #define ENVIRONMENT_GLSL
 
 #include "scene.glsl"
+#include "variant.glsl"
 
 const float ENVIRONMENT_PI = 3.14159265358979;
 
@@ -17,11 +18,12 @@ vec2 equirect_uv(vec3 d) {
 // Linear radiance arriving from `direction` (any non-zero length). A sky depends on
 // elevation only: with y the up component of the unit direction,
 // horizon + (zenith − horizon)·y above the horizon, horizon + (ground − horizon)·(−y) below.
+// Which one is the pipeline's BACKGROUND.
 vec3 environment(vec3 direction) {
-    if (frame.background_kind == BACKGROUND_COLOR) {
+    if (BACKGROUND == BACKGROUND_COLOR) {
         return frame.background_color;
     }
-    if (frame.background_kind == BACKGROUND_MAP) {
+    if (BACKGROUND == BACKGROUND_MAP) {
         return textureLod(environment_map, equirect_uv(direction), 0.0).rgb * frame.environment_intensity;
     }
     float y = normalize(direction).y;

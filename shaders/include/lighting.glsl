@@ -6,6 +6,10 @@
 // brdf.glsl. A mirror and glass see the environment instead of the lights. Then the
 // texture: the lecture's Cf = F2(Cm, Ct).
 //
+// Every choice a pipeline fixes — the lights' number, kinds and shadows, the texture
+// maps, the blend mode, the component, the model — is a specialization constant
+// (variant.glsl), so a variant's compiled shader holds only the code it runs.
+//
 // A shader that includes this in its fragment stage defines FRAGMENT_STAGE first:
 // textures are then sampled with the level of detail the derivatives give, and at
 // level 0 in the vertex stage, which has none.
@@ -16,11 +20,6 @@
 #include "variant.glsl"
 #include "brdf.glsl"
 #include "environment.glsl"
-
-#define TEXTURE_BLEND_MODULATE 0u
-#define TEXTURE_BLEND_REPLACE 1u
-#define TEXTURE_BLEND_DECAL 2u
-#define TEXTURE_BLEND_ALBEDO 3u
 
 // A point being lit: position, unit normal, unit tangent and bitangent, texture coordinates.
 struct Surface {
@@ -39,9 +38,13 @@ struct Shaded {
 };
 
 // A surface from interpolated or per-vertex attributes: the normal renormalised, the
-// tangent made orthogonal to it, the bitangent w·(n × t).
+// tangent made orthogonal to it, the bitangent w·(n × t). The tangent frame only for
+// the models that read it.
 Surface make_surface(vec3 position, vec3 normal, vec4 tangent, vec2 uv) {
     vec3 n = normalize(normal);
+    if (!MODEL_USES_TANGENT) {
+        return Surface(position, n, vec3(0.0), vec3(0.0), uv);
+    }
     vec3 t = tangent.xyz - n * dot(n, tangent.xyz);
     float t_length = length(t);
     // A tangent parallel to the normal gives no direction: take any orthogonal one.
@@ -51,12 +54,12 @@ Surface make_surface(vec3 position, vec3 normal, vec4 tangent, vec2 uv) {
     return Surface(position, n, t, b, uv);
 }
 
-// Texture slot `slot` at `uv`.
-vec4 sample_texture(int slot, vec2 uv) {
+// `map` at `uv`.
+vec4 sample_map(sampler2D map, vec2 uv) {
 #ifdef FRAGMENT_STAGE
-    return texture(textures[slot], uv);
+    return texture(map, uv);
 #else
-    return textureLod(textures[slot], uv, 0.0);
+    return textureLod(map, uv, 0.0);
 #endif
 }
 
@@ -88,9 +91,6 @@ float shadow_compare(int tile, vec2 uv, float reference) {
 // compared 1e-4 of the depth range nearer, so a surface does not shadow itself. Seen
 // from the light, outside the map is lit. `shadow_factor` in src/reference/ is the same.
 float shadow_factor(Light light, vec3 p, vec3 n, vec3 s) {
-    if (light.shadow_tile < 0) {
-        return 1.0;
-    }
     mat4 m = light.shadow_matrix;
     vec4 clip = m * vec4(p, 1.0);
     // World size of a texel at this point: the map spans 2·w/|row 0| across.
@@ -113,9 +113,10 @@ float shadow_factor(Light light, vec3 p, vec3 n, vec3 s) {
     return lit / 9.0;
 }
 
-// Direction towards `light` from `p`, and the light's attenuation times its spot factor.
-void light_incidence(Light light, vec3 p, out vec3 s, out float weight) {
-    if (light.kind == LIGHT_DIRECTIONAL) {
+// Direction towards `light` (of kind `kind`) from `p`, and the light's attenuation
+// times its spot factor.
+void light_incidence(Light light, uint kind, vec3 p, out vec3 s, out float weight) {
+    if (kind == LIGHT_DIRECTIONAL) {
         s = -light.direction;
         weight = 1.0;
         return;
@@ -125,7 +126,7 @@ void light_incidence(Light light, vec3 p, out vec3 s, out float weight) {
     s = to_light / d;
     vec3 k = light.attenuation;
     weight = 1.0 / (k.x + k.y * d + k.z * d * d);
-    if (light.kind == LIGHT_SPOT) {
+    if (kind == LIGHT_SPOT) {
         float cos_gamma = dot(-s, light.direction);
         weight *= cos_gamma >= light.spot_cos_cutoff ? power(max(cos_gamma, 0.0), light.spot_exponent) : 0.0;
     }
@@ -135,6 +136,29 @@ void light_incidence(Light light, vec3 p, out vec3 s, out float weight) {
 Lobes model_lobes(Material m, Surface surface, vec3 s, vec3 v) {
     return brdf_lobes(MODEL, m, surface.normal, surface.tangent, surface.bitangent, s, v);
 }
+
+// Adds light j's reflection at `surface` to `total`. Called with a literal j for each
+// light slot below LIGHT_COUNT, so the light's kind and shadows are constants and the
+// uniform is read at a fixed offset: no loop, no branch on what the light is.
+void add_light(inout Lobes total, uint j, Material m, Surface surface, vec3 v) {
+    Light light = frame.lights[j];
+    vec3 s;
+    float weight;
+    light_incidence(light, light_kind(j), surface.position, s, weight);
+    Lobes lobes = model_lobes(m, surface, s, v);
+    // A light behind the surface adds nothing, even where its weight is not finite.
+    if (lobes.diffuse == vec3(0.0) && lobes.specular == vec3(0.0)) {
+        return;
+    }
+    if (casts_shadows(j)) {
+        weight *= shadow_factor(light, surface.position, surface.normal, s);
+    }
+    vec3 incident = weight * light.radiance;
+    total.diffuse += incident * lobes.diffuse;
+    total.specular += incident * lobes.specular;
+}
+
+#define ADD_LIGHT(j) if (j < LIGHT_COUNT) { add_light(total, j, m, surface, v); }
 
 // What the pipeline's COMPONENT shows at `surface` seen along `v` (unit, towards the
 // eye), before texturing: linear radiance scaled by the exposure, or a debug view of
@@ -149,8 +173,8 @@ Shaded shade(Material m, Surface surface, vec3 v) {
         }
         default: break;
     }
-    if (m.specular_texture >= 0) {
-        m.specular *= sample_texture(m.specular_texture, surface.uv).rgb;
+    if (SPECULAR_MAP) {
+        m.specular *= sample_map(specular_map, surface.uv).rgb;
     }
     vec3 n = surface.normal;
     vec3 ambient = m.ambient * frame.ambient_light;
@@ -167,19 +191,9 @@ Shaded shade(Material m, Surface surface, vec3 v) {
         vec3 refracted = environment(refract(-v, n, 1.0 / eta));
         total.specular = m.specular * (f * reflected + (1.0 - f) * refracted);
     } else {
-        for (uint j = 0u; j < frame.light_count; ++j) {
-            Light light = frame.lights[j];
-            vec3 s;
-            float weight;
-            light_incidence(light, surface.position, s, weight);
-            Lobes lobes = model_lobes(m, surface, s, v);
-            if (lobes.diffuse == vec3(0.0) && lobes.specular == vec3(0.0)) {
-                continue;
-            }
-            vec3 incident = weight * shadow_factor(light, surface.position, n, s) * light.radiance;
-            total.diffuse += incident * lobes.diffuse;
-            total.specular += incident * lobes.specular;
-        }
+        // MAX_LIGHTS (src/shader_interface.rs) slots.
+        ADD_LIGHT(0u) ADD_LIGHT(1u) ADD_LIGHT(2u) ADD_LIGHT(3u)
+        ADD_LIGHT(4u) ADD_LIGHT(5u) ADD_LIGHT(6u) ADD_LIGHT(7u)
     }
     Shaded shaded;
     switch (COMPONENT) {
@@ -198,16 +212,20 @@ Shaded shade(Material m, Surface surface, vec3 v) {
 // fragment's alpha. A debug view ignores the texture.
 vec4 compose(Material m, Shaded lit, vec2 uv) {
     vec3 cm = lit.base + lit.specular;
-    if (m.diffuse_texture < 0 || COMPONENT >= COMPONENT_NORMAL) {
+    if (!DIFFUSE_MAP || COMPONENT >= COMPONENT_NORMAL) {
         return vec4(cm, m.opacity);
     }
-    vec4 t = sample_texture(m.diffuse_texture, uv);
-    switch (m.blend) {
+    vec4 t = sample_map(diffuse_map, uv);
+    switch (BLEND) {
         case TEXTURE_BLEND_REPLACE: return vec4(t.rgb * frame.exposure, t.a);
         case TEXTURE_BLEND_DECAL: return vec4(mix(cm, t.rgb * frame.exposure, t.a), m.opacity);
         case TEXTURE_BLEND_ALBEDO: return vec4(lit.base * t.rgb + lit.specular, m.opacity * t.a);
         default: return vec4(cm * t.rgb, m.opacity * t.a);
     }
 }
+
+#if MAX_LIGHTS != 8
+#error "shade() has an ADD_LIGHT for each of the MAX_LIGHTS slots: keep them in step"
+#endif
 
 #endif

@@ -18,12 +18,8 @@ struct Material {
     float alpha_y;         // α along the bitangent
     float ior;             // glass: index of refraction
     float opacity;         // αm
-    int diffuse_texture;   // slot of `textures`, or −1
-    int specular_texture;  // slot of `textures`, or −1
-    uint blend;            // TEXTURE_BLEND_* of lighting.glsl
-    uint _pad0;
-    uint _pad1;
-    uint _pad2;
+    float _pad0;
+    float _pad1;
 };
 
 #endif

@@ -1,25 +1,16 @@
 // Scene data shared by every shader: the per-frame uniform block, the per-object and
-// per-material storage buffers, the textures and shadow maps, and the push constants
-// that index them. The Rust side of these layouts is src/render/gpu_types.rs and the
-// bindings are SET_BINDINGS in src/render/gpu_scene.rs; keep them in step.
+// per-material storage buffers, the environment, backdrop and shadow-map images (set
+// 0, bound once a frame), a material's texture maps (set 1, bound per material), and
+// the push constants that index them. The Rust side of these layouts is
+// src/render/gpu_types.rs; the limits and bindings are src/shader_interface.rs.
 #ifndef SCENE_GLSL
 #define SCENE_GLSL
 
 #include "material.glsl"
 
-#define MAX_LIGHTS 8
-#define MAX_TEXTURES 16
-#define LIGHT_POINT 0u
-#define LIGHT_DIRECTIONAL 1u
-#define LIGHT_SPOT 2u
-
-#define BACKGROUND_COLOR 0u
-#define BACKGROUND_SKY 1u
-#define BACKGROUND_MAP 2u
-
 struct Light {
     vec3 position;          // world space; point and spot lights
-    uint kind;              // LIGHT_POINT, LIGHT_DIRECTIONAL or LIGHT_SPOT
+    uint kind;              // LIGHT_*; what the shaders branch on is the pipeline's LIGHT_KINDS
     vec3 direction;         // unit, world space, the way the light travels
     float spot_cos_cutoff;  // cosine of the spot cone's half angle
     vec3 radiance;          // colour × intensity: Lj of the lighting equation
@@ -29,7 +20,7 @@ struct Light {
     mat4 shadow_matrix;     // world to the light's clip space
 };
 
-layout(set = 0, binding = 0, std140) uniform FrameUniforms {
+layout(set = 0, binding = BINDING_FRAME, std140) uniform FrameUniforms {
     mat4 view_proj;
     mat4 inverse_view_proj;
     vec3 camera_position;
@@ -38,17 +29,13 @@ layout(set = 0, binding = 0, std140) uniform FrameUniforms {
     float near;
     vec3 ambient_light;        // La
     float far;
-    vec3 background_color;     // the environment when background_kind is BACKGROUND_COLOR
-    uint background_kind;
-    vec3 sky_zenith;           // the environment when background_kind is BACKGROUND_SKY
-    uint light_count;
-    vec3 sky_horizon;
-    uint clamp_vertex_color;   // 1: per-vertex colours are clamped to [0, 1] (8-bit target)
-    vec3 sky_ground;
+    vec3 background_color;     // the environment when BACKGROUND is BACKGROUND_COLOR
     float environment_intensity;  // scale of the environment map (BACKGROUND_MAP)
-    uint has_backdrop;         // 1: the backdrop image is shown behind the objects
+    vec3 sky_zenith;           // the environment when BACKGROUND is BACKGROUND_SKY
     float shadow_map_size;     // texels along each side of a shadow map (an atlas tile)
+    vec3 sky_horizon;
     uint shadow_atlas_columns; // tiles per row of the shadow-map atlas
+    vec3 sky_ground;
     uint _pad0;
     Light lights[MAX_LIGHTS];
 } frame;
@@ -58,25 +45,28 @@ struct Object {
     mat4 normal_matrix;    // inverse transpose of the model matrix's upper 3×3
 };
 
-layout(set = 0, binding = 1, std430) readonly buffer Objects {
+layout(set = 0, binding = BINDING_OBJECTS, std430) readonly buffer Objects {
     Object objects[];
 };
 
-layout(set = 0, binding = 2, std430) readonly buffer Materials {
+layout(set = 0, binding = BINDING_MATERIALS, std430) readonly buffer Materials {
     Material materials[];
 };
 
-layout(set = 0, binding = 3) uniform sampler2D textures[MAX_TEXTURES];
-layout(set = 0, binding = 4) uniform sampler2D environment_map;   // equirectangular
-layout(set = 0, binding = 5) uniform sampler2D backdrop;
+layout(set = 0, binding = BINDING_ENVIRONMENT_MAP) uniform sampler2D environment_map;   // equirectangular
+layout(set = 0, binding = BINDING_BACKDROP) uniform sampler2D backdrop;
 // The shadow maps, a tile per shadow-casting light, read texel by texel: the
 // comparisons and their filtering are done in shadow_compare (lighting.glsl).
-layout(set = 0, binding = 6) uniform sampler2D shadow_atlas;
+layout(set = 0, binding = BINDING_SHADOW_ATLAS) uniform sampler2D shadow_atlas;
+
+// The draw's material's maps (a 1×1 white image where it has none, never sampled then).
+layout(set = SET_MATERIAL, binding = BINDING_DIFFUSE_MAP) uniform sampler2D diffuse_map;
+layout(set = SET_MATERIAL, binding = BINDING_SPECULAR_MAP) uniform sampler2D specular_map;
 
 layout(push_constant) uniform DrawConstants {
     uint object_index;
     uint material_index;
-    uint shadow_tile;      // the atlas tile a shadow pass draws into
+    uint shadow_light;     // the light whose shadow map a shadow pass draws
 } draw;
 
 #endif

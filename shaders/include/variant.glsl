@@ -1,24 +1,42 @@
 // What one pipeline computes, fixed when the pipeline is built: specialization
 // constants, so each combination is one pipeline of the same shaders and the driver
-// compiles away the branches it does not take. Values: src/scene/material.rs (MODEL,
-// SHADING) and src/scene/mod.rs (COMPONENT).
+// compiles away every branch it does not take. That matters most on a SIMD driver
+// such as llvmpipe, which runs both sides of any branch whose condition is not a
+// compile-time constant. The ids and enum values are in src/shader_interface.rs; the
+// Rust side of the key is `MeshVariant` in src/render/variant.rs.
 #ifndef VARIANT_GLSL
 #define VARIANT_GLSL
 
-#define SHADING_FLAT 0u
-#define SHADING_GOURAUD 1u
-#define SHADING_PHONG 2u
+layout(constant_id = SPEC_MODEL) const uint MODEL = MODEL_BLINN_PHONG;
+layout(constant_id = SPEC_SHADING) const uint SHADING = SHADING_PHONG;
+layout(constant_id = SPEC_COMPONENT) const uint COMPONENT = COMPONENT_ALL;
+// The lights: how many, each one's kind (LIGHT_KIND_BITS bits each, light 0 lowest),
+// and which cast shadows (bit j for light j).
+layout(constant_id = SPEC_LIGHT_COUNT) const uint LIGHT_COUNT = 1u;
+layout(constant_id = SPEC_LIGHT_KINDS) const uint LIGHT_KINDS = 0u;
+layout(constant_id = SPEC_SHADOW_MASK) const uint SHADOW_MASK = 0u;
+// The material's texture maps and how the diffuse map joins the lit colour.
+layout(constant_id = SPEC_DIFFUSE_MAP) const bool DIFFUSE_MAP = false;
+layout(constant_id = SPEC_SPECULAR_MAP) const bool SPECULAR_MAP = false;
+layout(constant_id = SPEC_BLEND) const uint BLEND = TEXTURE_BLEND_MODULATE;
+// What the environment is (BACKGROUND_COLOR, _SKY or _MAP; _BACKDROP in the sky pass).
+layout(constant_id = SPEC_BACKGROUND) const uint BACKGROUND = BACKGROUND_COLOR;
+layout(constant_id = SPEC_CLAMP_VERTEX_COLOR) const bool CLAMP_VERTEX_COLOR = false;
 
-#define COMPONENT_ALL 0u
-#define COMPONENT_AMBIENT 1u
-#define COMPONENT_DIFFUSE 2u
-#define COMPONENT_SPECULAR 3u
-#define COMPONENT_NORMAL 4u
-#define COMPONENT_DEPTH 5u
-#define COMPONENT_UV 6u
+// The kind of light j: a constant once the pipeline is built.
+uint light_kind(uint j) {
+    return (LIGHT_KINDS >> (LIGHT_KIND_BITS * j)) & ((1u << LIGHT_KIND_BITS) - 1u);
+}
 
-layout(constant_id = 0) const uint MODEL = 2u;             // MODEL_* of brdf.glsl
-layout(constant_id = 1) const uint SHADING = SHADING_PHONG;
-layout(constant_id = 2) const uint COMPONENT = COMPONENT_ALL;
+bool casts_shadows(uint j) {
+    return ((SHADOW_MASK >> j) & 1u) != 0u;
+}
+
+// Whether the model reads the tangent frame (the anisotropic ones).
+const bool MODEL_USES_TANGENT = MODEL == MODEL_ANISO_GGX || MODEL == MODEL_WARD;
+// Whether the model sees the environment instead of the lights.
+const bool MODEL_SEES_ENVIRONMENT = MODEL == MODEL_MIRROR || MODEL == MODEL_GLASS;
+// Whether anything samples a material's texture maps or shows the coordinates.
+const bool USES_UV = DIFFUSE_MAP || SPECULAR_MAP || COMPONENT == COMPONENT_UV;
 
 #endif

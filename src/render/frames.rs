@@ -16,14 +16,16 @@ use std::time::{Duration, Instant};
 use ash::vk;
 use glam::Vec3;
 
-use super::gpu_scene::{GpuScene, ShaderVariant};
+use super::gpu_scene::{Draw, GpuScene};
 use super::gpu_types::FrameUniforms;
 use super::image::Image;
 use super::shadows::ShadowMaps;
 use super::targets::{Readback, RenderTargets};
 use super::textures::GpuTextures;
+use super::variant::DrawVariant;
 use crate::error::Result;
 use crate::scene::Camera;
+use crate::shader_interface as si;
 use crate::vk::query::PIPELINE_STATISTICS_COUNT;
 use crate::vk::{
     Context, DescriptorSetLayout, GraphicsPipeline, PipelineLayout, QueryPool, Recorder,
@@ -115,10 +117,11 @@ pub(crate) struct FramePipelines {
     pub background: Option<Arc<GraphicsPipeline>>,
     pub wireframe: Option<Arc<GraphicsPipeline>>,
     pub shadow: Option<Arc<GraphicsPipeline>>,
-    pub meshes: HashMap<ShaderVariant, Arc<GraphicsPipeline>>,
+    /// Each draw's pipeline, by what its material and mesh fix.
+    pub meshes: HashMap<DrawVariant, Arc<GraphicsPipeline>>,
     pub layout: Arc<PipelineLayout>,
-    /// The layout the descriptor sets were allocated with, kept while they are used.
-    pub _set_layout: Arc<DescriptorSetLayout>,
+    /// The layouts the descriptor sets were allocated with, kept while they are used.
+    pub _set_layouts: [Arc<DescriptorSetLayout>; 2],
     pub push_stages: vk::ShaderStageFlags,
 }
 
@@ -190,7 +193,7 @@ impl Frames {
                     .flatten(),
                 // Counted over the mesh draws: a frame without any has nothing to count.
                 statistics: (options.measure && !parts.gpu_scene.draws().is_empty())
-                    .then(|| QueryPool::pipeline_statistics(ctx).ok())
+                    .then(|| QueryPool::pipeline_statistics(ctx, 2).ok())
                     .flatten(),
                 frame: None,
             });
@@ -338,9 +341,13 @@ impl Frames {
         };
         let counts = match &frame.statistics {
             Some(pool) => {
-                let [c] = pool.results::<PIPELINE_STATISTICS_COUNT>()?[..] else {
-                    unreachable!("one statistics query per frame")
-                };
+                // The opaque draws' query and the transparent draws'.
+                let c = pool
+                    .results::<PIPELINE_STATISTICS_COUNT>()?
+                    .into_iter()
+                    .fold([0u64; PIPELINE_STATISTICS_COUNT], |sum, q| {
+                        std::array::from_fn(|i| sum[i] + q[i])
+                    });
                 // Vulkan writes the counters in the order of their flag bits.
                 Some(PipelineCounts {
                     input_primitives: c[0],
@@ -402,34 +409,48 @@ impl FrameRecording<'_> {
         stamp(0);
         let layout = &pipelines.layout;
         let stages = pipelines.push_stages;
-        rec.bind_descriptor_set(layout, gpu_scene.descriptor_set(self.slot));
+        rec.bind_descriptor_set(layout, 0, gpu_scene.descriptor_set(self.slot));
         // Without a shadow-casting light the atlas is only cleared.
         self.shadows
             .record(rec, pipelines.shadow.as_deref(), layout, gpu_scene, stages);
         stamp(1);
         self.targets.begin(rec, self.clear.extend(1.0).to_array());
+        // The opaque meshes first, then the background where none of them drew (its
+        // depth test against the far plane), so its pixels are shaded once at most;
+        // then what lets it show through. The statistics count the mesh draws alone:
+        // query 0 the opaque ones, query 1 the transparent ones.
+        let (opaque, transparent) = gpu_scene.draws_from(self.eye);
+        let mut meshes = MeshRecording {
+            rec,
+            pipelines,
+            gpu_scene,
+            bound: None,
+            material: None,
+        };
+        let statistics = frame.statistics.as_ref();
+        if let Some(pool) = statistics {
+            // lavapipe (Mesa 22.3) crashes on a statistics query begun before any
+            // graphics pipeline is bound: bind the first draw's.
+            if let Some(first) = opaque.first().or(transparent.first()) {
+                meshes.bind(first);
+            }
+            rec.begin_query(pool, 0);
+        }
+        meshes.record(&opaque);
+        if let Some(pool) = statistics {
+            rec.end_query(pool, 0);
+        }
         if let Some(background) = &pipelines.background {
             rec.bind_pipeline(background);
             rec.draw(3);
+            meshes.bound = None;
         }
-        let mut bound = None;
-        for draw in gpu_scene.draws_from(self.eye) {
-            if bound != Some(draw.variant) {
-                rec.bind_pipeline(&pipelines.meshes[&draw.variant]);
-                // Counting begins once a mesh pipeline is bound: lavapipe (Mesa 22.3)
-                // crashes on a statistics query begun before any graphics pipeline is.
-                if bound.is_none()
-                    && let Some(pool) = &frame.statistics
-                {
-                    rec.begin_query(pool, 0);
-                }
-                bound = Some(draw.variant);
-            }
-            rec.push_constants(layout, stages, bytemuck::bytes_of(&draw.constants));
-            gpu_scene.record_draw(rec, draw);
+        if let Some(pool) = statistics {
+            rec.begin_query(pool, 1);
         }
-        if let Some(pool) = frame.statistics.as_ref().filter(|_| bound.is_some()) {
-            rec.end_query(pool, 0);
+        meshes.record(&transparent);
+        if let Some(pool) = statistics {
+            rec.end_query(pool, 1);
         }
         if let Some(wireframe) = &pipelines.wireframe {
             rec.bind_pipeline(wireframe);
@@ -444,5 +465,45 @@ impl FrameRecording<'_> {
             self.targets.copy(rec, readback);
         }
         stamp(3);
+    }
+}
+
+/// The mesh draws of one frame: pipelines and material sets bound as they change.
+struct MeshRecording<'a, 'r> {
+    rec: &'a Recorder<'r>,
+    pipelines: &'a FramePipelines,
+    gpu_scene: &'a GpuScene,
+    /// The variant whose pipeline is bound, while a mesh pipeline is.
+    bound: Option<DrawVariant>,
+    /// The material whose descriptor set is bound.
+    material: Option<u32>,
+}
+
+impl MeshRecording<'_, '_> {
+    /// Binds `draw`'s pipeline unless it is bound.
+    fn bind(&mut self, draw: &Draw) {
+        if self.bound != Some(draw.variant) {
+            self.rec
+                .bind_pipeline(&self.pipelines.meshes[&draw.variant]);
+            self.bound = Some(draw.variant);
+        }
+    }
+
+    fn record(&mut self, draws: &[&Draw]) {
+        let (rec, layout) = (self.rec, &self.pipelines.layout);
+        for draw in draws {
+            self.bind(draw);
+            if self.material != Some(draw.constants.material_index) {
+                let set = self.gpu_scene.material_set(draw);
+                rec.bind_descriptor_set(layout, si::SET_MATERIAL, set);
+                self.material = Some(draw.constants.material_index);
+            }
+            rec.push_constants(
+                layout,
+                self.pipelines.push_stages,
+                bytemuck::bytes_of(&draw.constants),
+            );
+            self.gpu_scene.record_draw(rec, draw);
+        }
     }
 }

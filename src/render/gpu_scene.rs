@@ -12,55 +12,47 @@ use gpu_allocator::MemoryLocation;
 use glam::Vec3;
 
 use super::gpu_types::{DrawConstants, FrameUniforms, GpuMaterial, GpuObject};
-use super::textures::{GpuTextures, MAX_TEXTURES};
+use super::textures::GpuTextures;
+use super::variant::DrawVariant;
 use crate::error::Result;
-use crate::scene::{Brdf, Mesh, Scene, Shading, TextureMap};
+use crate::scene::{Mesh, Scene, Shading};
+use crate::shader_interface as si;
 use crate::vk::descriptors::DescriptorSet;
 use crate::vk::{
     Binding, Context, DescriptorPool, DescriptorSetLayout, GpuBuffer, Recorder, Write,
 };
 
-/// The bindings of descriptor set 0, as `shaders/include/scene.glsl` declares them:
-/// frame uniforms, objects, materials, the texture array, the environment map, the
+/// The bindings of descriptor set 0, the scene's, as `shaders/include/scene.glsl`
+/// declares them: frame uniforms, objects, materials, the environment map, the
 /// backdrop and the shadow maps.
-pub const SET_BINDINGS: [Binding; 7] = [
-    binding(0, vk::DescriptorType::UNIFORM_BUFFER, 1),
-    binding(1, vk::DescriptorType::STORAGE_BUFFER, 1),
-    binding(2, vk::DescriptorType::STORAGE_BUFFER, 1),
-    binding(
-        3,
-        vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-        MAX_TEXTURES as u32,
-    ),
-    binding(4, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 1),
-    binding(5, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 1),
-    binding(6, vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 1),
+pub const SCENE_BINDINGS: [Binding; 6] = [
+    binding(si::BINDING_FRAME, vk::DescriptorType::UNIFORM_BUFFER),
+    binding(si::BINDING_OBJECTS, vk::DescriptorType::STORAGE_BUFFER),
+    binding(si::BINDING_MATERIALS, vk::DescriptorType::STORAGE_BUFFER),
+    binding(si::BINDING_ENVIRONMENT_MAP, IMAGE),
+    binding(si::BINDING_BACKDROP, IMAGE),
+    binding(si::BINDING_SHADOW_ATLAS, IMAGE),
 ];
 
-const fn binding(binding: u32, kind: vk::DescriptorType, count: u32) -> Binding {
+/// The bindings of descriptor set `SET_MATERIAL`, one per material: its maps.
+pub const MATERIAL_BINDINGS: [Binding; 2] = [
+    binding(si::BINDING_DIFFUSE_MAP, IMAGE),
+    binding(si::BINDING_SPECULAR_MAP, IMAGE),
+];
+
+const IMAGE: vk::DescriptorType = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
+
+const fn binding(binding: u32, kind: vk::DescriptorType) -> Binding {
     Binding {
         binding,
         kind,
-        count,
+        count: 1,
         stages: STAGES,
     }
 }
 const STAGES: vk::ShaderStageFlags = vk::ShaderStageFlags::from_raw(
     vk::ShaderStageFlags::VERTEX.as_raw() | vk::ShaderStageFlags::FRAGMENT.as_raw(),
 );
-
-/// Which model and shading mode a draw's pipeline computes, and whether it is laid
-/// over what is behind it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct ShaderVariant {
-    /// Whether the material lets what is behind show through (blending on, depth
-    /// writes off, drawn after the opaque objects, back to front).
-    pub transparent: bool,
-    /// The reflection model (`MODEL`).
-    pub brdf: Brdf,
-    /// Where it is evaluated (`SHADING`).
-    pub shading: Shading,
-}
 
 /// A mesh in device-local memory, and the staging buffers it is copied from: they
 /// must live until the frame's submission has completed, as long as the scene does.
@@ -74,8 +66,8 @@ pub struct GpuMesh {
 
 /// One draw call: a mesh, with an object's transform and material.
 pub struct Draw {
-    /// The pipeline variant the draw needs.
-    pub variant: ShaderVariant,
+    /// What the draw's material and mesh fix of its pipeline.
+    pub variant: DrawVariant,
     /// Its push constants.
     pub constants: DrawConstants,
     mesh: usize,
@@ -89,6 +81,7 @@ pub struct Draw {
 /// and materials once, and per frame in flight its own uniforms and descriptor set.
 pub struct GpuScene {
     descriptor_sets: Vec<DescriptorSet>,
+    material_sets: Vec<DescriptorSet>,
     _descriptor_pool: DescriptorPool,
     uniforms: Vec<GpuBuffer>,
     _objects: GpuBuffer,
@@ -103,9 +96,10 @@ pub struct FrameInputs<'a> {
     pub scene: &'a Scene,
     /// How many frames may be in flight, each with its own uniforms.
     pub slots: usize,
-    /// The scene's textures, for the materials' texture slots.
+    /// The scene's textures, for the materials' maps.
     pub textures: &'a GpuTextures,
-    /// The texture and shadow-map bindings of the descriptor set.
+    /// The image bindings of the scene's descriptor set: environment, backdrop,
+    /// shadow maps.
     pub images: Vec<Write<'a>>,
     /// Whether the wireframe pass draws faceted meshes (barycentric edges).
     pub faceted_wireframe: bool,
@@ -114,11 +108,13 @@ pub struct FrameInputs<'a> {
 impl GpuScene {
     /// Creates the buffers, filled except for the device-local mesh buffers, which
     /// [`GpuScene::record_uploads`] fills, and the frame uniforms, which
-    /// [`GpuScene::write_uniforms`] fills; and a descriptor set per slot pointing at
-    /// them and at the images.
+    /// [`GpuScene::write_uniforms`] fills; a descriptor set per slot pointing at them
+    /// and at the images (`scene_layout`), and one per material pointing at its maps
+    /// (`material_layout`).
     pub fn new(
         ctx: &Arc<Context>,
-        set_layout: &DescriptorSetLayout,
+        scene_layout: &DescriptorSetLayout,
+        material_layout: &DescriptorSetLayout,
         inputs: FrameInputs<'_>,
     ) -> Result<Self> {
         let FrameInputs {
@@ -159,41 +155,30 @@ impl GpuScene {
             let centre = object.mesh.bounds().map_or(Vec3::ZERO, |b| {
                 object.transform.transform_point3(b.center())
             });
+            let determinant = glam::Mat3::from_mat4(object.transform).determinant();
             draws.push(Draw {
-                variant: ShaderVariant {
-                    transparent: material.is_transparent(),
-                    brdf: material.brdf,
-                    shading: material.shading,
-                },
+                variant: DrawVariant::new(material, &object.mesh, determinant),
                 constants: DrawConstants {
                     object_index: object_index as u32,
                     material_index: object.material as u32,
-                    shadow_tile: 0,
+                    shadow_light: 0,
                 },
                 mesh,
                 wireframe,
                 centre,
             });
         }
-        // Opaque draws first, grouped by variant for fewer pipeline switches; then the
-        // transparent ones, which `draws_from` orders for each eye.
-        draws.sort_by_key(|d| d.variant);
+        // Opaque draws first, grouped by variant for fewer pipeline switches and by
+        // material for fewer descriptor-set binds; then the transparent ones, which
+        // `draws_from` orders for each eye.
+        draws.sort_by_key(|d| (d.variant, d.constants.material_index));
 
         let objects: Vec<GpuObject> = scene
             .objects
             .iter()
             .map(|o| GpuObject::new(o.transform))
             .collect();
-        let slot = |map: &Option<TextureMap>| {
-            map.as_ref()
-                .and_then(|m| textures.slot_of(&m.texture, m.sampling))
-                .map_or(-1, |s| s as i32)
-        };
-        let materials: Vec<GpuMaterial> = scene
-            .materials
-            .iter()
-            .map(|m| GpuMaterial::new(m, slot(&m.diffuse_map), slot(&m.specular_map)))
-            .collect();
+        let materials: Vec<GpuMaterial> = scene.materials.iter().map(GpuMaterial::new).collect();
         let uniforms = (0..slots)
             .map(|_| {
                 host_buffer(
@@ -218,16 +203,14 @@ impl GpuScene {
         )?;
 
         let sets = slots as u32;
+        let material_sets = scene.materials.len() as u32;
         let pool = DescriptorPool::new(
             ctx,
-            sets,
+            sets + material_sets,
             &[
                 (vk::DescriptorType::UNIFORM_BUFFER, sets),
                 (vk::DescriptorType::STORAGE_BUFFER, 2 * sets),
-                (
-                    vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-                    (MAX_TEXTURES as u32 + 3) * sets,
-                ),
+                (IMAGE, 3 * sets + 2 * material_sets),
             ],
         )?;
         let storage = vk::DescriptorType::STORAGE_BUFFER;
@@ -251,10 +234,16 @@ impl GpuScene {
                 },
             ];
             writes.extend(images.iter().cloned());
-            descriptor_sets.push(pool.allocate(set_layout, &writes)?);
+            descriptor_sets.push(pool.allocate(scene_layout, &writes)?);
         }
+        let material_sets = scene
+            .materials
+            .iter()
+            .map(|m| pool.allocate(material_layout, &textures.material_writes(m)))
+            .collect::<Result<Vec<_>>>()?;
         Ok(GpuScene {
             descriptor_sets,
+            material_sets,
             _descriptor_pool: pool,
             uniforms,
             _objects: objects,
@@ -288,6 +277,11 @@ impl GpuScene {
         self.descriptor_sets[slot]
     }
 
+    /// The descriptor set of `draw`'s material.
+    pub fn material_set(&self, draw: &Draw) -> DescriptorSet {
+        self.material_sets[draw.constants.material_index as usize]
+    }
+
     /// Sets the uniforms frame slot `slot` draws with (not in use by the GPU).
     pub fn write_uniforms(&mut self, slot: usize, uniforms: &FrameUniforms) -> Result<()> {
         self.uniforms[slot].write(0, bytemuck::bytes_of(uniforms))
@@ -299,20 +293,21 @@ impl GpuScene {
     }
 
     /// The draws in the order a frame seen from `eye` makes them: the opaque ones
-    /// grouped by variant (fewer pipeline switches), then the transparent ones from
-    /// the farthest to the nearest, so each is laid over what is behind it.
-    pub fn draws_from(&self, eye: Vec3) -> Vec<&Draw> {
-        let mut order: Vec<&Draw> = self.draws.iter().collect();
-        let first_transparent = order
-            .iter()
-            .position(|d| d.variant.transparent)
-            .unwrap_or(order.len());
-        order[first_transparent..].sort_by(|a, b| {
-            (b.centre - eye)
-                .length()
-                .total_cmp(&(a.centre - eye).length())
+    /// grouped by variant and material (fewer pipeline switches and binds), the
+    /// nearest first within a group (what they hide fails the depth test before it is
+    /// shaded); then the transparent ones from the farthest to the nearest, so each is
+    /// laid over what is behind it.
+    pub fn draws_from(&self, eye: Vec3) -> (Vec<&Draw>, Vec<&Draw>) {
+        let distance = |d: &Draw| (d.centre - eye).length();
+        let (mut opaque, mut transparent): (Vec<&Draw>, Vec<&Draw>) =
+            self.draws.iter().partition(|d| !d.variant.transparent);
+        opaque.sort_by(|a, b| {
+            (a.variant, a.constants.material_index)
+                .cmp(&(b.variant, b.constants.material_index))
+                .then(distance(a).total_cmp(&distance(b)))
         });
-        order
+        transparent.sort_by(|a, b| distance(b).total_cmp(&distance(a)));
+        (opaque, transparent)
     }
 
     /// How many triangles one pass over every draw rasterizes.

@@ -1,11 +1,11 @@
 //! The Rust side of the shader interface in `shaders/include/scene.glsl`: std140 and
 //! std430 layouts written out with explicit padding, so each struct is plain bytes.
+//! What the pipeline fixes instead (the lights' kinds, the background, the texture
+//! maps) is in the variant key, `super::variant`.
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat3, Mat4};
 
-use super::image::PixelFormat;
-use super::shadows::ShadowMaps;
 use crate::scene::{Background, Camera, Light, LightKind, MAX_LIGHTS, Material, Scene};
 
 /// `Light` in scene.glsl (std140, 128 bytes).
@@ -23,9 +23,16 @@ pub struct GpuLight {
     shadow_matrix: [f32; 16],
 }
 
-const LIGHT_POINT: u32 = 0;
-const LIGHT_DIRECTIONAL: u32 = 1;
-const LIGHT_SPOT: u32 = 2;
+/// Where the shadow maps are: the atlas's tiles and, per light, its tile and matrix.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShadowLayout {
+    /// Texels along each side of a tile.
+    pub tile_size: u32,
+    /// Tiles per row of the atlas.
+    pub columns: u32,
+    /// Per light, in the scene's order: its shadow map, if it casts shadows.
+    pub slots: Vec<Option<ShadowSlot>>,
+}
 
 /// Where a light's shadow map is, when it casts shadows.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,15 +54,14 @@ impl GpuLight {
             shadow_matrix: shadow
                 .map_or(Mat4::IDENTITY, |s| s.view_projection)
                 .to_cols_array(),
+            kind: super::variant::light_kind_id(&light.kind),
             ..GpuLight::zeroed()
         };
         match light.kind {
             LightKind::Point { position } => {
-                gpu.kind = LIGHT_POINT;
                 gpu.position = position.to_array();
             }
             LightKind::Directional { direction } => {
-                gpu.kind = LIGHT_DIRECTIONAL;
                 gpu.direction = direction.normalize().to_array();
             }
             LightKind::Spot {
@@ -64,7 +70,6 @@ impl GpuLight {
                 cutoff_degrees,
                 exponent,
             } => {
-                gpu.kind = LIGHT_SPOT;
                 gpu.position = position.to_array();
                 gpu.direction = direction.normalize().to_array();
                 gpu.spot_cos_cutoff = cutoff_degrees.to_radians().cos();
@@ -74,10 +79,6 @@ impl GpuLight {
         gpu
     }
 }
-
-const BACKGROUND_COLOR: u32 = 0;
-const BACKGROUND_SKY: u32 = 1;
-const BACKGROUND_MAP: u32 = 2;
 
 /// `FrameUniforms` in scene.glsl (std140).
 #[repr(C)]
@@ -92,62 +93,44 @@ pub struct FrameUniforms {
     ambient_light: [f32; 3],
     far: f32,
     background_color: [f32; 3],
-    background_kind: u32,
-    sky_zenith: [f32; 3],
-    light_count: u32,
-    sky_horizon: [f32; 3],
-    clamp_vertex_color: u32,
-    sky_ground: [f32; 3],
     environment_intensity: f32,
-    has_backdrop: u32,
+    sky_zenith: [f32; 3],
     shadow_map_size: f32,
+    sky_horizon: [f32; 3],
     shadow_atlas_columns: u32,
+    sky_ground: [f32; 3],
     _pad0: u32,
     lights: [GpuLight; MAX_LIGHTS],
 }
 
 impl FrameUniforms {
     /// The uniforms of one frame of `scene` seen by `camera` under `lights` (at most
-    /// [`MAX_LIGHTS`] are taken) with their shadow maps, rendered into `format`.
-    pub fn new(
-        scene: &Scene,
-        camera: &Camera,
-        lights: &[Light],
-        shadows: &ShadowMaps,
-        format: PixelFormat,
-    ) -> Self {
+    /// [`MAX_LIGHTS`] are taken) with their shadow maps.
+    pub fn new(scene: &Scene, camera: &Camera, lights: &[Light], shadows: &ShadowLayout) -> Self {
         let settings = &scene.image;
         let mut uniforms = FrameUniforms {
             exposure: settings.exposure,
             ambient_light: scene.ambient_light.to_array(),
-            light_count: lights.len().min(MAX_LIGHTS) as u32,
-            // Per-vertex colours are clamped only for a fixed-point target, as OpenGL
-            // does by default (GL_FIXED_ONLY): a float target keeps the full range.
-            clamp_vertex_color: u32::from(format == PixelFormat::Srgb8),
             environment_intensity: 1.0,
-            has_backdrop: u32::from(settings.backdrop.is_some()),
-            shadow_map_size: shadows.tile_size() as f32,
-            shadow_atlas_columns: shadows.columns(),
+            shadow_map_size: shadows.tile_size as f32,
+            shadow_atlas_columns: shadows.columns,
             ..FrameUniforms::zeroed()
         };
         match &settings.background {
             Background::Color(c) => {
-                uniforms.background_kind = BACKGROUND_COLOR;
                 uniforms.background_color = c.to_array();
             }
             Background::Sky(sky) => {
-                uniforms.background_kind = BACKGROUND_SKY;
                 uniforms.sky_zenith = sky.zenith.to_array();
                 uniforms.sky_horizon = sky.horizon.to_array();
                 uniforms.sky_ground = sky.ground.to_array();
             }
             Background::Map(map) => {
-                uniforms.background_kind = BACKGROUND_MAP;
                 uniforms.environment_intensity = map.intensity;
             }
         }
         for (i, (slot, light)) in uniforms.lights.iter_mut().zip(lights).enumerate() {
-            *slot = GpuLight::new(light, shadows.slots().get(i).copied().flatten());
+            *slot = GpuLight::new(light, shadows.slots.get(i).copied().flatten());
         }
         uniforms.set_camera(camera, settings.aspect());
         uniforms
@@ -184,7 +167,7 @@ impl GpuObject {
     }
 }
 
-/// `Material` in material.glsl (std430, 96 bytes).
+/// `Material` in material.glsl (std430, 80 bytes).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct GpuMaterial {
@@ -200,16 +183,12 @@ pub struct GpuMaterial {
     alpha_y: f32,
     ior: f32,
     opacity: f32,
-    diffuse_texture: i32,
-    specular_texture: i32,
-    blend: u32,
-    _pad0: [u32; 3],
+    _pad0: [f32; 2],
 }
 
 impl GpuMaterial {
-    /// The material with its textures in slots `diffuse_texture` and
-    /// `specular_texture` of the texture array (−1: none).
-    pub fn new(m: &Material, diffuse_texture: i32, specular_texture: i32) -> Self {
+    /// The material's parameters (its texture maps are bound apart, per material).
+    pub fn new(m: &Material) -> Self {
         GpuMaterial {
             ambient: m.ambient.to_array(),
             shininess: m.shininess,
@@ -223,10 +202,7 @@ impl GpuMaterial {
             alpha_y: m.alpha_y,
             ior: m.ior,
             opacity: m.opacity,
-            diffuse_texture,
-            specular_texture,
-            blend: m.blend as u32,
-            _pad0: [0; 3],
+            _pad0: [0.0; 2],
         }
     }
 }
@@ -239,8 +215,8 @@ pub struct DrawConstants {
     pub object_index: u32,
     /// Index into the materials buffer.
     pub material_index: u32,
-    /// The shadow-map tile a shadow pass draws into.
-    pub shadow_tile: u32,
+    /// The light whose shadow map a shadow pass draws.
+    pub shadow_light: u32,
 }
 
 #[cfg(test)]
@@ -252,10 +228,10 @@ mod tests {
         assert_eq!(std::mem::size_of::<GpuLight>(), 128);
         assert_eq!(
             std::mem::size_of::<FrameUniforms>(),
-            2 * 64 + 8 * 16 + 128 * MAX_LIGHTS
+            2 * 64 + 7 * 16 + 128 * MAX_LIGHTS
         );
         assert_eq!(std::mem::size_of::<GpuObject>(), 128);
-        assert_eq!(std::mem::size_of::<GpuMaterial>(), 96);
+        assert_eq!(std::mem::size_of::<GpuMaterial>(), 80);
         assert_eq!(std::mem::size_of::<DrawConstants>(), 12);
     }
 }

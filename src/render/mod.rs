@@ -18,6 +18,7 @@ mod renderer;
 pub mod shadows;
 pub mod targets;
 pub mod textures;
+pub mod variant;
 
 pub use frames::{FrameOptions, FrameResult, Frames, PassTimes, PipelineCounts};
 pub use image::{Image, PixelFormat, Pixels};

@@ -9,14 +9,16 @@ use std::time::Duration;
 use ash::vk;
 
 use super::frames::{FrameOptions, FrameParts, FramePipelines, Frames};
-use super::gpu_scene::{FrameInputs, GpuScene, SET_BINDINGS, ShaderVariant};
+use super::gpu_scene::{FrameInputs, GpuScene, MATERIAL_BINDINGS, SCENE_BINDINGS};
 use super::gpu_types::{DrawConstants, FrameUniforms};
 use super::image::{Image, PixelFormat, write_atomically};
 use super::shadows::{SHADOW_FORMAT, ShadowMaps};
 use super::targets::{DEPTH_FORMAT, RenderTargets, color_format};
 use super::textures::GpuTextures;
+use super::variant::{DrawVariant, MeshVariant, SceneVariant, background_pass_id};
 use crate::error::{Error, Result};
-use crate::scene::{Background, Component, Scene, Vertex};
+use crate::scene::{Background, Scene, Vertex};
+use crate::shader_interface as si;
 use crate::shaders;
 use crate::vk::context::ContextOptions;
 use crate::vk::{
@@ -87,16 +89,21 @@ struct PipelineKey {
 /// The kinds of pipeline a frame uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum Pass {
-    /// The background: a sky, an environment map or a backdrop image.
-    Background,
-    /// Meshes, for one model, shading mode and component.
-    Mesh(ShaderVariant, Component),
+    /// The background: a sky, an environment map or a backdrop image (its
+    /// `BACKGROUND_*`), where no opaque mesh drew.
+    Background(u32),
+    /// Meshes of one variant.
+    Mesh(MeshVariant),
     /// The triangles' edges, drawn over the picture.
     Wireframe(WireframeMethod),
     /// Depth alone, seen from a light, into a shadow map.
     Shadow,
-    /// The benchmark's floor: transform, write the normal (`FrameOptions::floor`).
-    Floor,
+    /// The benchmark's floor: transform, write the normal (`FrameOptions::floor`),
+    /// with back faces culled or not.
+    Floor {
+        /// As the lit pipeline would.
+        cull_back_faces: bool,
+    },
 }
 
 /// Renders scenes offscreen on one Vulkan device. Pipelines are built the first time
@@ -111,7 +118,8 @@ pub struct Renderer {
     pipelines_from_cache: usize,
     // Shared with the prepared scenes, which may outlive the renderer.
     pipeline_layout: Arc<PipelineLayout>,
-    set_layout: Arc<DescriptorSetLayout>,
+    /// Set 0, the scene's; set 1, a material's.
+    set_layouts: [Arc<DescriptorSetLayout>; 2],
     timeout: Duration,
     wireframe: WireframeMethod,
     ctx: Arc<Context>,
@@ -134,10 +142,11 @@ impl Renderer {
     /// A renderer on an existing context; `options.device` and `options.validation`
     /// are those of the context.
     pub fn with_context(ctx: Arc<Context>, options: &RendererOptions) -> Result<Self> {
-        let set_layout = DescriptorSetLayout::new(&ctx, &SET_BINDINGS)?;
+        let scene_layout = DescriptorSetLayout::new(&ctx, &SCENE_BINDINGS)?;
+        let material_layout = DescriptorSetLayout::new(&ctx, &MATERIAL_BINDINGS)?;
         let pipeline_layout = PipelineLayout::new(
             &ctx,
-            &[&set_layout],
+            &[&scene_layout, &material_layout],
             size_of::<DrawConstants>() as u32,
             PUSH_STAGES,
         )?;
@@ -158,7 +167,7 @@ impl Renderer {
             pipelines_built: 0,
             pipelines_from_cache: 0,
             pipeline_layout: Arc::new(pipeline_layout),
-            set_layout: Arc::new(set_layout),
+            set_layouts: [Arc::new(scene_layout), Arc::new(material_layout)],
             timeout: options.timeout,
             wireframe: match options.wireframe {
                 WireframeMethod::Auto if ctx.adapter().features.fill_mode_non_solid => {
@@ -265,13 +274,15 @@ impl Renderer {
         });
         let slots = options.frames_in_flight.max(1);
         let shadows = ShadowMaps::new(&self.ctx, &lights, &bounds, settings.shadow_map_size)?;
-        let uniforms = FrameUniforms::new(scene, &camera, &lights, &shadows, format);
+        let shadow_layout = shadows.layout();
+        let uniforms = FrameUniforms::new(scene, &camera, &lights, &shadow_layout);
         let textures = GpuTextures::new(&self.ctx, scene)?;
-        let mut images: Vec<Write<'_>> = textures.writes().into();
+        let mut images: Vec<Write<'_>> = textures.scene_writes().into();
         images.push(shadows.write());
         let gpu_scene = GpuScene::new(
             &self.ctx,
-            &self.set_layout,
+            &self.set_layouts[0],
+            &self.set_layouts[1],
             FrameInputs {
                 scene,
                 slots,
@@ -311,21 +322,39 @@ impl Renderer {
             samples: 1,
             pass: Pass::Shadow,
         };
-        let casts_shadows = !options.floor && shadows.slots().iter().any(Option::is_some);
+        let casts_shadows = !options.floor && shadow_layout.slots.iter().any(Option::is_some);
         let wireframe_key = key(Pass::Wireframe(self.wireframe));
+        let background_key = key(Pass::Background(background_pass_id(
+            &settings.background,
+            settings.backdrop.is_some(),
+        )));
         let mut pipeline = |wanted: bool, key: PipelineKey| -> Result<_> {
             wanted.then(|| self.pipeline(key)).transpose()
         };
-        let background = pipeline(drawn_background, key(Pass::Background))?;
+        let background = pipeline(drawn_background, background_key)?;
         let wireframe = pipeline(settings.wireframe && !options.floor, wireframe_key)?;
         let shadow = pipeline(casts_shadows, shadow_key)?;
-        let mut meshes = HashMap::new();
+        let scene_variant = SceneVariant::new(
+            &lights,
+            |j| matches!(shadow_layout.slots.get(j), Some(Some(_))),
+            &settings.background,
+            settings.component,
+            // Per-vertex colours are clamped only for a fixed-point target, as OpenGL
+            // does by default (GL_FIXED_ONLY): a float target keeps the full range.
+            format == PixelFormat::Srgb8,
+        );
+        let mut meshes: HashMap<DrawVariant, _> = HashMap::new();
         for draw in gpu_scene.draws() {
             if let std::collections::hash_map::Entry::Vacant(entry) = meshes.entry(draw.variant) {
                 let pass = if options.floor {
-                    Pass::Floor
+                    Pass::Floor {
+                        cull_back_faces: draw.variant.cull_back_faces,
+                    }
                 } else {
-                    Pass::Mesh(draw.variant, settings.component)
+                    Pass::Mesh(MeshVariant {
+                        scene: scene_variant,
+                        draw: draw.variant,
+                    })
                 };
                 entry.insert(self.pipeline(key(pass))?);
             }
@@ -343,7 +372,7 @@ impl Renderer {
                 shadow,
                 meshes,
                 layout: Arc::clone(&self.pipeline_layout),
-                _set_layout: Arc::clone(&self.set_layout),
+                _set_layouts: self.set_layouts.clone(),
                 push_stages: PUSH_STAGES,
             },
             uniforms,
@@ -400,7 +429,7 @@ impl Renderer {
             color_format: key.color_format,
             depth_format: DEPTH_FORMAT,
             samples: key.samples,
-            // No culling: open meshes show their inside.
+            // Open meshes show their inside; a mesh pass culls where it can.
             cull_mode: vk::CullModeFlags::NONE,
             polygon_mode: vk::PolygonMode::FILL,
             depth_test: Some(vk::CompareOp::LESS),
@@ -410,25 +439,23 @@ impl Renderer {
             specialization: Vec::new(),
         };
         let desc = match key.pass {
-            // Drawn first, behind everything: it neither tests nor writes depth.
-            Pass::Background => GraphicsPipelineDesc {
+            // Drawn after the opaque meshes at the far plane, where the depth is still
+            // the cleared 1: only pixels no mesh covers are shaded. It writes no depth.
+            Pass::Background(background) => GraphicsPipelineDesc {
                 vertex_spirv: shaders::SKY_VERT,
                 fragment_spirv: Some(shaders::SKY_FRAG),
                 vertex_layout: None,
-                depth_test: None,
+                depth_test: Some(vk::CompareOp::LESS_OR_EQUAL),
                 depth_write: false,
+                specialization: vec![(si::SPEC_BACKGROUND, background)],
                 ..base
             },
-            Pass::Mesh(variant, component) => GraphicsPipelineDesc {
+            Pass::Mesh(variant) => GraphicsPipelineDesc {
                 // A transparent surface is laid over what is behind it and hides nothing.
-                blend: variant.transparent,
-                depth_write: !variant.transparent,
-                // constant_id 0, 1, 2 of shaders/include/variant.glsl.
-                specialization: vec![
-                    (0, variant.brdf.id()),
-                    (1, variant.shading.id()),
-                    (2, component.id()),
-                ],
+                blend: variant.draw.transparent,
+                depth_write: !variant.draw.transparent,
+                cull_mode: cull_mode(variant.draw.cull_back_faces),
+                specialization: variant.specialization(),
                 ..base
             },
             // Over the picture, where the surface drew: the lines a little in front.
@@ -447,10 +474,11 @@ impl Renderer {
                 specialization: vec![(0, u32::from(method == WireframeMethod::Barycentric))],
                 ..base
             },
-            Pass::Floor => GraphicsPipelineDesc {
+            Pass::Floor { cull_back_faces } => GraphicsPipelineDesc {
                 vertex_spirv: shaders::FLOOR_VERT,
                 fragment_spirv: Some(shaders::FLOOR_FRAG),
                 vertex_layout: attributes(2),
+                cull_mode: cull_mode(cull_back_faces),
                 ..base
             },
             Pass::Shadow => GraphicsPipelineDesc {
@@ -484,6 +512,15 @@ impl Renderer {
         self.pipelines.insert(key, Arc::clone(&pipeline));
         self.cache_dirty = true;
         Ok(pipeline)
+    }
+}
+
+/// Back faces culled, or none.
+fn cull_mode(cull_back_faces: bool) -> vk::CullModeFlags {
+    if cull_back_faces {
+        vk::CullModeFlags::BACK
+    } else {
+        vk::CullModeFlags::NONE
     }
 }
 

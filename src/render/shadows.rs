@@ -13,9 +13,10 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::gpu_scene::GpuScene;
-use super::gpu_types::{DrawConstants, ShadowSlot};
+use super::gpu_types::{DrawConstants, ShadowLayout, ShadowSlot};
 use crate::error::Result;
 use crate::scene::{Aabb, Light};
+use crate::shader_interface as si;
 use crate::vk::{
     Context, GpuImage, GraphicsPipeline, ImageDesc, ImageState, PipelineLayout, Recorder, Sampler,
     SamplerDesc, Write,
@@ -122,6 +123,15 @@ impl ShadowMaps {
         self.columns
     }
 
+    /// Where the maps are, for the frame uniforms.
+    pub fn layout(&self) -> ShadowLayout {
+        ShadowLayout {
+            tile_size: self.size,
+            columns: self.columns,
+            slots: self.slots.clone(),
+        }
+    }
+
     /// Where tile `tile` lies in the atlas.
     fn tile_area(&self, tile: u32) -> vk::Rect2D {
         vk::Rect2D {
@@ -153,15 +163,20 @@ impl ShadowMaps {
             ImageState::discarding(ImageState::SHADER_READ),
             ImageState::DEPTH_ATTACHMENT,
         );
-        let slots: Vec<&ShadowSlot> = self.slots.iter().flatten().collect();
+        let slots: Vec<(usize, &ShadowSlot)> = self
+            .slots
+            .iter()
+            .enumerate()
+            .filter_map(|(light, slot)| slot.as_ref().map(|s| (light, s)))
+            .collect();
         match pipeline {
             Some(pipeline) if !slots.is_empty() => {
-                for slot in slots {
+                for (light, slot) in slots {
                     rec.begin_depth_rendering(&self.atlas, self.tile_area(slot.tile));
                     rec.bind_pipeline(pipeline);
                     for draw in scene.draws() {
                         let constants = DrawConstants {
-                            shadow_tile: slot.tile,
+                            shadow_light: light as u32,
                             ..draw.constants
                         };
                         rec.push_constants(layout, push_stages, bytemuck::bytes_of(&constants));
@@ -182,10 +197,10 @@ impl ShadowMaps {
         );
     }
 
-    /// The shadow-map atlas binding (6).
+    /// The shadow-map atlas binding.
     pub fn write(&self) -> Write<'_> {
         Write::Images {
-            binding: 6,
+            binding: si::BINDING_SHADOW_ATLAS,
             images: vec![((&self.atlas).into(), &self.sampler)],
         }
     }

@@ -1,6 +1,6 @@
 //! A scene's textures on the GPU: every image uploaded once through a staging buffer,
 //! its mip chain made by linear blits (or on the CPU where the format cannot be
-//! blitted), and the (image, sampler) pairs the shaders' texture array holds.
+//! blitted), and the (image, sampler) pairs each material binds.
 
 use std::sync::Arc;
 
@@ -9,12 +9,14 @@ use gpu_allocator::MemoryLocation;
 
 use crate::error::{Error, Result};
 use crate::scene::texture::{ColorSpace, Filter, MipLevel, Sampling, Texels, Texture, Wrap};
-use crate::scene::{Background, Scene};
+use crate::scene::{Background, Material, Scene, TextureMap};
+use crate::shader_interface as si;
 use crate::vk::{
     Context, GpuBuffer, GpuImage, ImageDesc, ImageState, Recorder, Sampler, SamplerDesc, Write,
 };
 
-/// Texture slots of the material texture array (`MAX_TEXTURES` in scene.glsl).
+/// Distinct (texture, sampling) pairs one scene may use. Each material binds its own
+/// maps, so this bounds the scene's work, not a shader's array.
 pub const MAX_TEXTURES: usize = 16;
 
 /// One image on the GPU with the staging buffer it is filled from.
@@ -27,7 +29,7 @@ struct GpuTexture {
     offsets: Vec<u64>,
 }
 
-/// What a slot of the texture array samples.
+/// What a material map samples.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Slot {
     texture: usize,
@@ -45,7 +47,8 @@ pub struct GpuTextures {
     /// Bilinear, level 0, clamped.
     backdrop_sampler: Sampler,
     textures: Vec<GpuTexture>,
-    /// A 1×1 white texture for unused slots: every array element must be valid.
+    /// A 1×1 white texture for maps a scene or material does not have: every binding
+    /// must be valid.
     blank: usize,
 }
 
@@ -91,7 +94,7 @@ impl GpuTextures {
         Ok(textures)
     }
 
-    /// The slot of the texture array that samples `texture` as `sampling` says.
+    /// The slot that samples `texture` as `sampling` says.
     pub fn slot_of(&self, texture: &Arc<Texture>, sampling: Sampling) -> Option<usize> {
         let desc = sampler_desc(sampling);
         self.slots.iter().position(|s| {
@@ -230,38 +233,47 @@ impl GpuTextures {
         }
     }
 
-    /// The texture array (binding 3), the environment map (4) and the backdrop (5).
-    pub fn writes(&self) -> [Write<'_>; 3] {
-        let blank = &self.textures[self.blank].image;
-        let first_sampler = self
-            .samplers
-            .first()
-            .map(|(_, s)| s)
-            .unwrap_or(&self.backdrop_sampler);
-        let array = (0..MAX_TEXTURES)
-            .map(|i| match self.slots.get(i) {
-                Some(s) => (
-                    (&self.textures[s.texture].image).into(),
-                    &self.samplers[s.sampler].1,
-                ),
-                None => (blank.into(), first_sampler),
-            })
-            .collect();
-        let image = |i: Option<usize>| i.map_or(blank, |i| &self.textures[i].image);
+    /// The environment map and the backdrop bindings of the scene's descriptor set (a
+    /// blank image where the scene has none).
+    pub fn scene_writes(&self) -> [Write<'_>; 2] {
+        let image = |i: Option<usize>| i.map_or(self.blank(), |i| &self.textures[i].image);
         [
             Write::Images {
-                binding: 3,
-                images: array,
-            },
-            Write::Images {
-                binding: 4,
+                binding: si::BINDING_ENVIRONMENT_MAP,
                 images: vec![(image(self.environment).into(), &self.environment_sampler)],
             },
             Write::Images {
-                binding: 5,
+                binding: si::BINDING_BACKDROP,
                 images: vec![(image(self.backdrop).into(), &self.backdrop_sampler)],
             },
         ]
+    }
+
+    /// The bindings of a material's descriptor set: its diffuse and specular maps, the
+    /// blank image for a map it does not have (the variant then never samples it).
+    pub fn material_writes(&self, material: &Material) -> [Write<'_>; 2] {
+        let map = |binding: u32, map: &Option<TextureMap>| {
+            let sampled = map
+                .as_ref()
+                .and_then(|m| self.slot_of(&m.texture, m.sampling))
+                .map(|i| self.slots[i]);
+            let (image, sampler) = match sampled {
+                Some(s) => (&self.textures[s.texture].image, &self.samplers[s.sampler].1),
+                None => (self.blank(), &self.backdrop_sampler),
+            };
+            Write::Images {
+                binding,
+                images: vec![(image.into(), sampler)],
+            }
+        };
+        [
+            map(si::BINDING_DIFFUSE_MAP, &material.diffuse_map),
+            map(si::BINDING_SPECULAR_MAP, &material.specular_map),
+        ]
+    }
+
+    fn blank(&self) -> &GpuImage {
+        &self.textures[self.blank].image
     }
 }
 

@@ -119,6 +119,7 @@ struct MaterialTable {
     alpha_y: Option<f32>,
     ior: Option<f32>,
     opacity: Option<f32>,
+    double_sided: Option<bool>,
     diffuse_map: Option<String>,
     specular_map: Option<String>,
     blend: Option<String>,
@@ -181,6 +182,9 @@ impl MaterialTable {
         }
         if let Some(opacity) = self.opacity {
             material.opacity = opacity;
+        }
+        if let Some(double_sided) = self.double_sided {
+            material.double_sided = double_sided;
         }
         if let Some(blend) = &self.blend {
             material.blend = blend.parse().map_err(named)?;

@@ -77,7 +77,7 @@ pub struct Light {
 }
 
 /// The most lights a scene may have (`MAX_LIGHTS` in `shaders/include/scene.glsl`).
-pub const MAX_LIGHTS: usize = 8;
+pub const MAX_LIGHTS: usize = crate::shader_interface::MAX_LIGHTS as usize;
 
 impl Light {
     /// A white light of intensity 1, unattenuated, casting no shadows.

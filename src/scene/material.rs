@@ -8,36 +8,38 @@ use std::str::FromStr;
 use glam::Vec3;
 
 use super::texture::TextureMap;
+use crate::shader_interface as si;
 
 /// A reflection model. The discriminant is the `MODEL` specialization constant of
-/// the shaders (`MODEL_*` in `shaders/include/brdf.glsl`).
+/// the shaders (`MODEL_*` of `crate::shader_interface`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[repr(u32)]
 pub enum Brdf {
     /// Ideal diffuse reflection, f = ρ/π.
-    Lambert = 0,
+    Lambert = si::MODEL_LAMBERT,
     /// The classic Phong model: kd·(n·s) + ks·(r·v)^p.
-    Phong = 1,
+    Phong = si::MODEL_PHONG,
     /// The classic Blinn-Phong model: kd·(n·s) + ks·(n·h)^p (OpenGL's fixed function).
-    BlinnPhong = 2,
+    BlinnPhong = si::MODEL_BLINN_PHONG,
     /// Energy-normalised Phong BRDF: kd/π + ks·(p+2)/(2π)·(r·v)^p.
-    PhongNormalized = 3,
+    PhongNormalized = si::MODEL_PHONG_NORMALIZED,
     /// Energy-normalised Blinn-Phong BRDF: kd/π + ks·(p+8)/(8π)·(n·h)^p.
-    BlinnPhongNormalized = 4,
+    BlinnPhongNormalized = si::MODEL_BLINN_PHONG_NORMALIZED,
     /// Oren-Nayar rough diffuse reflection, roughness σ.
-    OrenNayar = 5,
+    OrenNayar = si::MODEL_OREN_NAYAR,
     /// Cook-Torrance with GGX D, height-correlated Smith G and Schlick F.
-    CookTorrance = 6,
+    CookTorrance = si::MODEL_COOK_TORRANCE,
     /// The original Cook-Torrance: Beckmann D, the V-cavity G, the Fresnel equation.
-    CookTorranceBeckmann = 7,
+    CookTorranceBeckmann = si::MODEL_COOK_TORRANCE_BECKMANN,
     /// Anisotropic GGX: αx along the tangent, αy along the bitangent.
-    AnisoGgx = 8,
+    AnisoGgx = si::MODEL_ANISO_GGX,
     /// Ward's anisotropic Gaussian model.
-    Ward = 9,
+    Ward = si::MODEL_WARD,
     /// Ideal mirror reflection of the environment.
-    Mirror = 10,
+    Mirror = si::MODEL_MIRROR,
     /// A dielectric that reflects and refracts the environment (Snell's law), weighted
     /// by the Fresnel equation.
-    Glass = 11,
+    Glass = si::MODEL_GLASS,
 }
 
 /// Every model, in the order `--brdf list` shows them.
@@ -280,15 +282,16 @@ pub(crate) fn by_name<T: Copy>(
 /// Where the reflection model is evaluated. The discriminant is the `SHADING`
 /// specialization constant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+#[repr(u32)]
 pub enum Shading {
     /// Once per triangle, with the face normal, at its first (provoking) vertex; the
     /// triangle takes that one colour.
-    Flat = 0,
+    Flat = si::SHADING_FLAT,
     /// At every vertex with the vertex normal; the colours are interpolated.
-    Gouraud = 1,
+    Gouraud = si::SHADING_GOURAUD,
     /// At every fragment with the interpolated, renormalised normal.
     #[default]
-    Phong = 2,
+    Phong = si::SHADING_PHONG,
 }
 
 /// Every shading mode.
@@ -350,19 +353,20 @@ impl FromStr for ParamValue {
 /// How a texture's colour Ct joins the colour Cm the lighting gives: the lecture's
 /// Cf = F2(Cm, Ct), with OpenGL's texture environment modes. The discriminant is the
 /// `TEXTURE_BLEND_*` constant of the shaders.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+#[repr(u32)]
 pub enum TextureBlend {
     /// Cf = Cm ⊙ Ct, αf = αm·αt (GL_MODULATE).
     #[default]
-    Modulate = 0,
+    Modulate = si::TEXTURE_BLEND_MODULATE,
     /// Cf = Ct, αf = αt: the texture alone, unlit (GL_REPLACE).
-    Replace = 1,
+    Replace = si::TEXTURE_BLEND_REPLACE,
     /// Cf = Cm·(1 − αt) + Ct·αt, αf = αm: the texture painted on by its alpha (GL_DECAL).
-    Decal = 2,
+    Decal = si::TEXTURE_BLEND_DECAL,
     /// The texture colours the ambient and diffuse light but not the highlight:
     /// Cf = (ambient + diffuse) ⊙ Ct + specular, αf = αm·αt (GL_SEPARATE_SPECULAR_COLOR;
     /// an albedo map).
-    Albedo = 3,
+    Albedo = si::TEXTURE_BLEND_ALBEDO,
 }
 
 named!(TextureBlend, "texture blend", Modulate => "modulate", Replace => "replace", Decal => "decal", Albedo => "albedo");
@@ -402,6 +406,10 @@ pub struct Material {
     /// αm: 1 opaque, 0 invisible; the fragment is laid over what is behind it by its
     /// alpha (the over operator).
     pub opacity: f32,
+    /// Whether both sides of the surface may be seen, so its back faces are never
+    /// culled (glTF's `doubleSided`). Only a closed mesh's back faces are ever culled
+    /// (`render::variant::culls_back_faces`); this is for a closed mesh the eye goes into.
+    pub double_sided: bool,
     /// A colour texture (sRGB), joined with the lit colour by `blend`.
     pub diffuse_map: Option<TextureMap>,
     /// A texture (sRGB) that scales the specular reflectance ks.
@@ -442,6 +450,7 @@ impl Material {
             alpha_y: 0.08,
             ior: 1.5,
             opacity: 1.0,
+            double_sided: false,
             diffuse_map: None,
             specular_map: None,
             blend: TextureBlend::Modulate,

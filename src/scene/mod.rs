@@ -42,6 +42,7 @@ pub mod normals;
 pub mod obj;
 pub mod shapes;
 pub mod texture;
+mod topology;
 
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -93,22 +94,23 @@ pub const MAX_PIXELS: u64 = 1 << 28;
 /// What a picture shows: the full lighting, one of its terms, or what the lighting
 /// computation receives. The discriminant is the `COMPONENT` specialization constant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+#[repr(u32)]
 pub enum Component {
     /// Everything: ambient + diffuse + specular.
     #[default]
-    All = 0,
+    All = crate::shader_interface::COMPONENT_ALL,
     /// ka·La alone.
-    Ambient = 1,
+    Ambient = crate::shader_interface::COMPONENT_AMBIENT,
     /// The diffuse lobe alone (summed over lights).
-    Diffuse = 2,
+    Diffuse = crate::shader_interface::COMPONENT_DIFFUSE,
     /// The specular lobe alone (summed over lights; a mirror's reflection).
-    Specular = 3,
+    Specular = crate::shader_interface::COMPONENT_SPECULAR,
     /// The unit normal the model receives, as 0.5 + 0.5·n (world space).
-    Normal = 4,
+    Normal = crate::shader_interface::COMPONENT_NORMAL,
     /// View depth from the near (white) to the far plane (black).
-    Depth = 5,
+    Depth = crate::shader_interface::COMPONENT_DEPTH,
     /// The texture coordinates as (u, v, 0).
-    Uv = 6,
+    Uv = crate::shader_interface::COMPONENT_UV,
 }
 
 /// Every component, for `--component` and tests.

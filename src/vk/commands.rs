@@ -452,10 +452,10 @@ impl Recorder<'_> {
         };
     }
 
-    /// Binds descriptor set 0 of `layout` for graphics pipelines; it stays bound
-    /// across pipelines of compatible layouts.
-    pub fn bind_descriptor_set(&self, layout: &PipelineLayout, set: DescriptorSet) {
-        self.bind_set(vk::PipelineBindPoint::GRAPHICS, layout, set);
+    /// Binds `set` as descriptor set number `index` of `layout` for graphics
+    /// pipelines; it stays bound across pipelines of compatible layouts.
+    pub fn bind_descriptor_set(&self, layout: &PipelineLayout, index: u32, set: DescriptorSet) {
+        self.bind_set(vk::PipelineBindPoint::GRAPHICS, layout, index, set);
     }
 
     /// Binds a compute pipeline.
@@ -472,14 +472,26 @@ impl Recorder<'_> {
 
     /// Binds descriptor set 0 of `layout` for compute pipelines.
     pub fn bind_compute_descriptor_set(&self, layout: &PipelineLayout, set: DescriptorSet) {
-        self.bind_set(vk::PipelineBindPoint::COMPUTE, layout, set);
+        self.bind_set(vk::PipelineBindPoint::COMPUTE, layout, 0, set);
     }
 
-    fn bind_set(&self, point: vk::PipelineBindPoint, layout: &PipelineLayout, set: DescriptorSet) {
+    fn bind_set(
+        &self,
+        point: vk::PipelineBindPoint,
+        layout: &PipelineLayout,
+        index: u32,
+        set: DescriptorSet,
+    ) {
         // SAFETY: recording; layout and set are alive and compatible.
         unsafe {
-            self.device
-                .cmd_bind_descriptor_sets(self.cmd, point, layout.handle(), 0, &[set.0], &[])
+            self.device.cmd_bind_descriptor_sets(
+                self.cmd,
+                point,
+                layout.handle(),
+                index,
+                &[set.0],
+                &[],
+            )
         };
     }
 

@@ -47,17 +47,17 @@ impl QueryPool {
         Self::new(ctx, &info, count, 1)
     }
 
-    /// One query counting [`PIPELINE_STATISTICS`]; the device must have the
+    /// `count` queries counting [`PIPELINE_STATISTICS`]; the device must have the
     /// `pipelineStatisticsQuery` feature (enabled by the context where it exists).
-    pub fn pipeline_statistics(ctx: &Arc<Context>) -> Result<Self> {
+    pub fn pipeline_statistics(ctx: &Arc<Context>, count: u32) -> Result<Self> {
         if !ctx.adapter().features.pipeline_statistics_query {
             return Err(Error::Unsupported("pipelineStatisticsQuery".into()));
         }
         let info = vk::QueryPoolCreateInfo::default()
             .query_type(vk::QueryType::PIPELINE_STATISTICS)
-            .query_count(1)
+            .query_count(count)
             .pipeline_statistics(PIPELINE_STATISTICS);
-        Self::new(ctx, &info, 1, PIPELINE_STATISTICS_COUNT)
+        Self::new(ctx, &info, count, PIPELINE_STATISTICS_COUNT)
     }
 
     fn new(

@@ -1,0 +1,218 @@
+//! The variant key: everything a mesh pipeline fixes when it is built, so that the
+//! driver compiles only the code the variant runs. A SIMD driver such as llvmpipe runs
+//! both sides of every branch whose condition is not a compile-time constant: a light
+//! that casts no shadow still pays for the shadow-map taps, and a material without a
+//! texture for the sampling, unless the pipeline knows. Each field becomes a
+//! specialization constant of `shaders/include/variant.glsl` (ids in
+//! [`crate::shader_interface`]), or a piece of fixed-function state.
+
+use crate::scene::{
+    Background, Brdf, Component, Light, LightKind, MAX_LIGHTS, Material, Mesh, Shading,
+    TextureBlend,
+};
+use crate::shader_interface as si;
+
+/// What every mesh of one prepared scene shares: the lights, the environment, the
+/// component shown and the target's colour clamping.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct SceneVariant {
+    /// Lights summed (at most [`MAX_LIGHTS`]).
+    pub light_count: u32,
+    /// Light j's `LIGHT_*` in bits `2j..2j+2`.
+    pub light_kinds: u32,
+    /// Bit j: light j casts shadows.
+    pub shadow_mask: u32,
+    /// The environment mirrors and glass see, `BACKGROUND_COLOR`, `_SKY` or `_MAP`.
+    pub environment: u32,
+    /// What the picture shows.
+    pub component: Component,
+    /// Whether per-vertex colours are clamped to [0, 1] (an 8-bit target).
+    pub clamp_vertex_color: bool,
+}
+
+impl SceneVariant {
+    /// The variant of a scene lit by `lights` (those past [`MAX_LIGHTS`] are not
+    /// drawn), `shadowed[j]` saying whether light j has a shadow map.
+    pub fn new(
+        lights: &[Light],
+        shadowed: impl Fn(usize) -> bool,
+        background: &Background,
+        component: Component,
+        clamp_vertex_color: bool,
+    ) -> Self {
+        let lights = &lights[..lights.len().min(MAX_LIGHTS)];
+        let mut variant = SceneVariant {
+            light_count: lights.len() as u32,
+            light_kinds: 0,
+            shadow_mask: 0,
+            environment: environment_id(background),
+            component,
+            clamp_vertex_color,
+        };
+        for (j, light) in lights.iter().enumerate() {
+            variant.light_kinds |= light_kind_id(&light.kind) << (si::LIGHT_KIND_BITS * j as u32);
+            variant.shadow_mask |= u32::from(shadowed(j)) << j;
+        }
+        variant
+    }
+}
+
+/// What one draw's material and mesh fix.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct DrawVariant {
+    /// Whether the material lets what is behind show through (blending on, depth
+    /// writes off, drawn after the opaque objects and the background, back to front).
+    pub transparent: bool,
+    /// The reflection model (`MODEL`).
+    pub brdf: Brdf,
+    /// Where it is evaluated (`SHADING`).
+    pub shading: Shading,
+    /// Whether the material has a diffuse map.
+    pub diffuse_map: bool,
+    /// Whether the material has a specular map.
+    pub specular_map: bool,
+    /// How the diffuse map joins the lit colour (`Modulate` without one).
+    pub blend: TextureBlend,
+    /// Whether back faces are culled: see [`culls_back_faces`].
+    pub cull_back_faces: bool,
+}
+
+impl DrawVariant {
+    /// The variant a draw of `mesh` with `material` under a transform whose 3×3 part
+    /// has determinant `determinant` needs.
+    pub fn new(material: &Material, mesh: &Mesh, determinant: f32) -> Self {
+        let diffuse_map = material.diffuse_map.is_some();
+        DrawVariant {
+            transparent: material.is_transparent(),
+            brdf: material.brdf,
+            shading: material.shading,
+            diffuse_map,
+            specular_map: material.specular_map.is_some(),
+            blend: if diffuse_map {
+                material.blend
+            } else {
+                TextureBlend::Modulate
+            },
+            cull_back_faces: culls_back_faces(material, mesh, determinant),
+        }
+    }
+}
+
+/// Whether a draw may cull its back faces without changing the picture: the mesh is
+/// closed and its triangles face outwards (every back face is then hidden behind a
+/// front face of the same mesh, from any eye outside it), the material is opaque (a
+/// transparent one shows its far side through its near side) and not marked
+/// `double_sided`, and the transform keeps the triangles' winding (a mirroring one
+/// turns it round).
+pub fn culls_back_faces(material: &Material, mesh: &Mesh, determinant: f32) -> bool {
+    !material.double_sided
+        && !material.is_transparent()
+        && determinant > 0.0
+        && mesh.is_closed_outward()
+}
+
+/// A mesh pipeline's whole key, besides the target's format and samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct MeshVariant {
+    /// What the scene fixes.
+    pub scene: SceneVariant,
+    /// What the draw fixes.
+    pub draw: DrawVariant,
+}
+
+impl MeshVariant {
+    /// The specialization constants of `shaders/include/variant.glsl`.
+    pub fn specialization(&self) -> Vec<(u32, u32)> {
+        let (scene, draw) = (&self.scene, &self.draw);
+        vec![
+            (si::SPEC_MODEL, draw.brdf.id()),
+            (si::SPEC_SHADING, draw.shading.id()),
+            (si::SPEC_COMPONENT, scene.component.id()),
+            (si::SPEC_LIGHT_COUNT, scene.light_count),
+            (si::SPEC_LIGHT_KINDS, scene.light_kinds),
+            (si::SPEC_SHADOW_MASK, scene.shadow_mask),
+            (si::SPEC_DIFFUSE_MAP, u32::from(draw.diffuse_map)),
+            (si::SPEC_SPECULAR_MAP, u32::from(draw.specular_map)),
+            (si::SPEC_BLEND, draw.blend as u32),
+            (si::SPEC_BACKGROUND, scene.environment),
+            (
+                si::SPEC_CLAMP_VERTEX_COLOR,
+                u32::from(scene.clamp_vertex_color),
+            ),
+        ]
+    }
+}
+
+/// What the background pass draws: `BACKGROUND_SKY`, `_MAP` or `_BACKDROP`.
+pub fn background_pass_id(background: &Background, backdrop: bool) -> u32 {
+    if backdrop {
+        si::BACKGROUND_BACKDROP
+    } else {
+        environment_id(background)
+    }
+}
+
+/// The `BACKGROUND_*` of the environment.
+pub fn environment_id(background: &Background) -> u32 {
+    match background {
+        Background::Color(_) => si::BACKGROUND_COLOR,
+        Background::Sky(_) => si::BACKGROUND_SKY,
+        Background::Map(_) => si::BACKGROUND_MAP,
+    }
+}
+
+/// The `LIGHT_*` of a light.
+pub fn light_kind_id(kind: &LightKind) -> u32 {
+    match kind {
+        LightKind::Point { .. } => si::LIGHT_POINT,
+        LightKind::Directional { .. } => si::LIGHT_DIRECTIONAL,
+        LightKind::Spot { .. } => si::LIGHT_SPOT,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    #[test]
+    fn lights_pack_their_kinds_and_shadows() {
+        let point = Light::new(LightKind::Point {
+            position: Vec3::ONE,
+        });
+        let spot = Light::new(LightKind::Spot {
+            position: Vec3::ONE,
+            direction: -Vec3::Y,
+            cutoff_degrees: 30.0,
+            exponent: 1.0,
+        });
+        let sun = Light::new(LightKind::Directional {
+            direction: -Vec3::Y,
+        });
+        let v = SceneVariant::new(
+            &[point, spot, sun],
+            |j| j == 1,
+            &Background::Color(Vec3::ZERO),
+            Component::All,
+            true,
+        );
+        assert_eq!(v.light_count, 3);
+        assert_eq!(
+            v.light_kinds,
+            si::LIGHT_POINT | si::LIGHT_SPOT << 2 | si::LIGHT_DIRECTIONAL << 4
+        );
+        assert_eq!(v.shadow_mask, 0b010);
+        let many = vec![point; MAX_LIGHTS + 3];
+        assert_eq!(
+            SceneVariant::new(
+                &many,
+                |_| true,
+                &Background::Color(Vec3::ZERO),
+                Component::All,
+                false
+            )
+            .shadow_mask,
+            (1 << MAX_LIGHTS) - 1
+        );
+    }
+}

@@ -1,0 +1,134 @@
+//! The one definition of what the Rust side and the GLSL share: limits, descriptor
+//! bindings, enum ids and specialization-constant ids.
+//!
+//! This file is plain constants on purpose: `build.rs` includes it too (`#[path]`) and
+//! hands every entry of [`GLSL_DEFINES`] to shaderc as a macro definition, so the
+//! shaders read `MAX_LIGHTS`, `BINDING_FRAME`, `MODEL_PHONG` or `SPEC_LIGHT_KINDS`
+//! from here and nowhere else. The Rust enums take their discriminants from these
+//! constants, and a test (`tests/shader_interface.rs`) reads every field of every
+//! shader-visible struct back through a compute shader, so a field moved on one side
+//! only fails.
+
+// build.rs uses the table, not every constant; the enum ids are named after the Rust
+// variants they stand for.
+#![allow(dead_code, missing_docs)]
+
+/// How a constant is written in GLSL.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GlslType {
+    /// `8`: array sizes, bindings, constant ids (layout qualifiers take these).
+    Int,
+    /// `8u`: compared with `uint` specialization constants and fields.
+    Uint,
+}
+
+/// Defines each constant once, as a Rust `const` and as an entry of [`GLSL_DEFINES`].
+macro_rules! shader_constants {
+    ($($(#[$doc:meta])* $name:ident = $value:expr, $glsl:ident;)*) => {
+        $($(#[$doc])* pub const $name: u32 = $value;)*
+        /// Every constant the shaders see, as `#define NAME VALUE`.
+        pub const GLSL_DEFINES: &[(&str, u32, GlslType)] =
+            &[$((stringify!($name), $name, GlslType::$glsl)),*];
+    };
+}
+
+shader_constants! {
+    /// Lights a scene may have: the length of `FrameUniforms::lights`.
+    MAX_LIGHTS = 8, Int;
+
+    // Descriptor set 0, bound once per frame: the scene.
+    /// The per-frame uniform block (`FrameUniforms`).
+    BINDING_FRAME = 0, Int;
+    /// The objects' transforms (storage buffer).
+    BINDING_OBJECTS = 1, Int;
+    /// The materials' parameters (storage buffer).
+    BINDING_MATERIALS = 2, Int;
+    /// The equirectangular environment map.
+    BINDING_ENVIRONMENT_MAP = 3, Int;
+    /// The backdrop image.
+    BINDING_BACKDROP = 4, Int;
+    /// The shadow-map atlas.
+    BINDING_SHADOW_ATLAS = 5, Int;
+
+    // Descriptor set 1, bound per material: its texture maps (never an indexed array, which
+    // a SIMD driver such as llvmpipe samples by trying every element).
+    /// The set number of a material's textures.
+    SET_MATERIAL = 1, Int;
+    /// The diffuse (colour) map.
+    BINDING_DIFFUSE_MAP = 0, Int;
+    /// The specular map.
+    BINDING_SPECULAR_MAP = 1, Int;
+
+    // Reflection models: `Brdf` in src/scene/material.rs.
+    MODEL_LAMBERT = 0, Uint;
+    MODEL_PHONG = 1, Uint;
+    MODEL_BLINN_PHONG = 2, Uint;
+    MODEL_PHONG_NORMALIZED = 3, Uint;
+    MODEL_BLINN_PHONG_NORMALIZED = 4, Uint;
+    MODEL_OREN_NAYAR = 5, Uint;
+    MODEL_COOK_TORRANCE = 6, Uint;
+    MODEL_COOK_TORRANCE_BECKMANN = 7, Uint;
+    MODEL_ANISO_GGX = 8, Uint;
+    MODEL_WARD = 9, Uint;
+    MODEL_MIRROR = 10, Uint;
+    MODEL_GLASS = 11, Uint;
+
+    // Shading modes: `Shading`.
+    SHADING_FLAT = 0, Uint;
+    SHADING_GOURAUD = 1, Uint;
+    SHADING_PHONG = 2, Uint;
+
+    // What a picture shows: `Component`.
+    COMPONENT_ALL = 0, Uint;
+    COMPONENT_AMBIENT = 1, Uint;
+    COMPONENT_DIFFUSE = 2, Uint;
+    COMPONENT_SPECULAR = 3, Uint;
+    COMPONENT_NORMAL = 4, Uint;
+    COMPONENT_DEPTH = 5, Uint;
+    COMPONENT_UV = 6, Uint;
+
+    // How a diffuse map joins the lit colour: `TextureBlend`.
+    TEXTURE_BLEND_MODULATE = 0, Uint;
+    TEXTURE_BLEND_REPLACE = 1, Uint;
+    TEXTURE_BLEND_DECAL = 2, Uint;
+    TEXTURE_BLEND_ALBEDO = 3, Uint;
+
+    // Kinds of light: `LightKind`. Two bits each in `SPEC_LIGHT_KINDS`.
+    LIGHT_POINT = 0, Uint;
+    LIGHT_DIRECTIONAL = 1, Uint;
+    LIGHT_SPOT = 2, Uint;
+    /// Bits per light in `SPEC_LIGHT_KINDS`.
+    LIGHT_KIND_BITS = 2, Uint;
+
+    // What is behind the objects: `Background`, and a backdrop image over it.
+    BACKGROUND_COLOR = 0, Uint;
+    BACKGROUND_SKY = 1, Uint;
+    BACKGROUND_MAP = 2, Uint;
+    /// The sky pass shows the backdrop image (the environment stays what mirrors see).
+    BACKGROUND_BACKDROP = 3, Uint;
+
+    // Specialization-constant ids (`layout(constant_id = …)` in shaders/include/variant.glsl):
+    // everything a pipeline variant fixes, so the driver compiles away what it does not use.
+    /// The reflection model, `MODEL_*`.
+    SPEC_MODEL = 0, Int;
+    /// The shading mode, `SHADING_*`.
+    SPEC_SHADING = 1, Int;
+    /// The component shown, `COMPONENT_*`.
+    SPEC_COMPONENT = 2, Int;
+    /// How many lights are summed (0 to `MAX_LIGHTS`).
+    SPEC_LIGHT_COUNT = 3, Int;
+    /// Light j's kind in bits `2j..2j+2`.
+    SPEC_LIGHT_KINDS = 4, Int;
+    /// Bit j: light j casts shadows.
+    SPEC_SHADOW_MASK = 5, Int;
+    /// 1: the material has a diffuse map.
+    SPEC_DIFFUSE_MAP = 6, Int;
+    /// 1: the material has a specular map.
+    SPEC_SPECULAR_MAP = 7, Int;
+    /// The diffuse map's `TEXTURE_BLEND_*`.
+    SPEC_BLEND = 8, Int;
+    /// `BACKGROUND_*`: what the sky pass draws and what mirrors and glass reflect.
+    SPEC_BACKGROUND = 9, Int;
+    /// 1: per-vertex colours are clamped to [0, 1] (an 8-bit target, as OpenGL does).
+    SPEC_CLAMP_VERTEX_COLOR = 10, Int;
+}
