@@ -526,6 +526,11 @@ fn cull_mode(cull_back_faces: bool) -> vk::CullModeFlags {
 
 impl Drop for Renderer {
     fn drop(&mut self) {
+        log::info!(
+            "{} pipelines built ({} found in the driver's cache)",
+            self.pipelines_built,
+            self.pipelines_from_cache
+        );
         if self.cache_dirty
             && !self.ctx.is_lost()
             && let Err(e) = self.save_pipeline_cache()

@@ -109,7 +109,11 @@ impl DisjointSets {
 
 #[cfg(test)]
 mod tests {
-    use crate::scene::Shape;
+    use crate::scene::{Mesh, Shape};
+
+    fn shape(spec: &str) -> Mesh {
+        Shape::parse(spec).unwrap().unwrap().mesh()
+    }
 
     #[test]
     fn closed_shapes_are_closed_and_open_ones_are_not() {
@@ -119,18 +123,20 @@ mod tests {
             "icosphere",
             "cube",
             "torus",
+            "cylinder",
         ] {
-            let mesh = spec.parse::<Shape>().unwrap().mesh();
+            let mesh = shape(spec);
             assert!(mesh.is_closed_outward(), "{spec}");
             assert!(mesh.faceted().is_closed_outward(), "{spec} faceted");
         }
-        let plane = "plane".parse::<Shape>().unwrap().mesh();
+        let plane = shape("plane");
         assert!(!plane.is_closed_outward());
+        assert!(!shape("cylinder:caps=0").is_closed_outward());
     }
 
     #[test]
     fn a_hole_or_an_inside_out_part_opens_it() {
-        let mut sphere = "sphere".parse::<Shape>().unwrap().mesh();
+        let mut sphere = shape("sphere");
         let whole = sphere.clone();
         sphere.indices.truncate(sphere.indices.len() - 3);
         assert!(!sphere.is_closed_outward(), "a missing triangle");
