@@ -1,6 +1,6 @@
 //! `shadelab bench` and `shadelab render --frames` end to end, on small scenes: what
 //! they print and write, that the figures are consistent with each other and with the
-//! geometry, and how they refuse bad input.
+//! geometry, and how they refuse bad input; and the floor.
 
 mod common;
 
@@ -83,6 +83,22 @@ fn a_bench_run_measures_each_scene_and_writes_every_format() {
     let mean_fps = report.scenes.iter().map(|s| s.fps).sum::<f64>() / 4.0;
     assert_eq!(report.score, mean_fps.round() as u64);
 
+    // Every scene measured again with the floor pipeline, with the same limits.
+    assert!(report.settings.floor);
+    for scene in &report.scenes {
+        let floor = scene
+            .floor
+            .expect("the floor is measured unless --no-floor");
+        assert_eq!(floor.frames, 4, "{}", scene.id);
+        assert!(floor.fps > 0.0 && floor.frame_ms.median > 0.0, "{floor:?}");
+        let ratio = floor.frame_ratio;
+        assert!(ratio.is_finite() && ratio > 0.0, "{}: {floor:?}", scene.id);
+        let expected = scene.frame_ms.median / floor.frame_ms.median;
+        assert!((ratio - expected).abs() <= 1e-9 * expected, "{floor:?}");
+        let gpu_ratio = floor.gpu_main_ratio.expect("lavapipe has timestamps");
+        assert!(gpu_ratio.is_finite() && gpu_ratio > 0.0, "{floor:?}");
+    }
+
     let csv = std::fs::read_to_string(dir.join("out.csv")).unwrap();
     assert_eq!(
         csv.lines().count(),
@@ -95,8 +111,28 @@ fn a_bench_run_measures_each_scene_and_writes_every_format() {
             .unwrap()
             .contains(",fragment,layers=2,64,48,16,4,")
     );
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let ratio_column = header
+        .iter()
+        .position(|h| *h == "floor_frame_ratio")
+        .expect("a floor column");
+    for row in csv.lines().skip(1) {
+        // lavapipe's name holds a comma, so the CSV quotes it: one field.
+        let row = match row.strip_prefix('"').and_then(|r| r.split_once("\",")) {
+            Some((_, rest)) => format!("device,{rest}"),
+            None => row.to_owned(),
+        };
+        let fields: Vec<&str> = row.split(',').collect();
+        assert_eq!(fields.len(), header.len(), "{row}");
+        let ratio: f64 = fields[ratio_column].parse().unwrap();
+        assert!(ratio > 0.0, "{row}");
+    }
     let svg = std::fs::read_to_string(dir.join("out.svg")).unwrap();
     assert!(svg.contains("fragment:layers=2") && svg.starts_with("<svg"));
+    assert!(
+        svg.contains("(floor "),
+        "the floor's frame time beside each bar"
+    );
     // The PNG scene's files were written to a scratch folder and removed.
     assert_eq!(files_in(&dir), ["out.csv", "out.json", "out.svg"]);
 }
@@ -104,10 +140,15 @@ fn a_bench_run_measures_each_scene_and_writes_every_format() {
 #[test]
 fn any_mesh_can_be_benched() {
     let dir = scratch("bench-mesh");
-    let report = bench(&dir, &["-b", "shading:shading=flat", "--mesh", "cube"]);
+    let report = bench(
+        &dir,
+        &["-b", "shading:shading=flat", "--mesh", "cube", "--no-floor"],
+    );
     let scene = &report.scenes[0];
     assert_eq!(scene.triangles, 12);
     assert_eq!(report.settings.mesh, "cube");
+    // --no-floor: no floor measured, none reported.
+    assert!(!report.settings.floor && scene.floor.is_none());
     // Flat shading draws the faceted cube: three vertices of its own per triangle.
     assert_eq!(scene.counts.unwrap().vertex_invocations, 36);
 }

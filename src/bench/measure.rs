@@ -62,9 +62,25 @@ impl SceneRun {
 /// measure the same mix of views.
 const ORBIT_VIEWS: u64 = 12;
 
+/// How the meshes of a measured scene are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pipelines {
+    /// With their materials, lights, shadows and background: the scene itself.
+    Lit,
+    /// With the floor pipeline (`FrameOptions::floor`): transformed, the normal written,
+    /// the same raster state and nothing else. The same frames at the least cost the
+    /// driver allows.
+    Floor,
+}
+
 /// Draws `built` frame after frame (the camera stepping round the scene, where the
-/// scene orbits) and measures it.
-pub fn run_scene(renderer: &mut Renderer, built: &BuiltScene, limits: Limits) -> Result<SceneRun> {
+/// scene orbits) with `pipelines` and measures it.
+pub fn run_scene(
+    renderer: &mut Renderer,
+    built: &BuiltScene,
+    limits: Limits,
+    pipelines: Pipelines,
+) -> Result<SceneRun> {
     let scene = &built.scene;
     let camera = scene.resolved_camera();
     let mut frames = renderer.prepare(
@@ -74,7 +90,7 @@ pub fn run_scene(renderer: &mut Renderer, built: &BuiltScene, limits: Limits) ->
             frames_in_flight: limits.frames_in_flight,
             readback: built.output != Output::None,
             measure: true,
-            floor: false,
+            floor: pipelines == Pipelines::Floor,
         },
     )?;
     let view = |k: u64| {

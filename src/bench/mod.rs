@@ -4,7 +4,8 @@
 //! timestamp queries, shader invocation counts from pipeline statistics, host time per
 //! frame, sweeps over triangles and pixels with a fitted line, the time to the first
 //! frame with a cold and a warm pipeline cache, and a pixel check against the CPU
-//! reference.
+//! reference; and each scene again with the floor pipeline (every mesh transformed and
+//! its normal written, nothing else), for the distance to what the driver can do.
 //!
 //! [`run`] measures; [`report::Report`] holds the results and writes them as a table,
 //! JSON and CSV; [`plot::plot_svg`] draws them.
@@ -21,10 +22,10 @@ use std::time::Duration;
 use crate::error::{Error, Result};
 use crate::render::PassTimes;
 use crate::{Renderer, RendererOptions};
-use measure::{Limits, SceneRun};
+use measure::{Limits, Pipelines, SceneRun};
 use report::{
-    Counts, DeviceReport, GpuTimes, Report, SceneReport, Settings, StartupReport, SweepPoint,
-    SweepReport,
+    Counts, DeviceReport, FloorReport, GpuTimes, Report, SceneReport, Settings, StartupReport,
+    SweepPoint, SweepReport,
 };
 use scenes::{SceneInputs, SceneSpec};
 use stats::{LinearFit, Summary};
@@ -46,6 +47,8 @@ pub struct BenchOptions {
     pub validate: bool,
     /// Whether to measure the time to the first frame, cold and warm.
     pub startup: bool,
+    /// Whether to measure each scene's frames again with the floor pipeline.
+    pub floor: bool,
 }
 
 /// A variable stepped over a range.
@@ -167,8 +170,9 @@ pub fn run(
         options.scenes.clone()
     };
     let sweep_steps: u64 = options.sweeps.iter().map(|s| s.values().len() as u64).sum();
+    let steps_per_scene = 1 + u64::from(options.floor);
     progress(Progress::Total(
-        specs.len() as u64 + sweep_steps + u64::from(options.startup),
+        specs.len() as u64 * steps_per_scene + sweep_steps + u64::from(options.startup),
     ));
 
     let mut reports = Vec::with_capacity(specs.len());
@@ -176,14 +180,25 @@ pub fn run(
         let id = spec.to_string();
         progress(Progress::Step(&id));
         let built = scenes::build(spec, &options.inputs)?;
-        let run = measure::run_scene(renderer, &built, scene_limits(spec, options.limits)?)?;
+        let limits = scene_limits(spec, options.limits)?;
+        let run = measure::run_scene(renderer, &built, limits, Pipelines::Lit)?;
+        progress(Progress::Done);
+        let floor = if options.floor {
+            progress(Progress::Step(&format!("{id} (floor)")));
+            let floor = measure::run_scene(renderer, &built, limits, Pipelines::Floor)?;
+            progress(Progress::Done);
+            Some(floor)
+        } else {
+            None
+        };
         let validation = if options.validate {
             Some(validate::validate(renderer, &built.scene)?)
         } else {
             None
         };
-        reports.push(scene_report(spec, &built.scene, &run, validation));
-        progress(Progress::Done);
+        let mut report = scene_report(spec, &built.scene, &run, validation);
+        report.floor = floor.map(|floor| floor_report(&report, &floor));
+        reports.push(report);
     }
 
     let mut sweeps = Vec::new();
@@ -231,6 +246,7 @@ pub fn run(
             frames: options.limits.frames,
             warmup: options.limits.warmup,
             mesh: options.mesh_name.clone(),
+            floor: options.floor,
         },
         startup,
         offscreen_efficiency: offscreen_efficiency(&reports),
@@ -293,7 +309,7 @@ fn run_sweep(
         let spec: SceneSpec = spec.parse()?;
         scene_name = spec.name.clone();
         let built = scenes::build(&spec, &inputs)?;
-        let run = measure::run_scene(renderer, &built, options.limits)?;
+        let run = measure::run_scene(renderer, &built, options.limits, Pipelines::Lit)?;
         let x = match sweep.variable {
             SweepVariable::Triangles => run.triangles as f64,
             SweepVariable::Size => f64::from(built.scene.image.width * built.scene.image.height),
@@ -388,6 +404,37 @@ fn scene_report(
             fragment_invocations: c.fragment_invocations,
         }),
         validation,
+        floor: None,
+    }
+}
+
+/// The floor run of a scene, and `lit`'s distance to it.
+fn floor_report(lit: &SceneReport, floor: &SceneRun) -> FloorReport {
+    let frame_ms = Summary::of(
+        &floor
+            .samples
+            .iter()
+            .map(|s| ms(s.interval))
+            .collect::<Vec<_>>(),
+    )
+    .expect("a run has at least one frame");
+    let gpu_main: Vec<f64> = floor
+        .samples
+        .iter()
+        .filter_map(|s| s.gpu.map(|g| ms(g.main)))
+        .collect();
+    let gpu_main_ms = Summary::of(&gpu_main);
+    FloorReport {
+        frames: floor.samples.len(),
+        fps: floor.fps(),
+        frame_ratio: lit.frame_ms.median / frame_ms.median.max(f64::EPSILON),
+        // A main pass too short for the clock's resolution gives no ratio.
+        gpu_main_ratio: match (&lit.gpu_ms, &gpu_main_ms) {
+            (Some(lit), Some(floor)) if floor.median > 0.0 => Some(lit.main.median / floor.median),
+            _ => None,
+        },
+        frame_ms,
+        gpu_main_ms,
     }
 }
 

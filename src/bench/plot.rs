@@ -1,5 +1,6 @@
 //! `--plot FILE.svg`: the median frame time of every scene as bars (with the GPU's part
-//! of it), and each sweep's measured points with its fitted line.
+//! of it, and the floor's frame time beside it), and each sweep's measured points with
+//! its fitted line.
 
 use std::path::Path;
 
@@ -14,7 +15,9 @@ const SWEEP_HEIGHT: u32 = 380;
 
 /// Writes the plot of `report` as SVG to `path`.
 pub fn plot_svg(report: &Report, path: &Path) -> Result<()> {
-    let bars = 90 + ROW * report.scenes.len().max(1) as u32;
+    let has_floor = report.scenes.iter().any(|s| s.floor.is_some());
+    // A row more for the legend of the floor.
+    let bars = 90 + ROW * (report.scenes.len().max(1) as u32 + u32::from(has_floor));
     let height = bars + SWEEP_HEIGHT * report.sweeps.len() as u32;
     let fail = |e: String| Error::Encode {
         path: path.to_owned(),
@@ -40,13 +43,17 @@ type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
 type DrawResult = std::result::Result<(), Box<dyn std::error::Error>>;
 
 /// One bar per scene, top to bottom in the order run: the median time between frames,
-/// and inside it the median GPU time of the frame.
+/// inside it the median GPU time of the frame, and under it, thinner, the median time
+/// between the same frames drawn with the floor pipeline.
 fn frame_times(report: &Report, area: &Area<'_>) -> DrawResult {
     let n = report.scenes.len().max(1);
+    let has_floor = report.scenes.iter().any(|s| s.floor.is_some());
+    let rows = n as f64 + if has_floor { 1.0 } else { 0.0 };
     let longest = report
         .scenes
         .iter()
-        .map(|s| s.frame_ms.median)
+        .flat_map(|s| [Some(s.frame_ms.median), s.floor.map(|f| f.frame_ms.median)])
+        .flatten()
         .fold(0.0f64, f64::max)
         .max(1e-3);
     let title = format!(
@@ -59,7 +66,7 @@ fn frame_times(report: &Report, area: &Area<'_>) -> DrawResult {
         .x_label_area_size(30)
         .y_label_area_size(10)
         // The labels are written after each bar: leave room for them on the right.
-        .build_cartesian_2d(0.0..longest * 1.9, n as f64..0.0)?;
+        .build_cartesian_2d(0.0..longest * 1.9, rows..0.0)?;
     chart
         .configure_mesh()
         .disable_y_mesh()
@@ -69,10 +76,11 @@ fn frame_times(report: &Report, area: &Area<'_>) -> DrawResult {
         .draw()?;
     let frame = RGBColor(90, 120, 200);
     let gpu = RGBColor(230, 140, 50);
+    let floor = RGBColor(80, 170, 90);
     chart.draw_series(report.scenes.iter().enumerate().map(|(i, s)| {
         let y = i as f64;
         Rectangle::new(
-            [(0.0, y + 0.15), (s.frame_ms.median, y + 0.85)],
+            [(0.0, y + 0.1), (s.frame_ms.median, y + 0.65)],
             frame.filled(),
         )
     }))?;
@@ -80,15 +88,44 @@ fn frame_times(report: &Report, area: &Area<'_>) -> DrawResult {
         let y = i as f64;
         s.gpu_ms
             .as_ref()
-            .map(|g| Rectangle::new([(0.0, y + 0.4), (g.total.median, y + 0.6)], gpu.filled()))
+            .map(|g| Rectangle::new([(0.0, y + 0.3), (g.total.median, y + 0.45)], gpu.filled()))
+    }))?;
+    chart.draw_series(report.scenes.iter().enumerate().filter_map(|(i, s)| {
+        let y = i as f64;
+        s.floor.as_ref().map(|f| {
+            Rectangle::new(
+                [(0.0, y + 0.7), (f.frame_ms.median, y + 0.9)],
+                floor.filled(),
+            )
+        })
     }))?;
     chart.draw_series(report.scenes.iter().enumerate().map(|(i, s)| {
+        let floor = s.floor.as_ref().map_or(String::new(), |f| {
+            format!(
+                "  (floor {:.2} ms, ×{:.2})",
+                f.frame_ms.median, f.frame_ratio
+            )
+        });
         Text::new(
-            format!("{}  {:.2} ms", s.id, s.frame_ms.median),
-            (s.frame_ms.median + longest * 0.01, i as f64 + 0.2),
+            format!("{}  {:.2} ms{floor}", s.id, s.frame_ms.median),
+            (s.frame_ms.median + longest * 0.01, i as f64 + 0.15),
             ("sans-serif", 12),
         )
     }))?;
+    if has_floor {
+        let legend = [
+            ("between frames", frame),
+            ("GPU, whole frame", gpu),
+            ("floor: the same frames, transform and normal only", floor),
+        ];
+        chart.draw_series(legend.iter().enumerate().map(|(k, (label, color))| {
+            // In the row under the last bar, left to right.
+            let x = longest * 1.9 * (0.02 + 0.3 * k as f64);
+            EmptyElement::at((x, n as f64 + 0.5))
+                + Rectangle::new([(0, -5), (10, 5)], color.filled())
+                + Text::new(*label, (14, -6), ("sans-serif", 11))
+        }))?;
+    }
     Ok(())
 }
 
@@ -201,6 +238,9 @@ mod tests {
         let _ = std::fs::remove_file(&path);
         assert!(svg.starts_with("<svg"), "{}", &svg[..80.min(svg.len())]);
         assert!(svg.contains("fragment:layers=2"), "the scene's label");
+        assert!(svg.contains("(floor 6.25 ms, ×4.00)"), "the floor's label");
+        // The floor's bar, in its own colour.
+        assert!(svg.contains("#50AA5A"), "{svg}");
         assert!(svg.contains("cost against triangles"));
         assert!(svg.contains("R² 1.000"), "the fit's legend");
     }

@@ -63,6 +63,10 @@ pub struct Settings {
     pub warmup: u32,
     /// The mesh of the mesh scenes.
     pub mesh: String,
+    /// Whether each scene was measured again with the floor pipeline (false in
+    /// reports written before the floor was).
+    #[serde(default)]
+    pub floor: bool,
 }
 
 /// Time to the first frame.
@@ -111,6 +115,31 @@ pub struct SceneReport {
     pub counts: Option<Counts>,
     /// The pixel check, when `--validate` ran.
     pub validation: Option<Validation>,
+    /// The same frames drawn with the floor pipeline, unless `--no-floor` (and in
+    /// reports written before the floor was measured).
+    #[serde(default)]
+    pub floor: Option<FloorReport>,
+}
+
+/// A scene's frames drawn again, in the same run, with the floor pipeline: every mesh
+/// transformed and its normal written, with the same raster state, and no background,
+/// shadows or wireframe — the same camera views, limits, output and frames in flight.
+/// The ratios are the lit scene's distance to what the driver can do.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FloorReport {
+    /// Frames counted.
+    pub frames: usize,
+    /// Frames per second.
+    pub fps: f64,
+    /// Milliseconds between frames retiring, as the host saw them.
+    pub frame_ms: Summary,
+    /// GPU milliseconds of the main pass, where the device has timestamps.
+    pub gpu_main_ms: Option<Summary>,
+    /// The lit scene's median frame time over the floor's.
+    pub frame_ratio: f64,
+    /// The lit scene's median GPU main-pass time over the floor's, where both have
+    /// timestamps.
+    pub gpu_main_ratio: Option<f64>,
 }
 
 /// GPU milliseconds per frame.
@@ -186,13 +215,16 @@ impl Report {
         let id_width = id_width(&self.scenes);
         let _ = writeln!(
             out,
-            "{:<id_width$} {:>8} {:>9} {:>9} {:>9} {:>9} {:>7} {:>11} {:>11}  check",
+            "{:<id_width$} {:>8} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>10} {:>7} {:>11} {:>11}  check",
             "scene",
             "fps",
             "frame ms",
             "p95 ms",
             "GPU ms",
             "main ms",
+            "floor ms",
+            "×floor",
+            "GPU×floor",
             "host %",
             "VS invoc.",
             "FS invoc.",
@@ -210,19 +242,36 @@ impl Report {
                 Some(v) if v.passed => format!("ok ({} px, worst {})", v.pixels, v.worst),
                 Some(v) => format!("FAILED ({} px, worst {})", v.pixels, v.worst),
             };
+            let floor = r.floor.as_ref();
+            let floor_ms = floor.map_or("-".into(), |f| format!("{:.3}", f.frame_ms.median));
+            let floor_ratio = floor.map_or("-".into(), |f| format!("{:.2}", f.frame_ratio));
+            let floor_gpu_ratio = floor
+                .and_then(|f| f.gpu_main_ratio)
+                .map_or("-".into(), |ratio| format!("{ratio:.2}"));
             let _ = writeln!(
                 out,
-                "{:<id_width$} {:>8.1} {:>9.3} {:>9.3} {:>9} {:>9} {:>7.2} {:>11} {:>11}  {}",
+                "{:<id_width$} {:>8.1} {:>9.3} {:>9.3} {:>9} {:>9} {:>9} {:>7} {:>10} {:>7.2} {:>11} {:>11}  {}",
                 r.id,
                 r.fps,
                 r.frame_ms.median,
                 r.frame_ms.p95,
                 gpu(|g| g.total.median),
                 gpu(|g| g.main.median),
+                floor_ms,
+                floor_ratio,
+                floor_gpu_ratio,
                 100.0 * r.host_share,
                 count(|c| c.vertex_invocations),
                 count(|c| c.fragment_invocations),
                 check
+            );
+        }
+        if self.scenes.iter().any(|r| r.floor.is_some()) {
+            let _ = writeln!(
+                out,
+                "\nfloor: the same frames with every mesh only transformed and its normal written \
+                 (same raster state, no background, shadows or wireframe); ×floor is the \
+                 median frame time over the floor's, GPU×floor the same for the main pass"
             );
         }
         if let Some(st) = &self.startup {
@@ -280,7 +329,9 @@ impl Report {
              gpu_shadows_ms_median,gpu_main_ms_median,gpu_readback_ms_median,\
              host_ms_median,host_ms_p95,host_share,\
              input_primitives,vertex_invocations,clipping_invocations,clipping_primitives,\
-             fragment_invocations,validated_pixels,validation_worst,validation_passed\n",
+             fragment_invocations,validated_pixels,validation_worst,validation_passed,\
+             floor_fps,floor_frame_ms_median,floor_gpu_main_ms_median,\
+             floor_frame_ratio,floor_gpu_main_ratio\n",
         );
         let d = &self.device;
         for r in &self.scenes {
@@ -348,6 +399,17 @@ impl Report {
                 ]),
                 None => row.extend(std::iter::repeat_n(String::new(), 3)),
             }
+            let optional = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.4}"));
+            match &r.floor {
+                Some(f) => row.extend([
+                    format!("{:.3}", f.fps),
+                    format!("{:.4}", f.frame_ms.median),
+                    optional(f.gpu_main_ms.map(|g| g.median)),
+                    format!("{:.4}", f.frame_ratio),
+                    optional(f.gpu_main_ratio),
+                ]),
+                None => row.extend(std::iter::repeat_n(String::new(), 5)),
+            }
             out.push_str(&row.join(","));
             out.push('\n');
         }
@@ -377,8 +439,8 @@ pub fn compare(a: &Report, b: &Report) -> String {
     let id_width = id_width(&a.scenes);
     let _ = writeln!(
         out,
-        "{:<id_width$} {:>10} {:>10} {:>9} {:>12} {:>12}",
-        "scene", "fps a", "fps b", "b/a fps", "frame b/a", "GPU b/a"
+        "{:<id_width$} {:>10} {:>10} {:>9} {:>12} {:>12} {:>9} {:>9}",
+        "scene", "fps a", "fps b", "b/a fps", "frame b/a", "GPU b/a", "×floor a", "×floor b"
     );
     let mut shared = 0;
     for ra in &a.scenes {
@@ -392,15 +454,22 @@ pub fn compare(a: &Report, b: &Report) -> String {
             }
             _ => "-".into(),
         };
+        let floor_ratio = |r: &SceneReport| {
+            r.floor
+                .as_ref()
+                .map_or("-".into(), |f| format!("{:.2}", f.frame_ratio))
+        };
         let _ = writeln!(
             out,
-            "{:<id_width$} {:>10.1} {:>10.1} {:>9.3} {:>12.3} {:>12}",
+            "{:<id_width$} {:>10.1} {:>10.1} {:>9.3} {:>12.3} {:>12} {:>9} {:>9}",
             ra.id,
             ra.fps,
             rb.fps,
             rb.fps / ra.fps.max(f64::EPSILON),
             rb.frame_ms.median / ra.frame_ms.median.max(f64::EPSILON),
-            gpu
+            gpu,
+            floor_ratio(ra),
+            floor_ratio(rb)
         );
     }
     let only = |x: &Report, y: &Report| {
@@ -448,6 +517,7 @@ pub(crate) mod tests {
                 frames: None,
                 warmup: 3,
                 mesh: "bunny".into(),
+                floor: true,
             },
             startup: None,
             scenes: vec![SceneReport {
@@ -474,6 +544,14 @@ pub(crate) mod tests {
                     worst: 1,
                     passed: true,
                 }),
+                floor: Some(FloorReport {
+                    frames: 10,
+                    fps: 4.0 * fps,
+                    frame_ms: Summary::of(&[250.0 / fps]).unwrap(),
+                    gpu_main_ms: Some(Summary::of(&[125.0 / fps]).unwrap()),
+                    frame_ratio: 4.0,
+                    gpu_main_ratio: Some(8.0),
+                }),
             }],
             sweeps: Vec::new(),
             offscreen_efficiency: None,
@@ -498,6 +576,59 @@ pub(crate) mod tests {
             .split(',')
             .count();
         assert_eq!(header_fields, row_fields);
+    }
+
+    #[test]
+    fn the_floor_shows_in_the_table_and_the_csv() {
+        let report = sample_report(50.0);
+        let table = report.table();
+        assert!(table.contains("×floor") && table.contains("floor: the same frames"));
+        let row = table
+            .lines()
+            .find(|l| l.starts_with("fragment:layers=2"))
+            .unwrap();
+        // Floor frame time 5 ms, ×4.00 the frame, ×8.00 the main pass.
+        assert!(
+            row.contains(" 5.000 ") && row.contains(" 4.00 ") && row.contains(" 8.00 "),
+            "{row}"
+        );
+        let csv = report.to_csv();
+        let (header, row) = csv.split_once('\n').unwrap();
+        let column = |name: &str| {
+            let i = header.split(',').position(|h| h == name).unwrap();
+            row.trim_end()
+                .replace("\"llvmpipe, the \"\"CPU\"\"\"", "x")
+                .split(',')
+                .nth(i)
+                .unwrap()
+                .to_owned()
+        };
+        assert_eq!(column("floor_frame_ratio"), "4.0000");
+        assert_eq!(column("floor_gpu_main_ratio"), "8.0000");
+        assert_eq!(column("floor_fps"), "200.000");
+        // Without the floor, the columns stay, empty, and the table explains no floor.
+        let mut without = report.clone();
+        without.scenes[0].floor = None;
+        assert!(without.to_csv().trim_end().ends_with("true,,,,,"));
+        assert!(!without.table().contains("floor: the same frames"));
+    }
+
+    /// Reports written before the floor was recorded still load, for `--compare`: the checked-in lavapipe runs, and the sample without them.
+    #[test]
+    fn older_reports_still_load() {
+        let mut json: serde_json::Value =
+            serde_json::from_str(&sample_report(50.0).to_json()).unwrap();
+        json["settings"].as_object_mut().unwrap().remove("floor");
+        json["scenes"][0].as_object_mut().unwrap().remove("floor");
+        let old = Report::from_json(&json.to_string()).unwrap();
+        assert_eq!((old.scenes[0].floor, old.settings.floor), (None, false));
+        let suite = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/docs/benchmarks/lavapipe-suite.json"
+        ))
+        .unwrap();
+        let suite = Report::from_json(&suite).unwrap();
+        assert!(!suite.scenes.is_empty() && suite.scenes.iter().all(|s| s.floor.is_none()));
     }
 
     #[test]

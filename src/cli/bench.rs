@@ -73,6 +73,11 @@ pub struct BenchArgs {
     #[arg(long)]
     startup: bool,
 
+    /// Do not measure each scene again with the floor pipeline (transform and normal
+    /// only), which takes as long again. Example: --no-floor
+    #[arg(long)]
+    no_floor: bool,
+
     /// Write every figure as JSON (what --compare reads). Example: --json lavapipe.json
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
@@ -153,6 +158,7 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
         },
         sweeps: args.sweeps.clone(),
         validate: args.validate,
+        floor: !args.no_floor,
     };
 
     let bar = crate::progress_bar(0);
@@ -204,6 +210,10 @@ fn list_scenes() {
             say!("    {:<11} {:<11} {}", o.key, o.default, o.meaning);
         }
     }
+    say!(
+        "\nEvery scene is also measured with the floor pipeline (transform and normal only; \
+         --no-floor skips it)."
+    );
     say!("\nThe default suite (shadelab bench with no -b):");
     for spec in scenes::default_suite() {
         say!("    {spec}");
