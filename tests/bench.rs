@@ -1,10 +1,10 @@
 //! `shadelab bench` and `shadelab render --frames` end to end, on small scenes: what
 //! they print and write, that the figures are consistent with each other and with the
-//! geometry, and how they refuse bad input; and the floor.
+//! geometry, and how they refuse bad input; the floor, and scene files.
 
 mod common;
 
-use common::cli::{assert_refused, files_in, scratch, shadelab, stderr, stdout};
+use common::cli::{assert_refused, files_in, repo, scratch, shadelab, stderr, stdout};
 use shadelab::bench::report::Report;
 
 /// Runs `shadelab bench` with `args` at a small size and a few frames per scene; the
@@ -207,9 +207,13 @@ fn the_scenes_are_listed_and_bad_specs_refused() {
         "texture",
         "shadows",
         "offscreen",
+        "scene",
     ] {
-        assert!(text.contains(&format!("\n{name}")), "{name} in:\n{text}");
+        assert!(text.contains(&format!("\n{name} ")), "{name} in:\n{text}");
     }
+    // Scene files are not in the default suite.
+    let suite = &text[text.find("The default suite").unwrap()..];
+    assert!(!suite.contains("scene:"), "{suite}");
     assert!(text.contains("shading:shading=gouraud:brdf=cook-torrance"));
     // Malformed specs are usage errors, refused before anything runs (clap's exit
     // code 2, with the reason).
@@ -224,6 +228,11 @@ fn the_scenes_are_listed_and_bad_specs_refused() {
         ),
         (&["bench", "--sweep", "pixels=1..4"], &["triangles or size"]),
         (&["bench", "--frames", "0"], &["--frames"]),
+        (
+            &["bench", "--scene", "a.toml:colour=red"],
+            &["no option `colour`", "orbit"],
+        ),
+        (&["bench", "-b", "scene"], &["needs a file"]),
     ] {
         let output = shadelab(&dir, args);
         assert_eq!(output.status.code(), Some(2), "{args:?}");
@@ -243,6 +252,10 @@ fn the_scenes_are_listed_and_bad_specs_refused() {
         (
             &["bench", "--compare", "missing.json", "other.json"],
             &["missing.json"],
+        ),
+        (
+            &["bench", "--scene", "absent.toml", "-s", "8x8"],
+            &["absent.toml", "No such file"],
         ),
         (&["bench", "--duration", "0"], &["--duration"]),
         (
@@ -320,4 +333,76 @@ fn an_orbit_is_rendered_to_numbered_files_and_split_into_shards() {
         stderr(&output)
     );
     assert_eq!(files_in(&sharded), all);
+}
+
+#[test]
+fn a_scene_file_is_benched_at_its_own_size_unless_asked() {
+    let dir = scratch("bench-scene-file");
+    let spheres = repo().join("assets/scenes/spheres.toml");
+    let spheres = spheres.to_str().unwrap();
+    let spec = format!("{spheres}:orbit=false:frames=2");
+    // -s 64x48 is given (by `bench`): the file's 960x400 gives way, its 4x MSAA stays.
+    let report = bench(&dir, &["--scene", &spec, "-b", "fragment"]);
+    let ids: Vec<&str> = report.scenes.iter().map(|s| s.id.as_str()).collect();
+    let id = format!("scene:{spec}");
+    assert_eq!(ids, ["fragment", id.as_str()]);
+    let scene = &report.scenes[1];
+    assert_eq!(scene.name, "scene");
+    assert_eq!(scene.options["file"], spheres);
+    // The file's own frames win over --frames 4.
+    assert_eq!(scene.frames, 2);
+    assert_eq!((scene.width, scene.height, scene.msaa), (64, 48, Some(4)));
+    // Three spheres of 48 stacks and 96 slices.
+    assert_eq!(scene.triangles, 3 * 2 * 96 * 47);
+    assert_eq!(scene.floor.map(|f| f.frames), Some(2));
+
+    // Without -s and --msaa: the file's own size and samples.
+    std::fs::write(
+        dir.join("tiny.toml"),
+        "[image]\nwidth = 40\nheight = 30\nmsaa = 2\n[[mesh]]\nshape = \"cube\"\n",
+    )
+    .unwrap();
+    let args = [
+        "bench",
+        "--scene",
+        "tiny.toml",
+        "--frames",
+        "2",
+        "--warmup",
+        "1",
+        "--no-floor",
+        "--json",
+        "tiny.json",
+    ];
+    let output = shadelab(&dir, &args);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(
+        stdout(&output).contains("scene:tiny.toml: the file's 40x30 with 2x MSAA"),
+        "{}",
+        stdout(&output)
+    );
+    let text = std::fs::read_to_string(dir.join("tiny.json")).unwrap();
+    let tiny = &Report::from_json(&text).unwrap().scenes[0];
+    assert_eq!(tiny.id, "scene:tiny.toml");
+    assert_eq!((tiny.width, tiny.height, tiny.msaa), (40, 30, Some(2)));
+    assert_eq!(tiny.triangles, 12);
+
+    // A broken file fails the run before anything is measured: one message, exit 1.
+    std::fs::write(dir.join("syntax.toml"), "[image\nwidth = 100\n").unwrap();
+    let inputs = ["out.json", "tiny.json", "tiny.toml", "syntax.toml"];
+    assert_refused(
+        &dir,
+        &[
+            "bench",
+            "-b",
+            "fragment",
+            "--scene",
+            "syntax.toml",
+            "-s",
+            "8x8",
+        ],
+        &[],
+        &inputs,
+        &["syntax.toml", "line 1"],
+    );
 }

@@ -175,11 +175,26 @@ pub fn run(
         specs.len() as u64 * steps_per_scene + sweep_steps + u64::from(options.startup),
     ));
 
+    // Scene files are read before anything is measured, so that a missing or broken
+    // one fails the run at once rather than after the scenes before it.
+    let mut scene_files: Vec<Option<scenes::BuiltScene>> = specs
+        .iter()
+        .map(|spec| {
+            spec.file
+                .is_some()
+                .then(|| scenes::build(spec, &options.inputs))
+                .transpose()
+        })
+        .collect::<Result<_>>()?;
+
     let mut reports = Vec::with_capacity(specs.len());
-    for spec in &specs {
+    for (spec, prebuilt) in specs.iter().zip(&mut scene_files) {
         let id = spec.to_string();
         progress(Progress::Step(&id));
-        let built = scenes::build(spec, &options.inputs)?;
+        let built = match prebuilt.take() {
+            Some(built) => built,
+            None => scenes::build(spec, &options.inputs)?,
+        };
         let limits = scene_limits(spec, options.limits)?;
         let run = measure::run_scene(renderer, &built, limits, Pipelines::Lit)?;
         progress(Progress::Done);
@@ -383,12 +398,18 @@ fn scene_report(
         }),
         _ => None,
     };
+    let mut options: std::collections::BTreeMap<String, String> =
+        spec.options.iter().cloned().collect();
+    if let Some(file) = &spec.file {
+        options.insert("file".into(), file.display().to_string());
+    }
     SceneReport {
         id: spec.to_string(),
         name: spec.name.clone(),
-        options: spec.options.iter().cloned().collect(),
+        options,
         width: scene.image.width,
         height: scene.image.height,
+        msaa: Some(scene.image.msaa),
         triangles: run.triangles,
         frames: run.samples.len(),
         fps: run.fps(),

@@ -97,6 +97,11 @@ pub struct SceneReport {
     pub width: u32,
     /// Image size.
     pub height: u32,
+    /// Samples per pixel the scene asked for (a scene file's own, unless --msaa was
+    /// given); none in reports written before it was recorded, where it is the
+    /// settings' `msaa`.
+    #[serde(default)]
+    pub msaa: Option<u32>,
     /// Triangles per frame.
     pub triangles: u64,
     /// Frames counted.
@@ -274,6 +279,18 @@ impl Report {
                  median frame time over the floor's, GPU×floor the same for the main pass"
             );
         }
+        for r in &self.scenes {
+            let msaa = r.msaa.unwrap_or(s.msaa);
+            if r.name == super::scenes::SCENE_FILE
+                && (msaa, (r.width, r.height)) != (s.msaa, s.size)
+            {
+                let _ = writeln!(
+                    out,
+                    "{}: the file's {}x{} with {msaa}x MSAA",
+                    r.id, r.width, r.height
+                );
+            }
+        }
         if let Some(st) = &self.startup {
             let _ = writeln!(
                 out,
@@ -330,7 +347,7 @@ impl Report {
              host_ms_median,host_ms_p95,host_share,\
              input_primitives,vertex_invocations,clipping_invocations,clipping_primitives,\
              fragment_invocations,validated_pixels,validation_worst,validation_passed,\
-             floor_fps,floor_frame_ms_median,floor_gpu_main_ms_median,\
+             msaa,floor_fps,floor_frame_ms_median,floor_gpu_main_ms_median,\
              floor_frame_ratio,floor_gpu_main_ratio\n",
         );
         let d = &self.device;
@@ -399,6 +416,7 @@ impl Report {
                 ]),
                 None => row.extend(std::iter::repeat_n(String::new(), 3)),
             }
+            row.push(r.msaa.unwrap_or(self.settings.msaa).to_string());
             let optional = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.4}"));
             match &r.floor {
                 Some(f) => row.extend([
@@ -526,6 +544,7 @@ pub(crate) mod tests {
                 options: BTreeMap::from([("layers".into(), "2".into())]),
                 width: 64,
                 height: 48,
+                msaa: Some(1),
                 triangles: 16,
                 frames: 10,
                 fps,
@@ -606,22 +625,29 @@ pub(crate) mod tests {
         assert_eq!(column("floor_frame_ratio"), "4.0000");
         assert_eq!(column("floor_gpu_main_ratio"), "8.0000");
         assert_eq!(column("floor_fps"), "200.000");
+        assert_eq!(column("msaa"), "1");
         // Without the floor, the columns stay, empty, and the table explains no floor.
         let mut without = report.clone();
         without.scenes[0].floor = None;
-        assert!(without.to_csv().trim_end().ends_with("true,,,,,"));
+        assert!(without.to_csv().trim_end().ends_with("1,,,,,"));
         assert!(!without.table().contains("floor: the same frames"));
     }
 
-    /// Reports written before the floor was recorded still load, for `--compare`: the checked-in lavapipe runs, and the sample without them.
+    /// Reports written before the floor and the per-scene MSAA were recorded still
+    /// load, for `--compare`: the checked-in lavapipe runs, and the sample without them.
     #[test]
     fn older_reports_still_load() {
         let mut json: serde_json::Value =
             serde_json::from_str(&sample_report(50.0).to_json()).unwrap();
         json["settings"].as_object_mut().unwrap().remove("floor");
-        json["scenes"][0].as_object_mut().unwrap().remove("floor");
+        for field in ["floor", "msaa"] {
+            json["scenes"][0].as_object_mut().unwrap().remove(field);
+        }
         let old = Report::from_json(&json.to_string()).unwrap();
-        assert_eq!((old.scenes[0].floor, old.settings.floor), (None, false));
+        assert_eq!(
+            (old.scenes[0].floor, old.scenes[0].msaa, old.settings.floor),
+            (None, None, false)
+        );
         let suite = std::fs::read_to_string(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/docs/benchmarks/lavapipe-suite.json"

@@ -1,7 +1,9 @@
 //! The benchmark's scenes, named and configured as vkmark's are:
-//! `NAME[:KEY=VALUE]...`, e.g. `shading:shading=gouraud:brdf=cook-torrance`.
+//! `NAME[:KEY=VALUE]...`, e.g. `shading:shading=gouraud:brdf=cook-torrance`; and a
+//! user's scene file, `scene:FILE.toml[:KEY=VALUE]...` (`--scene FILE.toml`).
 
 use std::fmt;
+use std::path::PathBuf;
 use std::str::FromStr;
 use std::sync::Arc;
 use std::time::Duration;
@@ -22,38 +24,69 @@ pub struct SceneSpec {
     pub name: String,
     /// `KEY=VALUE` options in the order given.
     pub options: Vec<(String, String)>,
+    /// The scene file of the `scene` scene (none for the others).
+    pub file: Option<PathBuf>,
 }
+
+/// The name of the scene that measures a user's scene file.
+pub const SCENE_FILE: &str = "scene";
 
 impl FromStr for SceneSpec {
     type Err = Error;
 
+    /// `NAME[:KEY=VALUE]...`, or `scene:FILE.toml[:KEY=VALUE]...`.
     fn from_str(text: &str) -> Result<Self> {
+        if let Some(file) = text
+            .strip_prefix(SCENE_FILE)
+            .and_then(|t| t.strip_prefix(':'))
+        {
+            return SceneSpec::scene_file(file);
+        }
         let (name, parts) = crate::scene::split_spec(text)?;
         let name = name.to_owned();
         let kind = kind(&name)?;
+        if kind.name == SCENE_FILE {
+            return Err(Error::InvalidSetting(format!(
+                "`{text}`: the scene `{SCENE_FILE}` needs a file: scene:FILE.toml, or --scene FILE.toml"
+            )));
+        }
         let mut options = Vec::new();
         for (key, value) in parts {
-            if !kind.options.iter().any(|o| o.key == key) && !COMMON.iter().any(|o| o.key == key) {
-                return Err(Error::InvalidSetting(format!(
-                    "scene `{name}` has no option `{key}`; it takes {}",
-                    kind.options
-                        .iter()
-                        .chain(COMMON)
-                        .map(|o| o.key)
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )));
-            }
+            check_option(kind, key)?;
             options.push((key.to_owned(), value.to_owned()));
         }
-        Ok(SceneSpec { name, options })
+        Ok(SceneSpec {
+            name,
+            options,
+            file: None,
+        })
     }
 }
 
+/// Refuses an option the scene `kind` does not take, naming those it does.
+fn check_option(kind: &SceneKind, key: &str) -> Result<()> {
+    if kind.options.iter().chain(COMMON).any(|o| o.key == key) {
+        return Ok(());
+    }
+    Err(Error::InvalidSetting(format!(
+        "scene `{}` has no option `{key}`; it takes {}",
+        kind.name,
+        kind.options
+            .iter()
+            .chain(COMMON)
+            .map(|o| o.key)
+            .collect::<Vec<_>>()
+            .join(", ")
+    )))
+}
+
 impl fmt::Display for SceneSpec {
-    /// The spec as it parses back: `name:key=value:...`.
+    /// The spec as it parses back: `name:key=value:...`, or `scene:FILE:key=value:...`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(&self.name)?;
+        if let Some(file) = &self.file {
+            write!(f, ":{}", file.display())?;
+        }
         for (key, value) in &self.options {
             write!(f, ":{key}={value}")?;
         }
@@ -62,6 +95,37 @@ impl fmt::Display for SceneSpec {
 }
 
 impl SceneSpec {
+    /// `FILE.toml[:KEY=VALUE]...`, what `--scene` takes: a scene file and the options
+    /// of the `scene` scene. The options are the trailing `:KEY=VALUE` parts; the file
+    /// is everything before them, so a path may itself hold a colon.
+    pub fn scene_file(text: &str) -> Result<Self> {
+        let kind = kind(SCENE_FILE)?;
+        let mut file = text;
+        let mut options = Vec::new();
+        while let Some((head, part)) = file.rsplit_once(':') {
+            // A path's last part holds no `=`, or a `/` after it: `dir:x/a=b.toml`.
+            let Some((key, value)) = part.split_once('=').filter(|_| !part.contains('/')) else {
+                break;
+            };
+            let key = key.trim();
+            check_option(kind, key)?;
+            options.push((key.to_owned(), value.trim().to_owned()));
+            file = head;
+        }
+        options.reverse();
+        let file = file.trim();
+        if file.is_empty() {
+            return Err(Error::InvalidSetting(format!(
+                "`{text}` names no scene file; write FILE.toml[:orbit=false][:frames=N]"
+            )));
+        }
+        Ok(SceneSpec {
+            name: SCENE_FILE.to_owned(),
+            options,
+            file: Some(PathBuf::from(file)),
+        })
+    }
+
     fn option(&self, key: &str) -> Option<&str> {
         // The last occurrence wins, as on a command line.
         self.options
@@ -220,7 +284,20 @@ pub const SCENES: &[SceneKind] = &[
             "none (render only), readback (copy to the host), or png (and encode to files on worker threads)",
         )],
     },
+    SceneKind {
+        name: SCENE_FILE,
+        summary: "a scene file, `--scene FILE.toml[:orbit=false]` (or -b scene:FILE.toml), at its own size and MSAA unless -s or --msaa is given; not in the default suite",
+        options: &[opt(
+            "orbit",
+            "true",
+            "whether the camera steps round the scene (false: the file's view, still)",
+        )],
+    },
 ];
+
+/// Scenes that run only when named: a user's file. The default suite leaves them out
+/// so that its score stays comparable from run to run.
+pub const NOT_IN_SUITE: &[&str] = &[SCENE_FILE];
 
 fn kind(name: &str) -> Result<&'static SceneKind> {
     SCENES.iter().find(|k| k.name == name).ok_or_else(|| {
@@ -297,6 +374,25 @@ pub struct SceneInputs {
     pub size: (u32, u32),
     /// Samples per pixel.
     pub msaa: u32,
+    /// Whether `size` was asked for (`-s`) rather than the default: a scene file keeps
+    /// its own size unless it was.
+    pub size_given: bool,
+    /// Whether `msaa` was asked for (`--msaa`) rather than the default: a scene file
+    /// keeps its own samples per pixel unless it was.
+    pub msaa_given: bool,
+}
+
+impl SceneInputs {
+    /// Inputs of `base` at `size` and `msaa`, neither of them asked for.
+    pub fn new(base: Scene, size: (u32, u32), msaa: u32) -> SceneInputs {
+        SceneInputs {
+            base,
+            size,
+            msaa,
+            size_given: false,
+            msaa_given: false,
+        }
+    }
 }
 
 /// Builds the scene `spec` describes.
@@ -358,6 +454,22 @@ pub fn build(spec: &SceneSpec, inputs: &SceneInputs) -> Result<BuiltScene> {
             let mut scene = shadowed(&inputs.base, lights);
             scene.image.shadow_map_size = map;
             scene
+        }
+        SCENE_FILE => {
+            let file = spec.file.as_ref().ok_or_else(|| {
+                Error::InvalidSetting(format!("{spec}: the scene `{SCENE_FILE}` needs a file"))
+            })?;
+            let mut scene = Scene::load(file)?;
+            if inputs.size_given {
+                (scene.image.width, scene.image.height) = inputs.size;
+            }
+            let msaa = if inputs.msaa_given {
+                inputs.msaa
+            } else {
+                scene.image.msaa
+            };
+            let orbit = spec.parsed("orbit", true)?;
+            return finish(scene, msaa, Output::None, orbit);
         }
         "offscreen" => {
             output = match spec.option("output").unwrap_or("readback") {
@@ -667,17 +779,76 @@ mod tests {
         let shading = suite.iter().filter(|s| s.name == "shading").count();
         assert_eq!(shading, ALL_BRDFS.len() * ALL_SHADINGS.len());
         for kind in SCENES {
-            assert!(suite.iter().any(|s| s.name == kind.name), "{}", kind.name);
+            let in_suite = suite.iter().any(|s| s.name == kind.name);
+            assert_eq!(
+                in_suite,
+                !NOT_IN_SUITE.contains(&kind.name),
+                "{}",
+                kind.name
+            );
         }
     }
 
     #[test]
+    fn scene_files_parse_with_trailing_options() {
+        let spec: SceneSpec = "scene:dir:with:colons/a.toml:orbit=false:frames=2"
+            .parse()
+            .unwrap();
+        assert_eq!(spec.name, SCENE_FILE);
+        assert_eq!(
+            spec.file.as_deref(),
+            Some(std::path::Path::new("dir:with:colons/a.toml"))
+        );
+        assert_eq!(
+            spec.options,
+            [
+                ("orbit".into(), "false".into()),
+                ("frames".into(), "2".into())
+            ]
+        );
+        // The id prints back to the same spec.
+        assert_eq!(spec.to_string().parse::<SceneSpec>().unwrap(), spec);
+        assert_eq!(
+            SceneSpec::scene_file("a.toml").unwrap().to_string(),
+            "scene:a.toml"
+        );
+        let e = SceneSpec::scene_file("a.toml:colour=red")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("colour") && e.contains("orbit"), "{e}");
+        assert!(SceneSpec::scene_file(":frames=2").is_err());
+        assert!("scene".parse::<SceneSpec>().is_err());
+    }
+
+    #[test]
+    fn a_scene_file_keeps_its_size_and_msaa_unless_asked() {
+        let file = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/spheres.toml");
+        let spec = SceneSpec::scene_file(&format!("{file}:orbit=false")).unwrap();
+        let mut inputs = SceneInputs::new(Scene::default_scene().unwrap(), (64, 48), 1);
+        let own = build(&spec, &inputs).unwrap();
+        let image = &own.scene.image;
+        assert_eq!((image.width, image.height, image.msaa), (960, 400, 4));
+        assert!(!own.orbit);
+        inputs.size_given = true;
+        inputs.msaa_given = true;
+        let asked = build(&spec, &inputs).unwrap();
+        let image = &asked.scene.image;
+        assert_eq!((image.width, image.height, image.msaa), (64, 48, 1));
+        assert!(
+            build(&SceneSpec::scene_file(file).unwrap(), &inputs)
+                .unwrap()
+                .orbit
+        );
+        let bad = SceneSpec::scene_file(&format!("{file}:orbit=sometimes")).unwrap();
+        assert!(build(&bad, &inputs).is_err());
+        let missing = SceneSpec::scene_file("no/such/scene.toml").unwrap();
+        let e = build(&missing, &inputs).unwrap_err().to_string();
+        assert!(e.contains("no/such/scene.toml"), "{e}");
+    }
+
+    #[test]
     fn every_scene_builds_with_its_options() {
-        let inputs = SceneInputs {
-            base: Scene::default_scene().unwrap(),
-            size: (64, 48),
-            msaa: 1,
-        };
+        let inputs = SceneInputs::new(Scene::default_scene().unwrap(), (64, 48), 1);
         for spec in default_suite() {
             let built = build(&spec, &inputs).unwrap_or_else(|e| panic!("{spec}: {e}"));
             assert!(built.scene.camera.is_some(), "{spec}");

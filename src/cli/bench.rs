@@ -14,22 +14,30 @@ use shadelab::{Renderer, RendererOptions, Scene};
 ///   shadelab bench                                     the default suite
 ///   shadelab bench -b shading:shading=gouraud -b shading:shading=phong:brdf=cook-torrance -s 1920x1080
 ///   shadelab bench --sweep triangles=1k..1M --sweep size=256..2048 --plot cost.svg
+///   shadelab bench --scene assets/scenes/spheres.toml --scene my.toml:orbit=false
 ///   shadelab bench --compare lavapipe.json nvidia.json
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 pub struct BenchArgs {
-    /// A scene to run, NAME[:KEY=VALUE]... (repeatable); without any, the default suite.
-    /// `--list-scenes` names them. Example: -b shading:shading=gouraud:brdf=phong
+    /// A scene to run, NAME[:KEY=VALUE]... (repeatable); without any (and no --scene), the
+    /// default suite. `--list-scenes` names them. Example: -b shading:shading=gouraud:brdf=phong
     #[arg(short = 'b', long = "benchmark", value_name = "SCENE")]
     benchmarks: Vec<SceneSpec>,
+
+    /// A scene file to measure (repeatable; after the -b scenes), its camera stepping
+    /// round the scene unless `:orbit=false`; `:frames=N` and `:duration=S` work too.
+    /// It keeps its own image size and MSAA unless -s or --msaa is given. Example:
+    /// --scene assets/scenes/spheres.toml:orbit=false
+    #[arg(long = "scene", value_name = "FILE.toml[:KEY=VALUE]", value_parser = SceneSpec::scene_file)]
+    scene_files: Vec<SceneSpec>,
 
     /// List the scenes and their options, and the default suite. Example: --list-scenes
     #[arg(short = 'L', long)]
     list_scenes: bool,
 
-    /// Image size. Example: -s 1920x1080
-    #[arg(short, long, value_name = "WIDTHxHEIGHT", default_value = "800x600", value_parser = crate::parse_size)]
-    size: (u32, u32),
+    /// Image size [default: 800x600; a --scene file: its own]. Example: -s 1920x1080
+    #[arg(short, long, value_name = "WIDTHxHEIGHT", value_parser = crate::parse_size)]
+    size: Option<(u32, u32)>,
 
     /// Seconds each scene is measured (a scene's own `:duration=` wins). Example: --duration 5
     #[arg(long, value_name = "SECONDS", default_value_t = 2.0)]
@@ -48,9 +56,9 @@ pub struct BenchArgs {
     #[arg(long, value_name = "N", default_value_t = 3)]
     frames_in_flight: usize,
 
-    /// Samples per pixel. Example: --msaa 4
-    #[arg(long, value_name = "N", default_value = "1", value_parser = clap::builder::PossibleValuesParser::new(["1", "2", "4", "8"]))]
-    msaa: String,
+    /// Samples per pixel [default: 1; a --scene file: its own]. Example: --msaa 4
+    #[arg(long, value_name = "N", value_parser = clap::builder::PossibleValuesParser::new(["1", "2", "4", "8"]))]
+    msaa: Option<String>,
 
     /// The mesh of the mesh scenes (shading, shadows, offscreen) instead of the bunny: an
     /// OBJ file or a shape. Example: --mesh assets/models/crate.obj
@@ -140,13 +148,21 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
     renderer_options.timeout = timeout;
     let mut renderer = Renderer::new(&renderer_options)?;
     crate::warn_if_software(renderer.adapter());
+    let scenes: Vec<SceneSpec> = args
+        .benchmarks
+        .iter()
+        .chain(&args.scene_files)
+        .cloned()
+        .collect();
     let options = BenchOptions {
-        startup: args.startup || args.benchmarks.is_empty(),
-        scenes: args.benchmarks.clone(),
+        startup: args.startup || scenes.is_empty(),
+        scenes,
         inputs: SceneInputs {
             base,
-            size: args.size,
-            msaa: args.msaa.parse()?,
+            size: args.size.unwrap_or((800, 600)),
+            msaa: args.msaa.as_deref().unwrap_or("1").parse()?,
+            size_given: args.size.is_some(),
+            msaa_given: args.msaa.is_some(),
         },
         mesh_name,
         limits: Limits {
@@ -214,7 +230,7 @@ fn list_scenes() {
         "\nEvery scene is also measured with the floor pipeline (transform and normal only; \
          --no-floor skips it)."
     );
-    say!("\nThe default suite (shadelab bench with no -b):");
+    say!("\nThe default suite (shadelab bench with no -b and no --scene):");
     for spec in scenes::default_suite() {
         say!("    {spec}");
     }
