@@ -1,11 +1,16 @@
 //! `shadelab bench` and `shadelab render --frames` end to end, on small scenes: what
 //! they print and write, that the figures are consistent with each other and with the
-//! geometry, and how they refuse bad input; the floor, and scene files.
+//! geometry, and how they refuse bad input; the floor, scene files, and the peer's
+//! workload `sphere-blinn`.
 
 mod common;
 
 use common::cli::{assert_refused, files_in, repo, scratch, shadelab, stderr, stdout};
+use glam::Vec3;
 use shadelab::bench::report::Report;
+use shadelab::bench::scenes::{self, SceneInputs};
+use shadelab::scene::{Background, LightKind};
+use shadelab::{PixelFormat, Scene};
 
 /// Runs `shadelab bench` with `args` at a small size and a few frames per scene; the
 /// report it wrote as JSON.
@@ -208,12 +213,16 @@ fn the_scenes_are_listed_and_bad_specs_refused() {
         "shadows",
         "offscreen",
         "scene",
+        "sphere-blinn",
     ] {
         assert!(text.contains(&format!("\n{name} ")), "{name} in:\n{text}");
     }
-    // Scene files are not in the default suite.
+    // The peer's workload and scene files are not in the default suite.
     let suite = &text[text.find("The default suite").unwrap()..];
-    assert!(!suite.contains("scene:"), "{suite}");
+    assert!(
+        !suite.contains("sphere-blinn") && !suite.contains("scene:"),
+        "{suite}"
+    );
     assert!(text.contains("shading:shading=gouraud:brdf=cook-torrance"));
     // Malformed specs are usage errors, refused before anything runs (clap's exit
     // code 2, with the reason).
@@ -256,6 +265,10 @@ fn the_scenes_are_listed_and_bad_specs_refused() {
         (
             &["bench", "--scene", "absent.toml", "-s", "8x8"],
             &["absent.toml", "No such file"],
+        ),
+        (
+            &["bench", "-b", "sphere-blinn:output=png", "-s", "8x8"],
+            &["output `png` is none or readback"],
         ),
         (&["bench", "--duration", "0"], &["--duration"]),
         (
@@ -404,5 +417,80 @@ fn a_scene_file_is_benched_at_its_own_size_unless_asked() {
         &[],
         &inputs,
         &["syntax.toml", "line 1"],
+    );
+}
+
+#[test]
+fn sphere_blinn_is_the_peers_workload() {
+    let dir = scratch("bench-sphere-blinn");
+    let report = bench(&dir, &["-b", "sphere-blinn:shading=phong"]);
+    let scene = &report.scenes[0];
+    assert_eq!(scene.id, "sphere-blinn:shading=phong");
+    // The peer's 224 x 224 sphere: 2·224·223 triangles, all of them read by the GPU.
+    assert_eq!(scene.triangles, 99_904);
+    assert_eq!(scene.counts.unwrap().input_primitives, 99_904);
+    assert_eq!((scene.width, scene.height, scene.msaa), (64, 48, Some(1)));
+    assert!(scene.floor.is_some_and(|f| f.frame_ratio > 0.0));
+}
+
+/// The peer's README: "At the image centre the phong sphere is (188,120,99) in 8-bit
+/// sRGB, as the equation gives for p = N = V = (0,0,1)". An odd size puts a pixel's
+/// centre on the image's centre.
+#[test]
+fn sphere_blinn_has_the_peers_colour_at_the_centre() {
+    let (width, height) = (63, 47);
+    let inputs = SceneInputs::new(Scene::default_scene().unwrap(), (width, height), 1);
+    let spec = "sphere-blinn:shading=phong".parse().unwrap();
+    let built = scenes::build(&spec, &inputs).unwrap();
+    let mut gpu = common::gpu();
+    let image = gpu.render(&built.scene, PixelFormat::Srgb8);
+    let centre = image.srgb8(width / 2, height / 2);
+    let expected = [188, 120, 99];
+    assert!(
+        (0..3).all(|c| centre[c].abs_diff(expected[c]) <= 1),
+        "centre {centre:?}, the peer's {expected:?}; {}",
+        common::save_failure("sphere-blinn-centre", &image, None)
+    );
+    // Black around the sphere, as the peer clears.
+    assert_eq!(image.srgb8(0, 0)[..3], [0, 0, 0]);
+
+    // The scene file says the same, and its `sphere` shape draws the same centre.
+    let mut file = Scene::load(repo().join("assets/scenes/sphere-blinn.toml")).unwrap();
+    let scene = &built.scene;
+    assert_eq!(file.camera, scene.camera);
+    assert_eq!(file.lights, scene.lights);
+    assert!(
+        matches!(file.lights.as_deref(), Some([light]) if matches!(light.kind, LightKind::Point { .. }))
+    );
+    assert_eq!(file.ambient_light, scene.ambient_light);
+    assert_eq!(file.image.background, Background::Color(Vec3::ZERO));
+    assert_eq!(file.image.msaa, 1);
+    let (m, n) = (&file.materials[0], &scene.materials[0]);
+    assert_eq!(
+        (
+            m.brdf,
+            m.shading,
+            m.ambient,
+            m.diffuse,
+            m.specular,
+            m.shininess
+        ),
+        (
+            n.brdf,
+            n.shading,
+            n.ambient,
+            n.diffuse,
+            n.specular,
+            n.shininess
+        )
+    );
+    assert_eq!(file.objects[0].mesh.triangle_count(), 99_904);
+    assert_eq!(file.objects[0].mesh.vertices.len(), 225 * 225);
+    (file.image.width, file.image.height) = (width, height);
+    let from_file = gpu.render(&file, PixelFormat::Srgb8);
+    let centre = from_file.srgb8(width / 2, height / 2);
+    assert!(
+        (0..3).all(|c| centre[c].abs_diff(expected[c]) <= 1),
+        "the scene file's centre {centre:?}"
     );
 }

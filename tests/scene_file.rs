@@ -309,3 +309,23 @@ fn the_default_scene_file_renders_from_the_repository_as_it_does_embedded() {
     );
     assert_eq!(from_file.materials, embedded.materials);
 }
+
+/// Every scene in assets/scenes/ loads, with its meshes and images.
+#[test]
+fn every_asset_scene_loads() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
+    let mut loaded = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            assert!(
+                scene.check().is_ok() && !scene.objects.is_empty(),
+                "{}",
+                path.display()
+            );
+            loaded += 1;
+        }
+    }
+    assert!(loaded >= 5, "{loaded} scenes in {}", dir.display());
+}

@@ -293,11 +293,29 @@ pub const SCENES: &[SceneKind] = &[
             "whether the camera steps round the scene (false: the file's view, still)",
         )],
     },
+    SceneKind {
+        name: "sphere-blinn",
+        summary: "the wgpu-offscreen peer's exact workload: a 224x224 UV sphere, one point light, classic Blinn-Phong, black background, no MSAA, still camera; not in the default suite",
+        options: &[
+            opt(
+                "shading",
+                "phong",
+                "phong (per fragment) or gouraud (per vertex)",
+            ),
+            opt(
+                "output",
+                "none",
+                "none (render only) or readback (copy each frame to the host)",
+            ),
+            opt("stacks", "224", "bands of latitude, 2 to 4096"),
+            opt("slices", "224", "segments of longitude, 3 to 4096"),
+        ],
+    },
 ];
 
-/// Scenes that run only when named: a user's file. The default suite leaves them out
-/// so that its score stays comparable from run to run.
-pub const NOT_IN_SUITE: &[&str] = &[SCENE_FILE];
+/// Scenes that run only when named: a user's file, and a peer's workload. The default
+/// suite leaves them out so that its score stays comparable from run to run.
+pub const NOT_IN_SUITE: &[&str] = &[SCENE_FILE, "sphere-blinn"];
 
 fn kind(name: &str) -> Result<&'static SceneKind> {
     SCENES.iter().find(|k| k.name == name).ok_or_else(|| {
@@ -378,7 +396,7 @@ pub struct SceneInputs {
     /// its own size unless it was.
     pub size_given: bool,
     /// Whether `msaa` was asked for (`--msaa`) rather than the default: a scene file
-    /// keeps its own samples per pixel unless it was.
+    /// keeps its own samples per pixel, and `sphere-blinn` the peer's one, unless it was.
     pub msaa_given: bool,
 }
 
@@ -470,6 +488,36 @@ pub fn build(spec: &SceneSpec, inputs: &SceneInputs) -> Result<BuiltScene> {
             };
             let orbit = spec.parsed("orbit", true)?;
             return finish(scene, msaa, Output::None, orbit);
+        }
+        "sphere-blinn" => {
+            let output = match spec.option("output").unwrap_or("none") {
+                "none" => Output::None,
+                "readback" => Output::Readback,
+                other => {
+                    return Err(Error::InvalidSetting(format!(
+                        "{spec}: output `{other}` is none or readback"
+                    )));
+                }
+            };
+            let shading = shading(Shading::Phong)?;
+            if shading == Shading::Flat {
+                return Err(Error::InvalidSetting(format!(
+                    "{spec}: the peer shades phong or gouraud"
+                )));
+            }
+            let (stacks, slices) = (spec.parsed("stacks", 224)?, spec.parsed("slices", 224)?);
+            if !(2..=4096).contains(&stacks) || !(3..=4096).contains(&slices) {
+                return Err(Error::InvalidSetting(format!(
+                    "{spec}: stacks must be 2 to 4096 and slices 3 to 4096"
+                )));
+            }
+            let mut scene = sphere_blinn(stacks, slices, shading);
+            scene.image.width = inputs.size.0;
+            scene.image.height = inputs.size.1;
+            // The peer draws without MSAA; --msaa, when given, is obeyed (and the
+            // workload is then no longer the peer's).
+            let msaa = if inputs.msaa_given { inputs.msaa } else { 1 };
+            return finish(scene, msaa, output, false);
         }
         "offscreen" => {
             output = match spec.option("output").unwrap_or("readback") {
@@ -590,6 +638,104 @@ fn sphere_of(triangles: u64, brdf: Brdf, shading: Shading) -> Scene {
         ambient_light: Vec3::splat(0.05),
         ..Scene::default()
     }
+}
+
+/// The workload of the wgpu-offscreen peer (its README, "Workload (exact)"): the UV
+/// sphere of [`peer_uv_sphere`] at the origin seen from (0, 0, 3) with a 45° vertical
+/// field of view, near 0.1 and far 100; one white point light at (2, 2, 3) with no
+/// attenuation; classic Blinn-Phong with kd = (0.8, 0.3, 0.2), ks = 0.5, p = 64 and
+/// ambient La = 0.05 reflected with ka = kd (the peer computes La·kd); black behind.
+pub fn sphere_blinn(stacks: u32, slices: u32, shading: Shading) -> Scene {
+    let kd = Vec3::new(0.8, 0.3, 0.2);
+    let material = Material {
+        shading,
+        ambient: kd,
+        diffuse: kd,
+        specular: Vec3::splat(0.5),
+        shininess: 64.0,
+        ..Material::new("peer", Brdf::BlinnPhong)
+    };
+    let mut scene = Scene {
+        camera: Some(Camera {
+            position: Vec3::new(0.0, 0.0, 3.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y_degrees: 45.0,
+            near: 0.1,
+            far: 100.0,
+        }),
+        materials: vec![material],
+        objects: vec![object(
+            "sphere",
+            peer_uv_sphere(stacks, slices),
+            Mat4::IDENTITY,
+            0,
+        )],
+        lights: Some(vec![Light::new(LightKind::Point {
+            position: Vec3::new(2.0, 2.0, 3.0),
+        })]),
+        ambient_light: Vec3::splat(0.05),
+        ..Scene::default()
+    };
+    scene.image.background = Background::Color(Vec3::ZERO);
+    scene.image.msaa = 1;
+    scene
+}
+
+/// The peer's UV sphere, vertex for vertex and triangle for triangle (its
+/// `uv_sphere`): vertex (i, j) for i in 0..=stacks, j in 0..=slices at θ = π·i/stacks,
+/// φ = 2π·j/slices, position = normal = (sin θ cos φ, cos θ, −sin θ sin φ), computed in
+/// f64 and rounded to f32 as the peer does, the seam column kept twice; quad (i, j)
+/// with a = (i, j), b = (i+1, j), c = (i+1, j+1), d = (i, j+1) gives (a, b, d) unless
+/// i = 0 and (b, c, d) unless i = stacks − 1: 2·slices·(stacks − 1) triangles,
+/// counter-clockwise seen from outside. It is not `Shape::Sphere`, whose longitude
+/// starts a quarter turn round and whose quads are split along the other diagonal.
+/// Texture coordinates are (j/slices, i/stacks) and tangents point along increasing φ:
+/// the peer has neither, and neither changes what Blinn-Phong computes (shadelab's
+/// vertex carries them all the same). The peer asks for stacks ≥ 2 and slices ≥ 3.
+pub fn peer_uv_sphere(stacks: u32, slices: u32) -> crate::scene::Mesh {
+    use std::f64::consts::PI;
+    let mut vertices = Vec::with_capacity(((stacks + 1) * (slices + 1)) as usize);
+    for i in 0..=stacks {
+        let theta = PI * f64::from(i) / f64::from(stacks);
+        for j in 0..=slices {
+            let phi = 2.0 * PI * f64::from(j) / f64::from(slices);
+            let p = [
+                (theta.sin() * phi.cos()) as f32,
+                theta.cos() as f32,
+                (-theta.sin() * phi.sin()) as f32,
+            ];
+            vertices.push(crate::scene::Vertex {
+                position: p,
+                normal: p,
+                uv: [
+                    (f64::from(j) / f64::from(slices)) as f32,
+                    (f64::from(i) / f64::from(stacks)) as f32,
+                ],
+                // ∂p/∂φ normalised; v grows southwards, against n × t: handedness −1.
+                tangent: [-phi.sin() as f32, 0.0, -phi.cos() as f32, -1.0],
+            });
+        }
+    }
+    let row = slices + 1;
+    let mut indices = Vec::with_capacity((6 * slices * stacks.saturating_sub(1)) as usize);
+    for i in 0..stacks {
+        for j in 0..slices {
+            let (a, b, c, d) = (
+                i * row + j,
+                (i + 1) * row + j,
+                (i + 1) * row + j + 1,
+                i * row + j + 1,
+            );
+            if i != 0 {
+                indices.extend_from_slice(&[a, b, d]);
+            }
+            if i != stacks - 1 {
+                indices.extend_from_slice(&[b, c, d]);
+            }
+        }
+    }
+    crate::scene::Mesh { vertices, indices }
 }
 
 /// `layers` squares facing the camera, each filling the whole view, farthest first so
@@ -844,6 +990,93 @@ mod tests {
         let missing = SceneSpec::scene_file("no/such/scene.toml").unwrap();
         let e = build(&missing, &inputs).unwrap_err().to_string();
         assert!(e.contains("no/such/scene.toml"), "{e}");
+    }
+
+    /// The peer's own test (`sphere_counts_and_winding`), and its first triangles.
+    #[test]
+    fn the_peer_sphere_is_the_peers() {
+        let mesh = peer_uv_sphere(224, 224);
+        assert_eq!(mesh.vertices.len(), 225 * 225);
+        assert_eq!(mesh.triangle_count(), 2 * 224 * 223);
+        assert_eq!(mesh.triangle_count(), 99_904);
+        // Quad (0, 0) gives (b, c, d) only; quad (1, 0) gives (a, b, d) then (b, c, d).
+        assert_eq!(mesh.indices[..3], [225, 226, 1]);
+        let second_row = 3 * 224;
+        assert_eq!(
+            mesh.indices[second_row..second_row + 6],
+            [225, 450, 226, 450, 451, 226]
+        );
+        // Vertex (1, 1) at θ = π/224, φ = 2π/224.
+        let (theta, phi) = (std::f64::consts::PI / 224.0, std::f64::consts::TAU / 224.0);
+        let v = mesh.vertices[226];
+        let expected = [
+            (theta.sin() * phi.cos()) as f32,
+            theta.cos() as f32,
+            (-theta.sin() * phi.sin()) as f32,
+        ];
+        assert_eq!((v.position, v.normal), (expected, expected));
+        for t in mesh.indices.chunks_exact(3) {
+            let p = |i: u32| Vec3::from(mesh.vertices[i as usize].position);
+            let (a, b, c) = (p(t[0]), p(t[1]), p(t[2]));
+            let outward = (b - a).cross(c - a).dot(a + b + c);
+            assert!(outward > 0.0, "clockwise triangle {t:?}");
+        }
+        mesh.validate().unwrap();
+        // Shape::Sphere has the same counts, not the same triangles.
+        let shape = Shape::Sphere {
+            stacks: 224,
+            slices: 224,
+        }
+        .mesh();
+        assert_eq!(shape.triangle_count(), mesh.triangle_count());
+        assert_ne!(shape.indices, mesh.indices);
+        // What assets/scenes/sphere-blinn.toml says of it: the same positions, the
+        // peer's vertex (i, j) the shape's (i, j + 56 mod 224), to f32 rounding.
+        for i in 0..=224 {
+            for j in 0..=224 {
+                let peer = Vec3::from(mesh.vertices[i * 225 + j].position);
+                let shape = Vec3::from(shape.vertices[i * 225 + (j + 56) % 224].position);
+                assert!((peer - shape).length() < 1e-6, "({i}, {j}): {peer} {shape}");
+            }
+        }
+    }
+
+    #[test]
+    fn sphere_blinn_is_the_peers_scene() {
+        let inputs = SceneInputs::new(Scene::default_scene().unwrap(), (64, 48), 4);
+        let built = build(&"sphere-blinn".parse().unwrap(), &inputs).unwrap();
+        assert_eq!((built.output, built.orbit), (Output::None, false));
+        let scene = &built.scene;
+        // No MSAA: the --msaa default is not asked for.
+        assert_eq!(
+            (scene.image.width, scene.image.height, scene.image.msaa),
+            (64, 48, 1)
+        );
+        let m = &scene.materials[0];
+        assert_eq!((m.brdf, m.shading), (Brdf::BlinnPhong, Shading::Phong));
+        assert_eq!(
+            (m.ambient, m.diffuse),
+            (Vec3::new(0.8, 0.3, 0.2), m.ambient)
+        );
+        assert_eq!((m.specular, m.shininess), (Vec3::splat(0.5), 64.0));
+        let gouraud = build(
+            &"sphere-blinn:shading=gouraud:output=readback:stacks=8:slices=16"
+                .parse()
+                .unwrap(),
+            &inputs,
+        )
+        .unwrap();
+        assert_eq!(gouraud.scene.materials[0].shading, Shading::Gouraud);
+        assert_eq!(gouraud.output, Output::Readback);
+        assert_eq!(gouraud.scene.objects[0].mesh.triangle_count(), 2 * 16 * 7);
+        for bad in [
+            "sphere-blinn:shading=flat",
+            "sphere-blinn:output=png",
+            "sphere-blinn:stacks=1",
+            "sphere-blinn:slices=5000",
+        ] {
+            assert!(build(&bad.parse().unwrap(), &inputs).is_err(), "{bad}");
+        }
     }
 
     #[test]

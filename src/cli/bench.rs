@@ -15,6 +15,7 @@ use shadelab::{Renderer, RendererOptions, Scene};
 ///   shadelab bench -b shading:shading=gouraud -b shading:shading=phong:brdf=cook-torrance -s 1920x1080
 ///   shadelab bench --sweep triangles=1k..1M --sweep size=256..2048 --plot cost.svg
 ///   shadelab bench --scene assets/scenes/spheres.toml --scene my.toml:orbit=false
+///   shadelab bench -b sphere-blinn:shading=phong -s 1920x1080 --frames-in-flight 2
 ///   shadelab bench --compare lavapipe.json nvidia.json
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
@@ -221,7 +222,7 @@ fn write(path: &PathBuf, text: &str) -> Result<()> {
 fn list_scenes() {
     say!("Scenes (-b NAME[:KEY=VALUE]...), with their options and defaults:");
     for kind in scenes::SCENES {
-        say!("\n{:<10} {}", kind.name, kind.summary);
+        say!("\n{:<12} {}", kind.name, kind.summary);
         for o in kind.options.iter().chain(scenes::COMMON) {
             say!("    {:<11} {:<11} {}", o.key, o.default, o.meaning);
         }
