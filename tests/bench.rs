@@ -1,11 +1,16 @@
 //! `shadelab bench` and `shadelab render --frames` end to end, on small scenes: what
 //! they print and write, that the figures are consistent with each other and with the
-//! geometry, and how they refuse bad input.
+//! geometry, and how they refuse bad input; the floor, scene files, and the peer's
+//! workload `sphere-blinn`.
 
 mod common;
 
-use common::cli::{assert_refused, files_in, scratch, shadelab, stderr, stdout};
+use common::cli::{assert_refused, files_in, repo, scratch, shadelab, stderr, stdout};
+use glam::Vec3;
 use shadelab::bench::report::Report;
+use shadelab::bench::scenes::{self, SceneInputs};
+use shadelab::scene::{Background, LightKind};
+use shadelab::{PixelFormat, Scene};
 
 /// Runs `shadelab bench` with `args` at a small size and a few frames per scene; the
 /// report it wrote as JSON.
@@ -83,6 +88,22 @@ fn a_bench_run_measures_each_scene_and_writes_every_format() {
     let mean_fps = report.scenes.iter().map(|s| s.fps).sum::<f64>() / 4.0;
     assert_eq!(report.score, mean_fps.round() as u64);
 
+    // Every scene measured again with the floor pipeline, with the same limits.
+    assert!(report.settings.floor);
+    for scene in &report.scenes {
+        let floor = scene
+            .floor
+            .expect("the floor is measured unless --no-floor");
+        assert_eq!(floor.frames, 4, "{}", scene.id);
+        assert!(floor.fps > 0.0 && floor.frame_ms.median > 0.0, "{floor:?}");
+        let ratio = floor.frame_ratio;
+        assert!(ratio.is_finite() && ratio > 0.0, "{}: {floor:?}", scene.id);
+        let expected = scene.frame_ms.median / floor.frame_ms.median;
+        assert!((ratio - expected).abs() <= 1e-9 * expected, "{floor:?}");
+        let gpu_ratio = floor.gpu_main_ratio.expect("lavapipe has timestamps");
+        assert!(gpu_ratio.is_finite() && gpu_ratio > 0.0, "{floor:?}");
+    }
+
     let csv = std::fs::read_to_string(dir.join("out.csv")).unwrap();
     assert_eq!(
         csv.lines().count(),
@@ -95,8 +116,28 @@ fn a_bench_run_measures_each_scene_and_writes_every_format() {
             .unwrap()
             .contains(",fragment,layers=2,64,48,16,4,")
     );
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let ratio_column = header
+        .iter()
+        .position(|h| *h == "floor_frame_ratio")
+        .expect("a floor column");
+    for row in csv.lines().skip(1) {
+        // lavapipe's name holds a comma, so the CSV quotes it: one field.
+        let row = match row.strip_prefix('"').and_then(|r| r.split_once("\",")) {
+            Some((_, rest)) => format!("device,{rest}"),
+            None => row.to_owned(),
+        };
+        let fields: Vec<&str> = row.split(',').collect();
+        assert_eq!(fields.len(), header.len(), "{row}");
+        let ratio: f64 = fields[ratio_column].parse().unwrap();
+        assert!(ratio > 0.0, "{row}");
+    }
     let svg = std::fs::read_to_string(dir.join("out.svg")).unwrap();
     assert!(svg.contains("fragment:layers=2") && svg.starts_with("<svg"));
+    assert!(
+        svg.contains("(floor "),
+        "the floor's frame time beside each bar"
+    );
     // The PNG scene's files were written to a scratch folder and removed.
     assert_eq!(files_in(&dir), ["out.csv", "out.json", "out.svg"]);
 }
@@ -104,10 +145,15 @@ fn a_bench_run_measures_each_scene_and_writes_every_format() {
 #[test]
 fn any_mesh_can_be_benched() {
     let dir = scratch("bench-mesh");
-    let report = bench(&dir, &["-b", "shading:shading=flat", "--mesh", "cube"]);
+    let report = bench(
+        &dir,
+        &["-b", "shading:shading=flat", "--mesh", "cube", "--no-floor"],
+    );
     let scene = &report.scenes[0];
     assert_eq!(scene.triangles, 12);
     assert_eq!(report.settings.mesh, "cube");
+    // --no-floor: no floor measured, none reported.
+    assert!(!report.settings.floor && scene.floor.is_none());
     // Flat shading draws the faceted cube: three vertices of its own per triangle.
     assert_eq!(scene.counts.unwrap().vertex_invocations, 36);
 }
@@ -166,9 +212,17 @@ fn the_scenes_are_listed_and_bad_specs_refused() {
         "texture",
         "shadows",
         "offscreen",
+        "scene",
+        "sphere-blinn",
     ] {
-        assert!(text.contains(&format!("\n{name}")), "{name} in:\n{text}");
+        assert!(text.contains(&format!("\n{name} ")), "{name} in:\n{text}");
     }
+    // The peer's workload and scene files are not in the default suite.
+    let suite = &text[text.find("The default suite").unwrap()..];
+    assert!(
+        !suite.contains("sphere-blinn") && !suite.contains("scene:"),
+        "{suite}"
+    );
     assert!(text.contains("shading:shading=gouraud:brdf=cook-torrance"));
     // Malformed specs are usage errors, refused before anything runs (clap's exit
     // code 2, with the reason).
@@ -183,6 +237,11 @@ fn the_scenes_are_listed_and_bad_specs_refused() {
         ),
         (&["bench", "--sweep", "pixels=1..4"], &["triangles or size"]),
         (&["bench", "--frames", "0"], &["--frames"]),
+        (
+            &["bench", "--scene", "a.toml:colour=red"],
+            &["no option `colour`", "orbit"],
+        ),
+        (&["bench", "-b", "scene"], &["needs a file"]),
     ] {
         let output = shadelab(&dir, args);
         assert_eq!(output.status.code(), Some(2), "{args:?}");
@@ -202,6 +261,14 @@ fn the_scenes_are_listed_and_bad_specs_refused() {
         (
             &["bench", "--compare", "missing.json", "other.json"],
             &["missing.json"],
+        ),
+        (
+            &["bench", "--scene", "absent.toml", "-s", "8x8"],
+            &["absent.toml", "No such file"],
+        ),
+        (
+            &["bench", "-b", "sphere-blinn:output=png", "-s", "8x8"],
+            &["output `png` is none or readback"],
         ),
         (&["bench", "--duration", "0"], &["--duration"]),
         (
@@ -279,4 +346,151 @@ fn an_orbit_is_rendered_to_numbered_files_and_split_into_shards() {
         stderr(&output)
     );
     assert_eq!(files_in(&sharded), all);
+}
+
+#[test]
+fn a_scene_file_is_benched_at_its_own_size_unless_asked() {
+    let dir = scratch("bench-scene-file");
+    let spheres = repo().join("assets/scenes/spheres.toml");
+    let spheres = spheres.to_str().unwrap();
+    let spec = format!("{spheres}:orbit=false:frames=2");
+    // -s 64x48 is given (by `bench`): the file's 960x400 gives way, its 4x MSAA stays.
+    let report = bench(&dir, &["--scene", &spec, "-b", "fragment"]);
+    let ids: Vec<&str> = report.scenes.iter().map(|s| s.id.as_str()).collect();
+    let id = format!("scene:{spec}");
+    assert_eq!(ids, ["fragment", id.as_str()]);
+    let scene = &report.scenes[1];
+    assert_eq!(scene.name, "scene");
+    assert_eq!(scene.options["file"], spheres);
+    // The file's own frames win over --frames 4.
+    assert_eq!(scene.frames, 2);
+    assert_eq!((scene.width, scene.height, scene.msaa), (64, 48, Some(4)));
+    // Three spheres of 48 stacks and 96 slices.
+    assert_eq!(scene.triangles, 3 * 2 * 96 * 47);
+    assert_eq!(scene.floor.map(|f| f.frames), Some(2));
+
+    // Without -s and --msaa: the file's own size and samples.
+    std::fs::write(
+        dir.join("tiny.toml"),
+        "[image]\nwidth = 40\nheight = 30\nmsaa = 2\n[[mesh]]\nshape = \"cube\"\n",
+    )
+    .unwrap();
+    let args = [
+        "bench",
+        "--scene",
+        "tiny.toml",
+        "--frames",
+        "2",
+        "--warmup",
+        "1",
+        "--no-floor",
+        "--json",
+        "tiny.json",
+    ];
+    let output = shadelab(&dir, &args);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(
+        stdout(&output).contains("scene:tiny.toml: the file's 40x30 with 2x MSAA"),
+        "{}",
+        stdout(&output)
+    );
+    let text = std::fs::read_to_string(dir.join("tiny.json")).unwrap();
+    let tiny = &Report::from_json(&text).unwrap().scenes[0];
+    assert_eq!(tiny.id, "scene:tiny.toml");
+    assert_eq!((tiny.width, tiny.height, tiny.msaa), (40, 30, Some(2)));
+    assert_eq!(tiny.triangles, 12);
+
+    // A broken file fails the run before anything is measured: one message, exit 1.
+    std::fs::write(dir.join("syntax.toml"), "[image\nwidth = 100\n").unwrap();
+    let inputs = ["out.json", "tiny.json", "tiny.toml", "syntax.toml"];
+    assert_refused(
+        &dir,
+        &[
+            "bench",
+            "-b",
+            "fragment",
+            "--scene",
+            "syntax.toml",
+            "-s",
+            "8x8",
+        ],
+        &[],
+        &inputs,
+        &["syntax.toml", "line 1"],
+    );
+}
+
+#[test]
+fn sphere_blinn_is_the_peers_workload() {
+    let dir = scratch("bench-sphere-blinn");
+    let report = bench(&dir, &["-b", "sphere-blinn:shading=phong"]);
+    let scene = &report.scenes[0];
+    assert_eq!(scene.id, "sphere-blinn:shading=phong");
+    // The peer's 224 x 224 sphere: 2·224·223 triangles, all of them read by the GPU.
+    assert_eq!(scene.triangles, 99_904);
+    assert_eq!(scene.counts.unwrap().input_primitives, 99_904);
+    assert_eq!((scene.width, scene.height, scene.msaa), (64, 48, Some(1)));
+    assert!(scene.floor.is_some_and(|f| f.frame_ratio > 0.0));
+}
+
+/// The peer's README: "At the image centre the phong sphere is (188,120,99) in 8-bit
+/// sRGB, as the equation gives for p = N = V = (0,0,1)". An odd size puts a pixel's
+/// centre on the image's centre.
+#[test]
+fn sphere_blinn_has_the_peers_colour_at_the_centre() {
+    let (width, height) = (63, 47);
+    let inputs = SceneInputs::new(Scene::default_scene().unwrap(), (width, height), 1);
+    let spec = "sphere-blinn:shading=phong".parse().unwrap();
+    let built = scenes::build(&spec, &inputs).unwrap();
+    let mut gpu = common::gpu();
+    let image = gpu.render(&built.scene, PixelFormat::Srgb8);
+    let centre = image.srgb8(width / 2, height / 2);
+    let expected = [188, 120, 99];
+    assert!(
+        (0..3).all(|c| centre[c].abs_diff(expected[c]) <= 1),
+        "centre {centre:?}, the peer's {expected:?}; {}",
+        common::save_failure("sphere-blinn-centre", &image, None)
+    );
+    // Black around the sphere, as the peer clears.
+    assert_eq!(image.srgb8(0, 0)[..3], [0, 0, 0]);
+
+    // The scene file says the same, and its `sphere` shape draws the same centre.
+    let mut file = Scene::load(repo().join("assets/scenes/sphere-blinn.toml")).unwrap();
+    let scene = &built.scene;
+    assert_eq!(file.camera, scene.camera);
+    assert_eq!(file.lights, scene.lights);
+    assert!(
+        matches!(file.lights.as_deref(), Some([light]) if matches!(light.kind, LightKind::Point { .. }))
+    );
+    assert_eq!(file.ambient_light, scene.ambient_light);
+    assert_eq!(file.image.background, Background::Color(Vec3::ZERO));
+    assert_eq!(file.image.msaa, 1);
+    let (m, n) = (&file.materials[0], &scene.materials[0]);
+    assert_eq!(
+        (
+            m.brdf,
+            m.shading,
+            m.ambient,
+            m.diffuse,
+            m.specular,
+            m.shininess
+        ),
+        (
+            n.brdf,
+            n.shading,
+            n.ambient,
+            n.diffuse,
+            n.specular,
+            n.shininess
+        )
+    );
+    assert_eq!(file.objects[0].mesh.triangle_count(), 99_904);
+    assert_eq!(file.objects[0].mesh.vertices.len(), 225 * 225);
+    (file.image.width, file.image.height) = (width, height);
+    let from_file = gpu.render(&file, PixelFormat::Srgb8);
+    let centre = from_file.srgb8(width / 2, height / 2);
+    assert!(
+        (0..3).all(|c| centre[c].abs_diff(expected[c]) <= 1),
+        "the scene file's centre {centre:?}"
+    );
 }

@@ -1,7 +1,9 @@
 //! The benchmark's scenes, named and configured as vkmark's are:
-//! `NAME[:KEY=VALUE]...`, e.g. `shading:shading=gouraud:brdf=cook-torrance`.
+//! `NAME[:KEY=VALUE]...`, e.g. `shading:shading=gouraud:brdf=cook-torrance`; and a
+//! user's scene file, `scene:FILE.toml[:KEY=VALUE]...` (`--scene FILE.toml`).
 
 use std::fmt;
+use std::path::PathBuf;
 use std::str::FromStr;
 use std::sync::Arc;
 use std::time::Duration;
@@ -22,38 +24,69 @@ pub struct SceneSpec {
     pub name: String,
     /// `KEY=VALUE` options in the order given.
     pub options: Vec<(String, String)>,
+    /// The scene file of the `scene` scene (none for the others).
+    pub file: Option<PathBuf>,
 }
+
+/// The name of the scene that measures a user's scene file.
+pub const SCENE_FILE: &str = "scene";
 
 impl FromStr for SceneSpec {
     type Err = Error;
 
+    /// `NAME[:KEY=VALUE]...`, or `scene:FILE.toml[:KEY=VALUE]...`.
     fn from_str(text: &str) -> Result<Self> {
+        if let Some(file) = text
+            .strip_prefix(SCENE_FILE)
+            .and_then(|t| t.strip_prefix(':'))
+        {
+            return SceneSpec::scene_file(file);
+        }
         let (name, parts) = crate::scene::split_spec(text)?;
         let name = name.to_owned();
         let kind = kind(&name)?;
+        if kind.name == SCENE_FILE {
+            return Err(Error::InvalidSetting(format!(
+                "`{text}`: the scene `{SCENE_FILE}` needs a file: scene:FILE.toml, or --scene FILE.toml"
+            )));
+        }
         let mut options = Vec::new();
         for (key, value) in parts {
-            if !kind.options.iter().any(|o| o.key == key) && !COMMON.iter().any(|o| o.key == key) {
-                return Err(Error::InvalidSetting(format!(
-                    "scene `{name}` has no option `{key}`; it takes {}",
-                    kind.options
-                        .iter()
-                        .chain(COMMON)
-                        .map(|o| o.key)
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )));
-            }
+            check_option(kind, key)?;
             options.push((key.to_owned(), value.to_owned()));
         }
-        Ok(SceneSpec { name, options })
+        Ok(SceneSpec {
+            name,
+            options,
+            file: None,
+        })
     }
 }
 
+/// Refuses an option the scene `kind` does not take, naming those it does.
+fn check_option(kind: &SceneKind, key: &str) -> Result<()> {
+    if kind.options.iter().chain(COMMON).any(|o| o.key == key) {
+        return Ok(());
+    }
+    Err(Error::InvalidSetting(format!(
+        "scene `{}` has no option `{key}`; it takes {}",
+        kind.name,
+        kind.options
+            .iter()
+            .chain(COMMON)
+            .map(|o| o.key)
+            .collect::<Vec<_>>()
+            .join(", ")
+    )))
+}
+
 impl fmt::Display for SceneSpec {
-    /// The spec as it parses back: `name:key=value:...`.
+    /// The spec as it parses back: `name:key=value:...`, or `scene:FILE:key=value:...`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(&self.name)?;
+        if let Some(file) = &self.file {
+            write!(f, ":{}", file.display())?;
+        }
         for (key, value) in &self.options {
             write!(f, ":{key}={value}")?;
         }
@@ -62,6 +95,37 @@ impl fmt::Display for SceneSpec {
 }
 
 impl SceneSpec {
+    /// `FILE.toml[:KEY=VALUE]...`, what `--scene` takes: a scene file and the options
+    /// of the `scene` scene. The options are the trailing `:KEY=VALUE` parts; the file
+    /// is everything before them, so a path may itself hold a colon.
+    pub fn scene_file(text: &str) -> Result<Self> {
+        let kind = kind(SCENE_FILE)?;
+        let mut file = text;
+        let mut options = Vec::new();
+        while let Some((head, part)) = file.rsplit_once(':') {
+            // A path's last part holds no `=`, or a `/` after it: `dir:x/a=b.toml`.
+            let Some((key, value)) = part.split_once('=').filter(|_| !part.contains('/')) else {
+                break;
+            };
+            let key = key.trim();
+            check_option(kind, key)?;
+            options.push((key.to_owned(), value.trim().to_owned()));
+            file = head;
+        }
+        options.reverse();
+        let file = file.trim();
+        if file.is_empty() {
+            return Err(Error::InvalidSetting(format!(
+                "`{text}` names no scene file; write FILE.toml[:orbit=false][:frames=N]"
+            )));
+        }
+        Ok(SceneSpec {
+            name: SCENE_FILE.to_owned(),
+            options,
+            file: Some(PathBuf::from(file)),
+        })
+    }
+
     fn option(&self, key: &str) -> Option<&str> {
         // The last occurrence wins, as on a command line.
         self.options
@@ -220,7 +284,38 @@ pub const SCENES: &[SceneKind] = &[
             "none (render only), readback (copy to the host), or png (and encode to files on worker threads)",
         )],
     },
+    SceneKind {
+        name: SCENE_FILE,
+        summary: "a scene file, `--scene FILE.toml[:orbit=false]` (or -b scene:FILE.toml), at its own size and MSAA unless -s or --msaa is given; not in the default suite",
+        options: &[opt(
+            "orbit",
+            "true",
+            "whether the camera steps round the scene (false: the file's view, still)",
+        )],
+    },
+    SceneKind {
+        name: "sphere-blinn",
+        summary: "the wgpu-offscreen peer's exact workload: a 224x224 UV sphere, one point light, classic Blinn-Phong, black background, no MSAA, still camera; not in the default suite",
+        options: &[
+            opt(
+                "shading",
+                "phong",
+                "phong (per fragment) or gouraud (per vertex)",
+            ),
+            opt(
+                "output",
+                "none",
+                "none (render only) or readback (copy each frame to the host)",
+            ),
+            opt("stacks", "224", "bands of latitude, 2 to 4096"),
+            opt("slices", "224", "segments of longitude, 3 to 4096"),
+        ],
+    },
 ];
+
+/// Scenes that run only when named: a user's file, and a peer's workload. The default
+/// suite leaves them out so that its score stays comparable from run to run.
+pub const NOT_IN_SUITE: &[&str] = &[SCENE_FILE, "sphere-blinn"];
 
 fn kind(name: &str) -> Result<&'static SceneKind> {
     SCENES.iter().find(|k| k.name == name).ok_or_else(|| {
@@ -297,6 +392,25 @@ pub struct SceneInputs {
     pub size: (u32, u32),
     /// Samples per pixel.
     pub msaa: u32,
+    /// Whether `size` was asked for (`-s`) rather than the default: a scene file keeps
+    /// its own size unless it was.
+    pub size_given: bool,
+    /// Whether `msaa` was asked for (`--msaa`) rather than the default: a scene file
+    /// keeps its own samples per pixel, and `sphere-blinn` the peer's one, unless it was.
+    pub msaa_given: bool,
+}
+
+impl SceneInputs {
+    /// Inputs of `base` at `size` and `msaa`, neither of them asked for.
+    pub fn new(base: Scene, size: (u32, u32), msaa: u32) -> SceneInputs {
+        SceneInputs {
+            base,
+            size,
+            msaa,
+            size_given: false,
+            msaa_given: false,
+        }
+    }
 }
 
 /// Builds the scene `spec` describes.
@@ -358,6 +472,52 @@ pub fn build(spec: &SceneSpec, inputs: &SceneInputs) -> Result<BuiltScene> {
             let mut scene = shadowed(&inputs.base, lights);
             scene.image.shadow_map_size = map;
             scene
+        }
+        SCENE_FILE => {
+            let file = spec.file.as_ref().ok_or_else(|| {
+                Error::InvalidSetting(format!("{spec}: the scene `{SCENE_FILE}` needs a file"))
+            })?;
+            let mut scene = Scene::load(file)?;
+            if inputs.size_given {
+                (scene.image.width, scene.image.height) = inputs.size;
+            }
+            let msaa = if inputs.msaa_given {
+                inputs.msaa
+            } else {
+                scene.image.msaa
+            };
+            let orbit = spec.parsed("orbit", true)?;
+            return finish(scene, msaa, Output::None, orbit);
+        }
+        "sphere-blinn" => {
+            let output = match spec.option("output").unwrap_or("none") {
+                "none" => Output::None,
+                "readback" => Output::Readback,
+                other => {
+                    return Err(Error::InvalidSetting(format!(
+                        "{spec}: output `{other}` is none or readback"
+                    )));
+                }
+            };
+            let shading = shading(Shading::Phong)?;
+            if shading == Shading::Flat {
+                return Err(Error::InvalidSetting(format!(
+                    "{spec}: the peer shades phong or gouraud"
+                )));
+            }
+            let (stacks, slices) = (spec.parsed("stacks", 224)?, spec.parsed("slices", 224)?);
+            if !(2..=4096).contains(&stacks) || !(3..=4096).contains(&slices) {
+                return Err(Error::InvalidSetting(format!(
+                    "{spec}: stacks must be 2 to 4096 and slices 3 to 4096"
+                )));
+            }
+            let mut scene = sphere_blinn(stacks, slices, shading);
+            scene.image.width = inputs.size.0;
+            scene.image.height = inputs.size.1;
+            // The peer draws without MSAA; --msaa, when given, is obeyed (and the
+            // workload is then no longer the peer's).
+            let msaa = if inputs.msaa_given { inputs.msaa } else { 1 };
+            return finish(scene, msaa, output, false);
         }
         "offscreen" => {
             output = match spec.option("output").unwrap_or("readback") {
@@ -478,6 +638,104 @@ fn sphere_of(triangles: u64, brdf: Brdf, shading: Shading) -> Scene {
         ambient_light: Vec3::splat(0.05),
         ..Scene::default()
     }
+}
+
+/// The workload of the wgpu-offscreen peer (its README, "Workload (exact)"): the UV
+/// sphere of [`peer_uv_sphere`] at the origin seen from (0, 0, 3) with a 45° vertical
+/// field of view, near 0.1 and far 100; one white point light at (2, 2, 3) with no
+/// attenuation; classic Blinn-Phong with kd = (0.8, 0.3, 0.2), ks = 0.5, p = 64 and
+/// ambient La = 0.05 reflected with ka = kd (the peer computes La·kd); black behind.
+pub fn sphere_blinn(stacks: u32, slices: u32, shading: Shading) -> Scene {
+    let kd = Vec3::new(0.8, 0.3, 0.2);
+    let material = Material {
+        shading,
+        ambient: kd,
+        diffuse: kd,
+        specular: Vec3::splat(0.5),
+        shininess: 64.0,
+        ..Material::new("peer", Brdf::BlinnPhong)
+    };
+    let mut scene = Scene {
+        camera: Some(Camera {
+            position: Vec3::new(0.0, 0.0, 3.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y_degrees: 45.0,
+            near: 0.1,
+            far: 100.0,
+        }),
+        materials: vec![material],
+        objects: vec![object(
+            "sphere",
+            peer_uv_sphere(stacks, slices),
+            Mat4::IDENTITY,
+            0,
+        )],
+        lights: Some(vec![Light::new(LightKind::Point {
+            position: Vec3::new(2.0, 2.0, 3.0),
+        })]),
+        ambient_light: Vec3::splat(0.05),
+        ..Scene::default()
+    };
+    scene.image.background = Background::Color(Vec3::ZERO);
+    scene.image.msaa = 1;
+    scene
+}
+
+/// The peer's UV sphere, vertex for vertex and triangle for triangle (its
+/// `uv_sphere`): vertex (i, j) for i in 0..=stacks, j in 0..=slices at θ = π·i/stacks,
+/// φ = 2π·j/slices, position = normal = (sin θ cos φ, cos θ, −sin θ sin φ), computed in
+/// f64 and rounded to f32 as the peer does, the seam column kept twice; quad (i, j)
+/// with a = (i, j), b = (i+1, j), c = (i+1, j+1), d = (i, j+1) gives (a, b, d) unless
+/// i = 0 and (b, c, d) unless i = stacks − 1: 2·slices·(stacks − 1) triangles,
+/// counter-clockwise seen from outside. It is not `Shape::Sphere`, whose longitude
+/// starts a quarter turn round and whose quads are split along the other diagonal.
+/// Texture coordinates are (j/slices, i/stacks) and tangents point along increasing φ:
+/// the peer has neither, and neither changes what Blinn-Phong computes (shadelab's
+/// vertex carries them all the same). The peer asks for stacks ≥ 2 and slices ≥ 3.
+pub fn peer_uv_sphere(stacks: u32, slices: u32) -> crate::scene::Mesh {
+    use std::f64::consts::PI;
+    let mut vertices = Vec::with_capacity(((stacks + 1) * (slices + 1)) as usize);
+    for i in 0..=stacks {
+        let theta = PI * f64::from(i) / f64::from(stacks);
+        for j in 0..=slices {
+            let phi = 2.0 * PI * f64::from(j) / f64::from(slices);
+            let p = [
+                (theta.sin() * phi.cos()) as f32,
+                theta.cos() as f32,
+                (-theta.sin() * phi.sin()) as f32,
+            ];
+            vertices.push(crate::scene::Vertex {
+                position: p,
+                normal: p,
+                uv: [
+                    (f64::from(j) / f64::from(slices)) as f32,
+                    (f64::from(i) / f64::from(stacks)) as f32,
+                ],
+                // ∂p/∂φ normalised; v grows southwards, against n × t: handedness −1.
+                tangent: [-phi.sin() as f32, 0.0, -phi.cos() as f32, -1.0],
+            });
+        }
+    }
+    let row = slices + 1;
+    let mut indices = Vec::with_capacity((6 * slices * stacks.saturating_sub(1)) as usize);
+    for i in 0..stacks {
+        for j in 0..slices {
+            let (a, b, c, d) = (
+                i * row + j,
+                (i + 1) * row + j,
+                (i + 1) * row + j + 1,
+                i * row + j + 1,
+            );
+            if i != 0 {
+                indices.extend_from_slice(&[a, b, d]);
+            }
+            if i != stacks - 1 {
+                indices.extend_from_slice(&[b, c, d]);
+            }
+        }
+    }
+    crate::scene::Mesh { vertices, indices }
 }
 
 /// `layers` squares facing the camera, each filling the whole view, farthest first so
@@ -667,17 +925,163 @@ mod tests {
         let shading = suite.iter().filter(|s| s.name == "shading").count();
         assert_eq!(shading, ALL_BRDFS.len() * ALL_SHADINGS.len());
         for kind in SCENES {
-            assert!(suite.iter().any(|s| s.name == kind.name), "{}", kind.name);
+            let in_suite = suite.iter().any(|s| s.name == kind.name);
+            assert_eq!(
+                in_suite,
+                !NOT_IN_SUITE.contains(&kind.name),
+                "{}",
+                kind.name
+            );
+        }
+    }
+
+    #[test]
+    fn scene_files_parse_with_trailing_options() {
+        let spec: SceneSpec = "scene:dir:with:colons/a.toml:orbit=false:frames=2"
+            .parse()
+            .unwrap();
+        assert_eq!(spec.name, SCENE_FILE);
+        assert_eq!(
+            spec.file.as_deref(),
+            Some(std::path::Path::new("dir:with:colons/a.toml"))
+        );
+        assert_eq!(
+            spec.options,
+            [
+                ("orbit".into(), "false".into()),
+                ("frames".into(), "2".into())
+            ]
+        );
+        // The id prints back to the same spec.
+        assert_eq!(spec.to_string().parse::<SceneSpec>().unwrap(), spec);
+        assert_eq!(
+            SceneSpec::scene_file("a.toml").unwrap().to_string(),
+            "scene:a.toml"
+        );
+        let e = SceneSpec::scene_file("a.toml:colour=red")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("colour") && e.contains("orbit"), "{e}");
+        assert!(SceneSpec::scene_file(":frames=2").is_err());
+        assert!("scene".parse::<SceneSpec>().is_err());
+    }
+
+    #[test]
+    fn a_scene_file_keeps_its_size_and_msaa_unless_asked() {
+        let file = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/spheres.toml");
+        let spec = SceneSpec::scene_file(&format!("{file}:orbit=false")).unwrap();
+        let mut inputs = SceneInputs::new(Scene::default_scene().unwrap(), (64, 48), 1);
+        let own = build(&spec, &inputs).unwrap();
+        let image = &own.scene.image;
+        assert_eq!((image.width, image.height, image.msaa), (960, 400, 4));
+        assert!(!own.orbit);
+        inputs.size_given = true;
+        inputs.msaa_given = true;
+        let asked = build(&spec, &inputs).unwrap();
+        let image = &asked.scene.image;
+        assert_eq!((image.width, image.height, image.msaa), (64, 48, 1));
+        assert!(
+            build(&SceneSpec::scene_file(file).unwrap(), &inputs)
+                .unwrap()
+                .orbit
+        );
+        let bad = SceneSpec::scene_file(&format!("{file}:orbit=sometimes")).unwrap();
+        assert!(build(&bad, &inputs).is_err());
+        let missing = SceneSpec::scene_file("no/such/scene.toml").unwrap();
+        let e = build(&missing, &inputs).unwrap_err().to_string();
+        assert!(e.contains("no/such/scene.toml"), "{e}");
+    }
+
+    /// The peer's own test (`sphere_counts_and_winding`), and its first triangles.
+    #[test]
+    fn the_peer_sphere_is_the_peers() {
+        let mesh = peer_uv_sphere(224, 224);
+        assert_eq!(mesh.vertices.len(), 225 * 225);
+        assert_eq!(mesh.triangle_count(), 2 * 224 * 223);
+        assert_eq!(mesh.triangle_count(), 99_904);
+        // Quad (0, 0) gives (b, c, d) only; quad (1, 0) gives (a, b, d) then (b, c, d).
+        assert_eq!(mesh.indices[..3], [225, 226, 1]);
+        let second_row = 3 * 224;
+        assert_eq!(
+            mesh.indices[second_row..second_row + 6],
+            [225, 450, 226, 450, 451, 226]
+        );
+        // Vertex (1, 1) at θ = π/224, φ = 2π/224.
+        let (theta, phi) = (std::f64::consts::PI / 224.0, std::f64::consts::TAU / 224.0);
+        let v = mesh.vertices[226];
+        let expected = [
+            (theta.sin() * phi.cos()) as f32,
+            theta.cos() as f32,
+            (-theta.sin() * phi.sin()) as f32,
+        ];
+        assert_eq!((v.position, v.normal), (expected, expected));
+        for t in mesh.indices.chunks_exact(3) {
+            let p = |i: u32| Vec3::from(mesh.vertices[i as usize].position);
+            let (a, b, c) = (p(t[0]), p(t[1]), p(t[2]));
+            let outward = (b - a).cross(c - a).dot(a + b + c);
+            assert!(outward > 0.0, "clockwise triangle {t:?}");
+        }
+        mesh.validate().unwrap();
+        // Shape::Sphere has the same counts, not the same triangles.
+        let shape = Shape::Sphere {
+            stacks: 224,
+            slices: 224,
+        }
+        .mesh();
+        assert_eq!(shape.triangle_count(), mesh.triangle_count());
+        assert_ne!(shape.indices, mesh.indices);
+        // What assets/scenes/sphere-blinn.toml says of it: the same positions, the
+        // peer's vertex (i, j) the shape's (i, j + 56 mod 224), to f32 rounding.
+        for i in 0..=224 {
+            for j in 0..=224 {
+                let peer = Vec3::from(mesh.vertices[i * 225 + j].position);
+                let shape = Vec3::from(shape.vertices[i * 225 + (j + 56) % 224].position);
+                assert!((peer - shape).length() < 1e-6, "({i}, {j}): {peer} {shape}");
+            }
+        }
+    }
+
+    #[test]
+    fn sphere_blinn_is_the_peers_scene() {
+        let inputs = SceneInputs::new(Scene::default_scene().unwrap(), (64, 48), 4);
+        let built = build(&"sphere-blinn".parse().unwrap(), &inputs).unwrap();
+        assert_eq!((built.output, built.orbit), (Output::None, false));
+        let scene = &built.scene;
+        // No MSAA: the --msaa default is not asked for.
+        assert_eq!(
+            (scene.image.width, scene.image.height, scene.image.msaa),
+            (64, 48, 1)
+        );
+        let m = &scene.materials[0];
+        assert_eq!((m.brdf, m.shading), (Brdf::BlinnPhong, Shading::Phong));
+        assert_eq!(
+            (m.ambient, m.diffuse),
+            (Vec3::new(0.8, 0.3, 0.2), m.ambient)
+        );
+        assert_eq!((m.specular, m.shininess), (Vec3::splat(0.5), 64.0));
+        let gouraud = build(
+            &"sphere-blinn:shading=gouraud:output=readback:stacks=8:slices=16"
+                .parse()
+                .unwrap(),
+            &inputs,
+        )
+        .unwrap();
+        assert_eq!(gouraud.scene.materials[0].shading, Shading::Gouraud);
+        assert_eq!(gouraud.output, Output::Readback);
+        assert_eq!(gouraud.scene.objects[0].mesh.triangle_count(), 2 * 16 * 7);
+        for bad in [
+            "sphere-blinn:shading=flat",
+            "sphere-blinn:output=png",
+            "sphere-blinn:stacks=1",
+            "sphere-blinn:slices=5000",
+        ] {
+            assert!(build(&bad.parse().unwrap(), &inputs).is_err(), "{bad}");
         }
     }
 
     #[test]
     fn every_scene_builds_with_its_options() {
-        let inputs = SceneInputs {
-            base: Scene::default_scene().unwrap(),
-            size: (64, 48),
-            msaa: 1,
-        };
+        let inputs = SceneInputs::new(Scene::default_scene().unwrap(), (64, 48), 1);
         for spec in default_suite() {
             let built = build(&spec, &inputs).unwrap_or_else(|e| panic!("{spec}: {e}"));
             assert!(built.scene.camera.is_some(), "{spec}");
