@@ -1,0 +1,111 @@
+// The shader-interface probe of tests/shader_interface.rs: one invocation copies every
+// field of the renderer's shader-visible data, as scene.glsl declares it, word by word
+// into a storage buffer, so the test can check that each field reads what the Rust side
+// (src/render/gpu_types.rs) put there. A field moved on one side only then reads another
+// field's value and the test names it.
+//
+// What it copies, in GLSL declaration order, floats as their bits, matrices column by
+// column (m[c][r]):
+//   every field of `frame` (FrameUniforms), every field of each of its MAX_LIGHTS lights;
+//   every field of objects[i], i < PROBE_OBJECTS;
+//   every field of materials[i], i < PROBE_MATERIALS;
+//   every field of the push constants `draw` (DrawConstants).
+// words[0] is the number of words that follow, so a field added on one side only
+// shows as a count the test does not expect.
+#version 460
+
+#include "scene.glsl"
+
+// Kept in step with tests/shader_interface.rs.
+#define PROBE_BINDING 15
+#define PROBE_OBJECTS 3
+#define PROBE_MATERIALS 3
+
+layout(local_size_x = 1) in;
+
+layout(set = 0, binding = PROBE_BINDING, std430) writeonly buffer Probe {
+    uint words[];
+} probe;
+
+uint written = 0;
+
+void put(uint w) {
+    written += 1;
+    probe.words[written] = w;
+}
+
+void put(int w) { put(uint(w)); }
+
+void put(float f) { put(floatBitsToUint(f)); }
+
+void put(vec3 v) {
+    put(v.x);
+    put(v.y);
+    put(v.z);
+}
+
+void put(mat4 m) {
+    for (int c = 0; c < 4; ++c) {
+        for (int r = 0; r < 4; ++r) {
+            put(m[c][r]);
+        }
+    }
+}
+
+void main() {
+    put(frame.view_proj);
+    put(frame.inverse_view_proj);
+    put(frame.camera_position);
+    put(frame.exposure);
+    put(frame.camera_forward);
+    put(frame.near);
+    put(frame.ambient_light);
+    put(frame.far);
+    put(frame.background_color);
+    put(frame.environment_intensity);
+    put(frame.sky_zenith);
+    put(frame.shadow_map_size);
+    put(frame.sky_horizon);
+    put(frame.shadow_atlas_columns);
+    put(frame.sky_ground);
+    put(frame._pad0);
+    for (int i = 0; i < MAX_LIGHTS; ++i) {
+        put(frame.lights[i].position);
+        put(frame.lights[i].kind);
+        put(frame.lights[i].direction);
+        put(frame.lights[i].spot_cos_cutoff);
+        put(frame.lights[i].radiance);
+        put(frame.lights[i].spot_exponent);
+        put(frame.lights[i].attenuation);
+        put(frame.lights[i].shadow_tile);
+        put(frame.lights[i].shadow_matrix);
+    }
+
+    for (int i = 0; i < PROBE_OBJECTS; ++i) {
+        put(objects[i].model);
+        put(objects[i].normal_matrix);
+    }
+
+    for (int i = 0; i < PROBE_MATERIALS; ++i) {
+        put(materials[i].ambient);
+        put(materials[i].shininess);
+        put(materials[i].diffuse);
+        put(materials[i].sigma);
+        put(materials[i].specular);
+        put(materials[i].roughness);
+        put(materials[i].metallic);
+        put(materials[i].f0);
+        put(materials[i].alpha_x);
+        put(materials[i].alpha_y);
+        put(materials[i].ior);
+        put(materials[i].opacity);
+        put(materials[i]._pad0);
+        put(materials[i]._pad1);
+    }
+
+    put(draw.object_index);
+    put(draw.material_index);
+    put(draw.shadow_light);
+
+    probe.words[0] = written;
+}
