@@ -8,7 +8,7 @@
 // column (m[c][r]):
 //   every field of `frame` (FrameUniforms), every field of each of its MAX_LIGHTS lights;
 //   every field of objects[i], i < PROBE_OBJECTS;
-//   every field of materials[i], i < PROBE_MATERIALS;
+//   every field of the draw's `material` (its uniform block in set SET_MATERIAL);
 //   every field of the push constants `draw` (DrawConstants).
 // words[0] is the number of words that follow, so a field added on one side only
 // shows as a count the test does not expect.
@@ -19,7 +19,6 @@
 // Kept in step with tests/shader_interface.rs.
 #define PROBE_BINDING 15
 #define PROBE_OBJECTS 3
-#define PROBE_MATERIALS 3
 
 layout(local_size_x = 1) in;
 
@@ -86,22 +85,21 @@ void main() {
         put(objects[i].normal_matrix);
     }
 
-    for (int i = 0; i < PROBE_MATERIALS; ++i) {
-        put(materials[i].ambient);
-        put(materials[i].shininess);
-        put(materials[i].diffuse);
-        put(materials[i].sigma);
-        put(materials[i].specular);
-        put(materials[i].roughness);
-        put(materials[i].metallic);
-        put(materials[i].f0);
-        put(materials[i].alpha_x);
-        put(materials[i].alpha_y);
-        put(materials[i].ior);
-        put(materials[i].opacity);
-        put(materials[i]._pad0);
-        put(materials[i]._pad1);
-    }
+    put(material.ambient);
+    put(material.shininess);
+    put(material.diffuse);
+    put(material.sigma);
+    put(material.specular);
+    put(material.roughness);
+    put(material.metallic);
+    put(material.f0);
+    put(material.alpha_x);
+    put(material.alpha_y);
+    put(material.ior);
+    put(material.opacity);
+    put(material._pad0);
+    put(material._pad1);
+
 
     put(draw.object_index);
     put(draw.material_index);

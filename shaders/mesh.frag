@@ -18,7 +18,7 @@ layout(location = 7) flat in vec3 in_face_specular;
 layout(location = 0) out vec4 out_color;
 
 void main() {
-    Material m = materials[draw.material_index];
+    Material m = material;
     vec2 uv = USES_UV ? in_uv : vec2(0.0);
     Shaded lit;
     if (SHADING == SHADING_FLAT) {

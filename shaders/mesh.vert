@@ -48,7 +48,7 @@ void main() {
     }
     Surface surface = make_surface(world.xyz, normal, tangent, uv);
     vec3 v = normalize(frame.camera_position - world.xyz);
-    Material m = materials[draw.material_index];
+    Material m = material;
     Shaded lit = shade(m, surface, v);
     // As OpenGL clamps vertex colours for a fixed-point framebuffer (GL_FIXED_ONLY):
     // the one colour, or the primary and the secondary (specular) colour apart when

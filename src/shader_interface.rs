@@ -41,19 +41,21 @@ shader_constants! {
     BINDING_FRAME = 0, Int;
     /// The objects' transforms (storage buffer).
     BINDING_OBJECTS = 1, Int;
-    /// The materials' parameters (storage buffer).
-    BINDING_MATERIALS = 2, Int;
     /// The equirectangular environment map.
-    BINDING_ENVIRONMENT_MAP = 3, Int;
+    BINDING_ENVIRONMENT_MAP = 2, Int;
     /// The backdrop image.
-    BINDING_BACKDROP = 4, Int;
+    BINDING_BACKDROP = 3, Int;
     /// The shadow-map atlas.
-    BINDING_SHADOW_ATLAS = 5, Int;
+    BINDING_SHADOW_ATLAS = 4, Int;
 
-    // Descriptor set 1, bound per material: its texture maps (never an indexed array, which
-    // a SIMD driver such as llvmpipe samples by trying every element).
-    /// The set number of a material's textures.
+    // Descriptor set 1, bound per material: its parameters and its texture maps. Not an
+    // array indexed by the material: a SIMD driver such as llvmpipe samples an indexed
+    // sampler array by trying every element, and gathers an indexed storage buffer lane
+    // by lane, where a uniform block of its own is one broadcast load.
+    /// The set number of a material's parameters and maps.
     SET_MATERIAL = 1, Int;
+    /// The material's parameters (a uniform block holding one `Material`).
+    BINDING_MATERIAL = 2, Int;
     /// The diffuse (colour) map.
     BINDING_DIFFUSE_MAP = 0, Int;
     /// The specular map.
@@ -131,4 +133,6 @@ shader_constants! {
     SPEC_BACKGROUND = 9, Int;
     /// 1: per-vertex colours are clamped to [0, 1] (an 8-bit target, as OpenGL does).
     SPEC_CLAMP_VERTEX_COLOR = 10, Int;
+    /// Bit j: light j's attenuation depends on the distance (k1 or k2 is not 0).
+    SPEC_FALLOFF_MASK = 11, Int;
 }

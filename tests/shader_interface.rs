@@ -33,10 +33,11 @@ use shadelab::vk::{
 };
 use shadelab::{Scene, shaders};
 
-/// `PROBE_BINDING`, `PROBE_OBJECTS` and `PROBE_MATERIALS` of interface_probe.comp.
+/// `PROBE_BINDING` and `PROBE_OBJECTS` of interface_probe.comp, and the one material
+/// the probe reads (the draw's uniform block).
 const PROBE_BINDING: u32 = 15;
 const PROBE_OBJECTS: usize = 3;
-const PROBE_MATERIALS: usize = 3;
+const PROBE_MATERIALS: usize = 1;
 /// Words the probe's output buffer holds: more than it writes, so a probe that copies
 /// more than expected shows as a wrong count rather than writing out of bounds.
 const PROBE_CAPACITY: usize = 4096;
@@ -450,6 +451,7 @@ struct Probe {
     pipeline: ComputePipeline,
     pipeline_layout: PipelineLayout,
     set_layout: DescriptorSetLayout,
+    material_layout: DescriptorSetLayout,
     _cache: PipelineCache,
     ctx: Arc<Context>,
 }
@@ -468,14 +470,22 @@ impl Probe {
             &[
                 binding(si::BINDING_FRAME, vk::DescriptorType::UNIFORM_BUFFER),
                 binding(si::BINDING_OBJECTS, vk::DescriptorType::STORAGE_BUFFER),
-                binding(si::BINDING_MATERIALS, vk::DescriptorType::STORAGE_BUFFER),
                 binding(PROBE_BINDING, vk::DescriptorType::STORAGE_BUFFER),
             ],
         )
         .unwrap();
+        // Set SET_MATERIAL: the material's uniform block.
+        let material_layout = DescriptorSetLayout::new(
+            &ctx,
+            &[binding(
+                si::BINDING_MATERIAL,
+                vk::DescriptorType::UNIFORM_BUFFER,
+            )],
+        )
+        .unwrap();
         let pipeline_layout = PipelineLayout::new(
             &ctx,
-            &[&set_layout],
+            &[&set_layout, &material_layout],
             size_of::<DrawConstants>() as u32,
             vk::ShaderStageFlags::COMPUTE,
         )
@@ -494,6 +504,7 @@ impl Probe {
             pipeline,
             pipeline_layout,
             set_layout,
+            material_layout,
             _cache: cache,
             ctx,
         }
@@ -522,9 +533,9 @@ impl Probe {
                 .unwrap();
         let material_buffer = GpuBuffer::with_data(
             ctx,
-            "probe materials",
-            storage,
-            bytemuck::cast_slice(materials),
+            "probe material",
+            vk::BufferUsageFlags::UNIFORM_BUFFER,
+            bytemuck::cast_slice(&materials[..PROBE_MATERIALS]),
         )
         .unwrap();
         let output = GpuBuffer::new(
@@ -537,10 +548,10 @@ impl Probe {
         .unwrap();
         let pool = DescriptorPool::new(
             ctx,
-            1,
+            2,
             &[
-                (vk::DescriptorType::UNIFORM_BUFFER, 1),
-                (vk::DescriptorType::STORAGE_BUFFER, 3),
+                (vk::DescriptorType::UNIFORM_BUFFER, 2),
+                (vk::DescriptorType::STORAGE_BUFFER, 2),
             ],
         )
         .unwrap();
@@ -563,13 +574,18 @@ impl Probe {
                         vk::DescriptorType::STORAGE_BUFFER,
                         &object_buffer,
                     ),
-                    write(
-                        si::BINDING_MATERIALS,
-                        vk::DescriptorType::STORAGE_BUFFER,
-                        &material_buffer,
-                    ),
                     write(PROBE_BINDING, vk::DescriptorType::STORAGE_BUFFER, &output),
                 ],
+            )
+            .unwrap();
+        let material_set = pool
+            .allocate(
+                &self.material_layout,
+                &[write(
+                    si::BINDING_MATERIAL,
+                    vk::DescriptorType::UNIFORM_BUFFER,
+                    &material_buffer,
+                )],
             )
             .unwrap();
         let Probe {
@@ -580,7 +596,8 @@ impl Probe {
         } = self;
         ring.submit(0, |rec| {
             rec.bind_compute_pipeline(pipeline);
-            rec.bind_compute_descriptor_set(pipeline_layout, set);
+            rec.bind_compute_descriptor_set(pipeline_layout, 0, set);
+            rec.bind_compute_descriptor_set(pipeline_layout, si::SET_MATERIAL, material_set);
             rec.push_constants(
                 pipeline_layout,
                 vk::ShaderStageFlags::COMPUTE,
@@ -778,15 +795,17 @@ impl Spirv {
         spirv
     }
 
-    /// The block type of the variable of `storage` class at (set 0, `binding`), or of
+    /// The block type of the variable of `storage` class at (set, binding), or of
     /// the push constants when `binding` is None.
-    fn block(&self, storage: u32, binding: Option<u32>) -> u32 {
+    fn block(&self, storage: u32, binding: Option<(u32, u32)>) -> u32 {
         let found: Vec<u32> = self
             .variables
             .iter()
             .filter(|(id, (_, class))| {
                 *class == storage
-                    && (binding.is_none() || self.bindings.get(id) == Some(&(Some(0), binding)))
+                    && (binding.is_none()
+                        || self.bindings.get(id).copied()
+                            == binding.map(|(set, b)| (Some(set), Some(b))))
             })
             .map(|(_, (pointer, _))| self.pointers[pointer].1)
             .collect();
@@ -849,7 +868,7 @@ fn the_glsl_layout_has_the_sizes_of_the_rust_structs() {
     let case = &cases()[0];
 
     // FrameUniforms: its fields, then lights[MAX_LIGHTS] of Light.
-    let frame = spirv.block(STORAGE_UNIFORM, Some(si::BINDING_FRAME));
+    let frame = spirv.block(STORAGE_UNIFORM, Some((0, si::BINDING_FRAME)));
     let own = frame_fields(&case.scene, &case.camera, &case.shadows);
     assert_members(&spirv, frame, "FrameUniforms", &own, 1);
     let lights_member = own.len();
@@ -871,22 +890,29 @@ fn the_glsl_layout_has_the_sizes_of_the_rust_structs() {
         "FrameUniforms' std140 size against size_of::<FrameUniforms>()"
     );
 
-    // Objects and Materials: a runtime array of the struct, in std430.
-    for (binding, what, fields, size) in [
-        (
-            si::BINDING_OBJECTS,
-            "Object",
-            object_fields(case.transforms[0]),
-            size_of::<GpuObject>(),
-        ),
-        (
-            si::BINDING_MATERIALS,
-            "Material",
-            material_fields(&case.materials[0]),
-            size_of::<GpuMaterial>(),
-        ),
-    ] {
-        let block = spirv.block(STORAGE_BUFFER, Some(binding));
+    // The material: its uniform block holds one Material, in std140.
+    let block = spirv.block(
+        STORAGE_UNIFORM,
+        Some((si::SET_MATERIAL, si::BINDING_MATERIAL)),
+    );
+    assert_eq!(spirv.members(block).len(), 1, "MaterialBlock: one member");
+    let fields = material_fields(&case.materials[0]);
+    assert_members(&spirv, spirv.members(block)[0], "Material", &fields, 0);
+    let words: usize = fields.iter().map(|(_, v)| v.words().len()).sum();
+    assert_eq!(
+        4 * words,
+        size_of::<GpuMaterial>(),
+        "Material's fields against the Rust size"
+    );
+
+    // Objects: a runtime array of the struct, in std430.
+    for (binding, what, fields, size) in [(
+        si::BINDING_OBJECTS,
+        "Object",
+        object_fields(case.transforms[0]),
+        size_of::<GpuObject>(),
+    )] {
+        let block = spirv.block(STORAGE_BUFFER, Some((0, binding)));
         assert_eq!(spirv.members(block).len(), 1, "{what}s: one member");
         let (element, length, stride) = spirv.array(spirv.members(block)[0]);
         assert_eq!(length, None, "{what}s: a runtime array");

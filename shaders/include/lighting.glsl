@@ -113,19 +113,27 @@ float shadow_factor(Light light, vec3 p, vec3 n, vec3 s) {
     return lit / 9.0;
 }
 
-// Direction towards `light` (of kind `kind`) from `p`, and the light's attenuation
-// times its spot factor.
-void light_incidence(Light light, uint kind, vec3 p, out vec3 s, out float weight) {
+// Direction towards `light` (of kind `kind`, its attenuation depending on the
+// distance where `falloff`) from `p`, and the light's attenuation times its spot
+// factor. The distance is d = d²·(1/√d²): one reciprocal square root, no division
+// but the attenuation's.
+void light_incidence(Light light, uint kind, bool falloff, vec3 p, out vec3 s, out float weight) {
     if (kind == LIGHT_DIRECTIONAL) {
         s = -light.direction;
         weight = 1.0;
         return;
     }
     vec3 to_light = light.position - p;
-    float d = length(to_light);
-    s = to_light / d;
+    float d2 = dot(to_light, to_light);
+    float inverse_d = inversesqrt(d2);
+    s = to_light * inverse_d;
     vec3 k = light.attenuation;
-    weight = 1.0 / (k.x + k.y * d + k.z * d * d);
+    if (falloff) {
+        float d = d2 * inverse_d;
+        weight = 1.0 / (k.x + k.y * d + k.z * d2);
+    } else {
+        weight = 1.0 / k.x;
+    }
     if (kind == LIGHT_SPOT) {
         float cos_gamma = dot(-s, light.direction);
         weight *= cos_gamma >= light.spot_cos_cutoff ? power(max(cos_gamma, 0.0), light.spot_exponent) : 0.0;
@@ -144,7 +152,7 @@ void add_light(inout Lobes total, uint j, Material m, Surface surface, vec3 v) {
     Light light = frame.lights[j];
     vec3 s;
     float weight;
-    light_incidence(light, light_kind(j), surface.position, s, weight);
+    light_incidence(light, light_kind(j), falls_off(j), surface.position, s, weight);
     Lobes lobes = model_lobes(m, surface, s, v);
     // A light behind the surface adds nothing, even where its weight is not finite.
     if (lobes.diffuse == vec3(0.0) && lobes.specular == vec3(0.0)) {

@@ -1,4 +1,5 @@
-// The parameters of a surface, as the Materials buffer holds them. On its own so that
+// The parameters of a surface, as a material's uniform block holds them (the same
+// layout in std140 and std430). On its own so that
 // brdf.glsl, and a shader that only evaluates reflection models (brdf_eval.comp), need
 // nothing else of the scene. The Rust side is GpuMaterial in src/render/gpu_types.rs.
 #ifndef MATERIAL_GLSL

@@ -1,6 +1,6 @@
-// Scene data shared by every shader: the per-frame uniform block, the per-object and
-// per-material storage buffers, the environment, backdrop and shadow-map images (set
-// 0, bound once a frame), a material's texture maps (set 1, bound per material), and
+// Scene data shared by every shader: the per-frame uniform block, the per-object
+// storage buffer, the environment, backdrop and shadow-map images (set 0, bound once a
+// frame), a material's parameters and texture maps (set 1, bound per material), and
 // the push constants that index them. The Rust side of these layouts is
 // src/render/gpu_types.rs; the limits and bindings are src/shader_interface.rs.
 #ifndef SCENE_GLSL
@@ -49,23 +49,23 @@ layout(set = 0, binding = BINDING_OBJECTS, std430) readonly buffer Objects {
     Object objects[];
 };
 
-layout(set = 0, binding = BINDING_MATERIALS, std430) readonly buffer Materials {
-    Material materials[];
-};
-
 layout(set = 0, binding = BINDING_ENVIRONMENT_MAP) uniform sampler2D environment_map;   // equirectangular
 layout(set = 0, binding = BINDING_BACKDROP) uniform sampler2D backdrop;
 // The shadow maps, a tile per shadow-casting light, read texel by texel: the
 // comparisons and their filtering are done in shadow_compare (lighting.glsl).
 layout(set = 0, binding = BINDING_SHADOW_ATLAS) uniform sampler2D shadow_atlas;
 
-// The draw's material's maps (a 1×1 white image where it has none, never sampled then).
+// The draw's material: its parameters, and its maps (a 1×1 white image where it has
+// none, never sampled then).
+layout(set = SET_MATERIAL, binding = BINDING_MATERIAL, std140) uniform MaterialBlock {
+    Material material;
+};
 layout(set = SET_MATERIAL, binding = BINDING_DIFFUSE_MAP) uniform sampler2D diffuse_map;
 layout(set = SET_MATERIAL, binding = BINDING_SPECULAR_MAP) uniform sampler2D specular_map;
 
 layout(push_constant) uniform DrawConstants {
     uint object_index;
-    uint material_index;
+    uint material_index;   // the scene's material (its set is bound as SET_MATERIAL)
     uint shadow_light;     // the light whose shadow map a shadow pass draws
 } draw;
 

@@ -223,7 +223,7 @@ impl Evaluator for GpuEvaluator {
         } = self;
         let pairs_per_dispatch = *pairs_per_dispatch;
         ring.submit(0, |rec| {
-            rec.bind_compute_descriptor_set(pipeline_layout, set);
+            rec.bind_compute_descriptor_set(pipeline_layout, 0, set);
             for &(brdf, first_material, count) in &runs {
                 rec.bind_compute_pipeline(&pipelines[&brdf]);
                 for first_pair in (0..pair_count).step_by(pairs_per_dispatch as usize) {

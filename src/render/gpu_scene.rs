@@ -23,21 +23,22 @@ use crate::vk::{
 };
 
 /// The bindings of descriptor set 0, the scene's, as `shaders/include/scene.glsl`
-/// declares them: frame uniforms, objects, materials, the environment map, the
+/// declares them: frame uniforms, objects, the environment map, the
 /// backdrop and the shadow maps.
-pub const SCENE_BINDINGS: [Binding; 6] = [
+pub const SCENE_BINDINGS: [Binding; 5] = [
     binding(si::BINDING_FRAME, vk::DescriptorType::UNIFORM_BUFFER),
     binding(si::BINDING_OBJECTS, vk::DescriptorType::STORAGE_BUFFER),
-    binding(si::BINDING_MATERIALS, vk::DescriptorType::STORAGE_BUFFER),
     binding(si::BINDING_ENVIRONMENT_MAP, IMAGE),
     binding(si::BINDING_BACKDROP, IMAGE),
     binding(si::BINDING_SHADOW_ATLAS, IMAGE),
 ];
 
-/// The bindings of descriptor set `SET_MATERIAL`, one per material: its maps.
-pub const MATERIAL_BINDINGS: [Binding; 2] = [
+/// The bindings of descriptor set `SET_MATERIAL`, one per material: its maps and its
+/// parameters.
+pub const MATERIAL_BINDINGS: [Binding; 3] = [
     binding(si::BINDING_DIFFUSE_MAP, IMAGE),
     binding(si::BINDING_SPECULAR_MAP, IMAGE),
+    binding(si::BINDING_MATERIAL, vk::DescriptorType::UNIFORM_BUFFER),
 ];
 
 const IMAGE: vk::DescriptorType = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
@@ -85,7 +86,7 @@ pub struct GpuScene {
     _descriptor_pool: DescriptorPool,
     uniforms: Vec<GpuBuffer>,
     _objects: GpuBuffer,
-    _materials: GpuBuffer,
+    _materials: Vec<GpuBuffer>,
     draws: Vec<Draw>,
     meshes: Vec<GpuMesh>,
 }
@@ -178,7 +179,6 @@ impl GpuScene {
             .iter()
             .map(|o| GpuObject::new(o.transform))
             .collect();
-        let materials: Vec<GpuMaterial> = scene.materials.iter().map(GpuMaterial::new).collect();
         let uniforms = (0..slots)
             .map(|_| {
                 host_buffer(
@@ -195,42 +195,44 @@ impl GpuScene {
             vk::BufferUsageFlags::STORAGE_BUFFER,
             &objects,
         )?;
-        let materials = host_buffer(
-            ctx,
-            "materials",
-            vk::BufferUsageFlags::STORAGE_BUFFER,
-            &materials,
-        )?;
+        // A uniform block per material: its set binds it with its maps.
+        let materials = scene
+            .materials
+            .iter()
+            .map(|m| {
+                host_buffer(
+                    ctx,
+                    "material",
+                    vk::BufferUsageFlags::UNIFORM_BUFFER,
+                    &[GpuMaterial::new(m)],
+                )
+            })
+            .collect::<Result<Vec<_>>>()?;
 
         let sets = slots as u32;
         let material_sets = scene.materials.len() as u32;
+        let uniform = vk::DescriptorType::UNIFORM_BUFFER;
         let pool = DescriptorPool::new(
             ctx,
             sets + material_sets,
             &[
-                (vk::DescriptorType::UNIFORM_BUFFER, sets),
-                (vk::DescriptorType::STORAGE_BUFFER, 2 * sets),
+                (uniform, sets + material_sets),
+                (vk::DescriptorType::STORAGE_BUFFER, sets),
                 (IMAGE, 3 * sets + 2 * material_sets),
             ],
         )?;
-        let storage = vk::DescriptorType::STORAGE_BUFFER;
         let mut descriptor_sets = Vec::with_capacity(slots);
         for frame_uniforms in &uniforms {
             let mut writes = vec![
                 Write::Buffer {
-                    binding: 0,
-                    kind: vk::DescriptorType::UNIFORM_BUFFER,
+                    binding: si::BINDING_FRAME,
+                    kind: uniform,
                     buffer: frame_uniforms,
                 },
                 Write::Buffer {
-                    binding: 1,
-                    kind: storage,
+                    binding: si::BINDING_OBJECTS,
+                    kind: vk::DescriptorType::STORAGE_BUFFER,
                     buffer: &objects,
-                },
-                Write::Buffer {
-                    binding: 2,
-                    kind: storage,
-                    buffer: &materials,
                 },
             ];
             writes.extend(images.iter().cloned());
@@ -239,7 +241,16 @@ impl GpuScene {
         let material_sets = scene
             .materials
             .iter()
-            .map(|m| pool.allocate(material_layout, &textures.material_writes(m)))
+            .zip(&materials)
+            .map(|(m, parameters)| {
+                let mut writes: Vec<Write<'_>> = textures.material_writes(m).into();
+                writes.push(Write::Buffer {
+                    binding: si::BINDING_MATERIAL,
+                    kind: uniform,
+                    buffer: parameters,
+                });
+                pool.allocate(material_layout, &writes)
+            })
             .collect::<Result<Vec<_>>>()?;
         Ok(GpuScene {
             descriptor_sets,

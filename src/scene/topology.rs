@@ -8,8 +8,6 @@
 //! triangles face outwards, not in). A position that straddles a grid line welds
 //! apart and makes the mesh look open: that errs on the side of drawing both faces.
 
-use std::collections::HashMap;
-
 use glam::Vec3;
 
 use super::mesh::Mesh;
@@ -29,28 +27,28 @@ fn is_closed_outward(mesh: &Mesh) -> bool {
     if !(step > 0.0 && step.is_finite()) {
         return false;
     }
-    // Each vertex's welded id.
-    let mut ids: HashMap<[i64; 3], u32> = HashMap::with_capacity(mesh.vertices.len());
-    let welded: Vec<u32> = mesh
+    // Each vertex's welded id: the vertices sorted by grid cell, a run of equal cells
+    // one id. (Sorting rather than hashing: a few milliseconds for 100k triangles.)
+    let cells: Vec<[i64; 3]> = mesh
         .vertices
         .iter()
-        .map(|v| {
-            let cell = v.position.map(|x| (x / step).round() as i64);
-            let next = ids.len() as u32;
-            *ids.entry(cell).or_insert(next)
-        })
+        .map(|v| v.position.map(|x| (x / step).round() as i64))
         .collect();
-    let positions: Vec<Vec3> = {
-        let mut positions = vec![Vec3::ZERO; ids.len()];
-        for (v, &id) in mesh.vertices.iter().zip(&welded) {
-            positions[id as usize] = Vec3::from(v.position);
+    let mut order: Vec<u32> = (0..cells.len() as u32).collect();
+    order.sort_unstable_by_key(|&i| cells[i as usize]);
+    let mut welded = vec![0u32; cells.len()];
+    let mut positions: Vec<Vec3> = Vec::new();
+    for (k, &i) in order.iter().enumerate() {
+        if k == 0 || cells[i as usize] != cells[order[k - 1] as usize] {
+            positions.push(Vec3::from(mesh.vertices[i as usize].position));
         }
-        positions
-    };
+        welded[i as usize] = positions.len() as u32 - 1;
+    }
 
-    // +1 for an edge walked from its lower id to its higher, −1 the other way.
-    let mut edges: HashMap<(u32, u32), i32> = HashMap::with_capacity(mesh.indices.len());
-    let mut parts = DisjointSets::new(ids.len());
+    // Each edge as (lower id, higher id), +1 walked upwards, −1 downwards: closed and
+    // consistently wound when every edge's walks sum to zero.
+    let mut edges: Vec<(u64, i32)> = Vec::with_capacity(mesh.indices.len());
+    let mut parts = DisjointSets::new(positions.len());
     let mut triangles = Vec::with_capacity(mesh.indices.len() / 3);
     for t in mesh.indices.chunks_exact(3) {
         let [a, b, c] = [0, 1, 2].map(|i| welded[t[i] as usize]);
@@ -59,23 +57,32 @@ fn is_closed_outward(mesh: &Mesh) -> bool {
             continue;
         }
         for (u, v) in [(a, b), (b, c), (c, a)] {
-            let (key, walk) = if u < v { ((u, v), 1) } else { ((v, u), -1) };
-            *edges.entry(key).or_insert(0) += walk;
+            let (low, high, walk) = if u < v { (u, v, 1) } else { (v, u, -1) };
+            edges.push(((u64::from(low) << 32) | u64::from(high), walk));
         }
         parts.join(a, b);
         parts.join(a, c);
         triangles.push([a, b, c]);
     }
-    if triangles.is_empty() || edges.values().any(|&n| n != 0) {
+    if triangles.is_empty() {
         return false;
     }
-    // Six times the signed volume each part encloses (the divergence theorem).
-    let mut volumes: HashMap<u32, f64> = HashMap::new();
+    edges.sort_unstable_by_key(|&(edge, _)| edge);
+    let balanced = edges
+        .chunk_by(|x, y| x.0 == y.0)
+        .all(|walks| walks.iter().map(|&(_, w)| w).sum::<i32>() == 0);
+    if !balanced {
+        return false;
+    }
+    // Six times the signed volume each part encloses (the divergence theorem), by
+    // the part's root.
+    let mut volumes: Vec<Option<f64>> = vec![None; positions.len()];
     for [a, b, c] in triangles {
         let [pa, pb, pc] = [a, b, c].map(|i| positions[i as usize].as_dvec3());
-        *volumes.entry(parts.find(a)).or_insert(0.0) += pa.dot(pb.cross(pc));
+        *volumes[parts.find(a) as usize].get_or_insert(0.0) += pa.dot(pb.cross(pc));
     }
-    volumes.values().all(|&v| v > 0.0)
+    // Vertices no triangle uses are no part.
+    volumes.iter().flatten().all(|&v| v > 0.0)
 }
 
 /// Union–find over vertex ids, to tell a mesh's connected parts apart.

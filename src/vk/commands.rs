@@ -470,9 +470,14 @@ impl Recorder<'_> {
         };
     }
 
-    /// Binds descriptor set 0 of `layout` for compute pipelines.
-    pub fn bind_compute_descriptor_set(&self, layout: &PipelineLayout, set: DescriptorSet) {
-        self.bind_set(vk::PipelineBindPoint::COMPUTE, layout, 0, set);
+    /// Binds `set` as descriptor set number `index` of `layout` for compute pipelines.
+    pub fn bind_compute_descriptor_set(
+        &self,
+        layout: &PipelineLayout,
+        index: u32,
+        set: DescriptorSet,
+    ) {
+        self.bind_set(vk::PipelineBindPoint::COMPUTE, layout, index, set);
     }
 
     fn bind_set(
