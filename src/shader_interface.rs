@@ -133,6 +133,6 @@ shader_constants! {
     SPEC_BACKGROUND = 9, Int;
     /// 1: per-vertex colours are clamped to [0, 1] (an 8-bit target, as OpenGL does).
     SPEC_CLAMP_VERTEX_COLOR = 10, Int;
-    /// Bit j: light j's attenuation depends on the distance (k1 or k2 is not 0).
-    SPEC_FALLOFF_MASK = 11, Int;
+    /// Bit j: light j is attenuated, its (k0, k1, k2) not OpenGL's default (1, 0, 0).
+    SPEC_ATTENUATION_MASK = 11, Int;
 }

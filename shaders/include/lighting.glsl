@@ -113,11 +113,10 @@ float shadow_factor(Light light, vec3 p, vec3 n, vec3 s) {
     return lit / 9.0;
 }
 
-// Direction towards `light` (of kind `kind`, its attenuation depending on the
-// distance where `falloff`) from `p`, and the light's attenuation times its spot
-// factor. The distance is d = d²·(1/√d²): one reciprocal square root, no division
-// but the attenuation's.
-void light_incidence(Light light, uint kind, bool falloff, vec3 p, out vec3 s, out float weight) {
+// Direction towards `light` (of kind `kind`, `attenuated` or not) from `p`, and the
+// light's attenuation times its spot factor. The distance is d = d²·(1/√d²): one
+// reciprocal square root, and no division but the attenuation's.
+void light_incidence(Light light, uint kind, bool attenuated, vec3 p, out vec3 s, out float weight) {
     if (kind == LIGHT_DIRECTIONAL) {
         s = -light.direction;
         weight = 1.0;
@@ -127,12 +126,11 @@ void light_incidence(Light light, uint kind, bool falloff, vec3 p, out vec3 s, o
     float d2 = dot(to_light, to_light);
     float inverse_d = inversesqrt(d2);
     s = to_light * inverse_d;
-    vec3 k = light.attenuation;
-    if (falloff) {
+    weight = 1.0;
+    if (attenuated) {
+        vec3 k = light.attenuation;
         float d = d2 * inverse_d;
         weight = 1.0 / (k.x + k.y * d + k.z * d2);
-    } else {
-        weight = 1.0 / k.x;
     }
     if (kind == LIGHT_SPOT) {
         float cos_gamma = dot(-s, light.direction);
@@ -152,10 +150,11 @@ void add_light(inout Lobes total, uint j, Material m, Surface surface, vec3 v) {
     Light light = frame.lights[j];
     vec3 s;
     float weight;
-    light_incidence(light, light_kind(j), falls_off(j), surface.position, s, weight);
+    light_incidence(light, light_kind(j), attenuated(j), surface.position, s, weight);
     Lobes lobes = model_lobes(m, surface, s, v);
-    // A light behind the surface adds nothing, even where its weight is not finite.
-    if (lobes.diffuse == vec3(0.0) && lobes.specular == vec3(0.0)) {
+    // A light behind the surface adds nothing, even where an attenuation's weight is
+    // not finite (at d = 0 with k0 = 0); an unattenuated light's weight always is.
+    if (attenuated(j) && lobes.diffuse == vec3(0.0) && lobes.specular == vec3(0.0)) {
         return;
     }
     if (casts_shadows(j)) {

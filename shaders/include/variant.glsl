@@ -15,9 +15,9 @@ layout(constant_id = SPEC_COMPONENT) const uint COMPONENT = COMPONENT_ALL;
 layout(constant_id = SPEC_LIGHT_COUNT) const uint LIGHT_COUNT = 1u;
 layout(constant_id = SPEC_LIGHT_KINDS) const uint LIGHT_KINDS = 0u;
 layout(constant_id = SPEC_SHADOW_MASK) const uint SHADOW_MASK = 0u;
-// Bit j: light j's attenuation 1/(k0 + k1·d + k2·d²) depends on the distance d; where
-// it does not, no distance is taken.
-layout(constant_id = SPEC_FALLOFF_MASK) const uint FALLOFF_MASK = 0u;
+// Bit j: light j is attenuated by 1/(k0 + k1·d + k2·d²); where it is not (OpenGL's
+// default k = (1, 0, 0)), no distance is taken and nothing divided.
+layout(constant_id = SPEC_ATTENUATION_MASK) const uint ATTENUATION_MASK = 0u;
 // The material's texture maps and how the diffuse map joins the lit colour.
 layout(constant_id = SPEC_DIFFUSE_MAP) const bool DIFFUSE_MAP = false;
 layout(constant_id = SPEC_SPECULAR_MAP) const bool SPECULAR_MAP = false;
@@ -35,8 +35,8 @@ bool casts_shadows(uint j) {
     return ((SHADOW_MASK >> j) & 1u) != 0u;
 }
 
-bool falls_off(uint j) {
-    return ((FALLOFF_MASK >> j) & 1u) != 0u;
+bool attenuated(uint j) {
+    return ((ATTENUATION_MASK >> j) & 1u) != 0u;
 }
 
 // Whether the model reads the tangent frame (the anisotropic ones).

@@ -7,8 +7,8 @@
 //! [`crate::shader_interface`]), or a piece of fixed-function state.
 
 use crate::scene::{
-    Background, Brdf, Component, Light, LightKind, MAX_LIGHTS, Material, Mesh, Shading,
-    TextureBlend,
+    Attenuation, Background, Brdf, Component, Light, LightKind, MAX_LIGHTS, Material, Mesh,
+    Shading, TextureBlend,
 };
 use crate::shader_interface as si;
 
@@ -22,8 +22,8 @@ pub struct SceneVariant {
     pub light_kinds: u32,
     /// Bit j: light j casts shadows.
     pub shadow_mask: u32,
-    /// Bit j: light j's attenuation depends on the distance.
-    pub falloff_mask: u32,
+    /// Bit j: light j is attenuated (not k = (1, 0, 0)).
+    pub attenuation_mask: u32,
     /// The environment mirrors and glass see, `BACKGROUND_COLOR`, `_SKY` or `_MAP`.
     pub environment: u32,
     /// What the picture shows.
@@ -47,7 +47,7 @@ impl SceneVariant {
             light_count: lights.len() as u32,
             light_kinds: 0,
             shadow_mask: 0,
-            falloff_mask: 0,
+            attenuation_mask: 0,
             environment: environment_id(background),
             component,
             clamp_vertex_color,
@@ -55,8 +55,7 @@ impl SceneVariant {
         for (j, light) in lights.iter().enumerate() {
             variant.light_kinds |= light_kind_id(&light.kind) << (si::LIGHT_KIND_BITS * j as u32);
             variant.shadow_mask |= u32::from(shadowed(j)) << j;
-            let k = light.attenuation;
-            variant.falloff_mask |= u32::from(k.k1 != 0.0 || k.k2 != 0.0) << j;
+            variant.attenuation_mask |= u32::from(light.attenuation != Attenuation::NONE) << j;
         }
         variant
     }
@@ -136,7 +135,7 @@ impl MeshVariant {
             (si::SPEC_LIGHT_COUNT, scene.light_count),
             (si::SPEC_LIGHT_KINDS, scene.light_kinds),
             (si::SPEC_SHADOW_MASK, scene.shadow_mask),
-            (si::SPEC_FALLOFF_MASK, scene.falloff_mask),
+            (si::SPEC_ATTENUATION_MASK, scene.attenuation_mask),
             (si::SPEC_DIFFUSE_MAP, u32::from(draw.diffuse_map)),
             (si::SPEC_SPECULAR_MAP, u32::from(draw.specular_map)),
             (si::SPEC_BLEND, draw.blend as u32),
