@@ -135,4 +135,6 @@ shader_constants! {
     SPEC_CLAMP_VERTEX_COLOR = 10, Int;
     /// Bit j: light j is attenuated, its (k0, k1, k2) not OpenGL's default (1, 0, 0).
     SPEC_ATTENUATION_MASK = 11, Int;
+    /// 1: the material lets what is behind show through (its opacity is read).
+    SPEC_TRANSPARENT = 12, Int;
 }

@@ -219,15 +219,18 @@ Shaded shade(Material m, Surface surface, vec3 v) {
 // fragment's alpha. A debug view ignores the texture.
 vec4 compose(Material m, Shaded lit, vec2 uv) {
     vec3 cm = lit.base + lit.specular;
+    // An opaque material's opacity is 1 (and so is its texture's alpha, or the blend
+    // ignores it): not read.
+    float opacity = TRANSPARENT ? m.opacity : 1.0;
     if (!DIFFUSE_MAP || COMPONENT >= COMPONENT_NORMAL) {
-        return vec4(cm, m.opacity);
+        return vec4(cm, opacity);
     }
     vec4 t = sample_map(diffuse_map, uv);
     switch (BLEND) {
         case TEXTURE_BLEND_REPLACE: return vec4(t.rgb * frame.exposure, t.a);
-        case TEXTURE_BLEND_DECAL: return vec4(mix(cm, t.rgb * frame.exposure, t.a), m.opacity);
-        case TEXTURE_BLEND_ALBEDO: return vec4(lit.base * t.rgb + lit.specular, m.opacity * t.a);
-        default: return vec4(cm * t.rgb, m.opacity * t.a);
+        case TEXTURE_BLEND_DECAL: return vec4(mix(cm, t.rgb * frame.exposure, t.a), opacity);
+        case TEXTURE_BLEND_ALBEDO: return vec4(lit.base * t.rgb + lit.specular, opacity * t.a);
+        default: return vec4(cm * t.rgb, opacity * t.a);
     }
 }
 

@@ -22,6 +22,8 @@ layout(constant_id = SPEC_ATTENUATION_MASK) const uint ATTENUATION_MASK = 0u;
 layout(constant_id = SPEC_DIFFUSE_MAP) const bool DIFFUSE_MAP = false;
 layout(constant_id = SPEC_SPECULAR_MAP) const bool SPECULAR_MAP = false;
 layout(constant_id = SPEC_BLEND) const uint BLEND = TEXTURE_BLEND_MODULATE;
+// Whether the material lets what is behind show through; an opaque one's alpha is 1.
+layout(constant_id = SPEC_TRANSPARENT) const bool TRANSPARENT = false;
 // What the environment is (BACKGROUND_COLOR, _SKY or _MAP; _BACKDROP in the sky pass).
 layout(constant_id = SPEC_BACKGROUND) const uint BACKGROUND = BACKGROUND_COLOR;
 layout(constant_id = SPEC_CLAMP_VERTEX_COLOR) const bool CLAMP_VERTEX_COLOR = false;

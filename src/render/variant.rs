@@ -136,6 +136,7 @@ impl MeshVariant {
             (si::SPEC_LIGHT_KINDS, scene.light_kinds),
             (si::SPEC_SHADOW_MASK, scene.shadow_mask),
             (si::SPEC_ATTENUATION_MASK, scene.attenuation_mask),
+            (si::SPEC_TRANSPARENT, u32::from(draw.transparent)),
             (si::SPEC_DIFFUSE_MAP, u32::from(draw.diffuse_map)),
             (si::SPEC_SPECULAR_MAP, u32::from(draw.specular_map)),
             (si::SPEC_BLEND, draw.blend as u32),
