@@ -24,7 +24,7 @@ use super::targets::{Readback, RenderTargets};
 use super::textures::GpuTextures;
 use super::variant::DrawVariant;
 use crate::error::Result;
-use crate::scene::Camera;
+use crate::scene::{Brdf, Camera};
 use crate::shader_interface as si;
 use crate::vk::query::PIPELINE_STATISTICS_COUNT;
 use crate::vk::{
@@ -177,6 +177,9 @@ pub(crate) struct FrameParts {
 impl Frames {
     pub(crate) fn new(parts: FrameParts, options: FrameOptions) -> Result<Self> {
         let ctx = &parts.ctx;
+        let draws = parts.gpu_scene.draws();
+        let groups = u32::from(draws.iter().any(|d| !d.variant.transparent))
+            + u32::from(draws.iter().any(|d| d.variant.transparent));
         let mut slots = Vec::with_capacity(parts.ring.len());
         for _ in 0..parts.ring.len() {
             slots.push(FrameSlot {
@@ -191,9 +194,11 @@ impl Frames {
                     .measure
                     .then(|| QueryPool::timestamps(ctx, TIMESTAMPS).ok())
                     .flatten(),
-                // Counted over the mesh draws: a frame without any has nothing to count.
-                statistics: (options.measure && !parts.gpu_scene.draws().is_empty())
-                    .then(|| QueryPool::pipeline_statistics(ctx, 2).ok())
+                // Counted over the mesh draws, a query for the opaque ones and one for
+                // the transparent ones where there are any: a frame without any mesh
+                // has nothing to count.
+                statistics: (options.measure && groups > 0)
+                    .then(|| QueryPool::pipeline_statistics(ctx, groups).ok())
                     .flatten(),
                 frame: None,
             });
@@ -341,7 +346,7 @@ impl Frames {
         };
         let counts = match &frame.statistics {
             Some(pool) => {
-                // The opaque draws' query and the transparent draws'.
+                // The opaque draws' query and the transparent draws', summed.
                 let c = pool
                     .results::<PIPELINE_STATISTICS_COUNT>()?
                     .into_iter()
@@ -427,31 +432,45 @@ impl FrameRecording<'_> {
             bound: None,
             material: None,
         };
+        // A query for each non-empty group (the pool has as many). lavapipe (Mesa 22.3)
+        // crashes on a statistics query begun before any mesh pipeline is bound, or
+        // one that counts no draw: each query begins with its group's first pipeline.
         let statistics = frame.statistics.as_ref();
-        if let Some(pool) = statistics {
-            // lavapipe (Mesa 22.3) crashes on a statistics query begun before any
-            // graphics pipeline is bound: bind the first draw's.
-            if let Some(first) = opaque.first().or(transparent.first()) {
-                meshes.bind(first);
+        let mut query = 0;
+        let mut count = |meshes: &mut MeshRecording<'_, '_>, draws: &[&Draw]| {
+            let (Some(pool), Some(first)) = (statistics, draws.first()) else {
+                meshes.record(draws);
+                return;
+            };
+            meshes.bind(first);
+            rec.begin_query(pool, query);
+            meshes.record(draws);
+            rec.end_query(pool, query);
+            query += 1;
+        };
+        let draw_background = |meshes: &mut MeshRecording<'_, '_>| {
+            if let Some(background) = &pipelines.background {
+                rec.bind_pipeline(background);
+                rec.draw(3);
+                meshes.bound = None;
             }
-            rec.begin_query(pool, 0);
+        };
+        // lavapipe (Mesa 22.3) crashes drawing the background after a mesh whose model
+        // evaluates the Fresnel equation (glass, the original Cook-Torrance) in a
+        // command buffer that counts pipeline statistics: such frames draw it first,
+        // shading all of it, as frames did before it moved behind the meshes.
+        let background_first = statistics.is_some()
+            && opaque
+                .iter()
+                .any(|d| matches!(d.variant.brdf, Brdf::Glass | Brdf::CookTorranceBeckmann));
+        if background_first {
+            draw_background(&mut meshes);
         }
-        meshes.record(&opaque);
-        if let Some(pool) = statistics {
-            rec.end_query(pool, 0);
+        count(&mut meshes, &opaque);
+        if !background_first {
+            draw_background(&mut meshes);
         }
-        if let Some(background) = &pipelines.background {
-            rec.bind_pipeline(background);
-            rec.draw(3);
-            meshes.bound = None;
-        }
-        if let Some(pool) = statistics {
-            rec.begin_query(pool, 1);
-        }
-        meshes.record(&transparent);
-        if let Some(pool) = statistics {
-            rec.end_query(pool, 1);
-        }
+        count(&mut meshes, &transparent);
         if let Some(wireframe) = &pipelines.wireframe {
             rec.bind_pipeline(wireframe);
             for draw in gpu_scene.draws() {
