@@ -6,7 +6,9 @@ use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context as _, Result, bail};
+use clap::builder::TypedValueParser as _;
 use clap::{Parser, Subcommand};
+use shadelab::render::image::PngCompression;
 use shadelab::scene::shapes::SHAPE_NAMES;
 use shadelab::scene::{
     ALL_BRDFS, Background, Brdf, ColorSpace, EnvironmentMap, Family, Filter, LightKind, Normals,
@@ -188,6 +190,15 @@ struct RenderArgs {
     /// batch scheduler share one sequence. Example: --shard 0/4
     #[arg(long, value_name = "K/M", requires = "frames")]
     shard: Option<Shard>,
+
+    /// How hard PNG output is compressed: fast, default or best. Lossless at every
+    /// level; fast encodes a 1920x1080 frame in ~4 ms for files 1.3-1.8 times
+    /// default's (~100 ms), best is a few per cent smaller than default for 2-3 times
+    /// its time. Single images default to default; --frames sequences to fast, so
+    /// encoding keeps up with the renderer (docs/png-output.md). Example: --png-compression best
+    #[arg(long, value_name = "LEVEL", value_parser = clap::builder::PossibleValuesParser::new(["fast", "default", "best"])
+        .try_map(|s| s.parse::<PngCompression>()))]
+    png_compression: Option<PngCompression>,
 }
 
 fn parse_param(text: &str) -> Result<(String, ParamValue), String> {
@@ -418,7 +429,7 @@ fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> 
         let started = Instant::now();
         let image = shadelab::reference::render(&scene, format)?;
         let elapsed = started.elapsed();
-        image.save(&args.out)?;
+        image.save_with(&args.out, args.png_compression.unwrap_or_default())?;
         say!(
             "wrote {} ({}x{}, {} samples per pixel, on the CPU reference) in {:.2} s",
             args.out.display(),
@@ -441,7 +452,7 @@ fn render(cli: &Cli, args: &RenderArgs, selector: DeviceSelector) -> Result<()> 
     let started = Instant::now();
     let image = renderer.render(&scene, format)?;
     let elapsed = started.elapsed();
-    image.save(&args.out)?;
+    image.save_with(&args.out, args.png_compression.unwrap_or_default())?;
 
     say!(
         "wrote {} ({}x{}, {}x MSAA, on {}) in {:.2} s",
@@ -565,6 +576,7 @@ fn render_orbit(
         out: args.out.clone(),
         frames_in_flight: 3,
         encoders: EncoderPool::default_workers(),
+        png_compression: args.png_compression.unwrap_or(PngCompression::SEQUENCE),
     };
     let stats = shadelab::sequence::render_orbit(renderer, scene, &options, |_| {})?;
     let first = shadelab::sequence::frame_path(&args.out, shard.index, frames);

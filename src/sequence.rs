@@ -11,6 +11,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::error::{Error, Result};
+use crate::render::image::PngCompression;
 use crate::render::{FrameOptions, FrameResult, Image, PixelFormat, Renderer};
 use crate::scene::Scene;
 
@@ -76,8 +77,14 @@ pub struct EncoderPool {
 }
 
 impl EncoderPool {
-    /// `workers` threads (at least one), with room for two images each in the queue.
+    /// `workers` threads (at least one), with room for two images each in the queue,
+    /// writing PNGs at [`PngCompression::SEQUENCE`].
     pub fn new(workers: usize) -> EncoderPool {
+        EncoderPool::with_png_compression(workers, PngCompression::SEQUENCE)
+    }
+
+    /// [`EncoderPool::new`] writing PNGs at `png`.
+    pub fn with_png_compression(workers: usize, png: PngCompression) -> EncoderPool {
         let workers = workers.max(1);
         let (queue, jobs) = mpsc::sync_channel::<(PathBuf, Image)>(2 * workers);
         let jobs = std::sync::Arc::new(std::sync::Mutex::new(jobs));
@@ -94,7 +101,7 @@ impl EncoderPool {
                         let Ok((path, image)) = job else {
                             return Ok(());
                         };
-                        image.save(&path)?;
+                        image.save_with(&path, png)?;
                     }
                 })
             })
@@ -106,7 +113,11 @@ impl EncoderPool {
     }
 
     /// The number of encoder threads for this machine: one per core, leaving one for
-    /// the renderer where there are more than two.
+    /// the renderer where there are more than two. At [`PngCompression::SEQUENCE`] one
+    /// thread would keep up with lavapipe on two cores, and a second costs no CPU
+    /// (1 and 2 measured alike, docs/png-output.md); it is kept because it waits out
+    /// the other's fsync on a slow disk and doubles the rate at the slower levels,
+    /// where encoding, not rendering, bounds a sequence.
     pub fn default_workers() -> usize {
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
         if cores > 2 { cores - 1 } else { cores }
@@ -160,6 +171,8 @@ pub struct OrbitOptions {
     pub frames_in_flight: usize,
     /// Encoder threads.
     pub encoders: usize,
+    /// How hard PNG frames are compressed.
+    pub png_compression: PngCompression,
 }
 
 /// What an orbit took.
@@ -199,7 +212,7 @@ pub fn render_orbit(
         },
     )?;
     let numbers: Vec<u32> = options.shard.frames(options.frames).collect();
-    let encoders = EncoderPool::new(options.encoders);
+    let encoders = EncoderPool::with_png_compression(options.encoders, options.png_compression);
     let started = Instant::now();
     let mut written = 0;
     let mut save = |done: FrameResult| -> Result<()> {
@@ -255,5 +268,44 @@ mod tests {
             frame_path(Path::new("a.exr"), 0, 1),
             Path::new("a-0000.exr")
         );
+    }
+
+    #[test]
+    fn encoder_pools_write_every_image_losslessly_and_leave_no_temporary_files() {
+        let dir = std::env::temp_dir().join(format!("shadelab-pool-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let images: Vec<Image> = (0..6u8)
+            .map(|k| {
+                let pixels = (0..4 * 24 * 16)
+                    .map(|i| (i as u8).wrapping_mul(k + 1))
+                    .collect();
+                Image::new(24, 16, crate::render::Pixels::Srgb8(pixels)).unwrap()
+            })
+            .collect();
+        for (workers, png) in [(1, PngCompression::SEQUENCE), (3, PngCompression::Best)] {
+            let pool = EncoderPool::with_png_compression(workers, png);
+            for (k, image) in images.iter().enumerate() {
+                pool.save(dir.join(format!("{png}-{k}.png")), image.clone())
+                    .unwrap();
+            }
+            pool.finish().unwrap();
+            for (k, image) in images.iter().enumerate() {
+                let decoded = image::open(dir.join(format!("{png}-{k}.png")))
+                    .unwrap()
+                    .into_rgba8();
+                let crate::render::Pixels::Srgb8(expected) = image.pixels() else {
+                    unreachable!()
+                };
+                assert!(decoded.as_raw() == expected, "{png} frame {k}");
+            }
+        }
+        let mut names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(names.len(), 12, "{names:?}");
+        assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
     }
 }

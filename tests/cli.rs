@@ -94,6 +94,71 @@ fn render_a_mesh_at_a_size_and_a_scene_file() {
 }
 
 #[test]
+fn png_compression_changes_the_files_never_the_pictures() {
+    let dir = scratch("png-compression");
+    let render = |extra: &[&str]| {
+        let mut args = vec!["render", "--size", "96x64", "--msaa", "1"];
+        args.extend(extra);
+        let output = shadelab(&dir, &args);
+        assert!(output.status.success(), "{args:?}: {}", stderr(&output));
+    };
+    let bytes = |name: &str| std::fs::read(dir.join(name)).unwrap();
+    let pixels = |name: &str| image::open(dir.join(name)).unwrap().into_rgba8();
+
+    render(&["--out", "plain.png"]);
+    for level in ["fast", "default", "best"] {
+        render(&["--out", &format!("{level}.png"), "--png-compression", level]);
+        assert!(
+            pixels(&format!("{level}.png")) == pixels("plain.png"),
+            "{level}"
+        );
+    }
+    // A single image is written at `default`; the levels reach the encoder.
+    assert!(bytes("plain.png") == bytes("default.png"));
+    assert!(bytes("fast.png") != bytes("default.png"));
+    assert!(bytes("best.png") != bytes("fast.png"));
+
+    // A sequence is written at `fast` unless told otherwise, the same pictures.
+    render(&["--frames", "2", "--out", "seq.png"]);
+    render(&[
+        "--frames",
+        "2",
+        "--out",
+        "fast-seq.png",
+        "--png-compression",
+        "fast",
+    ]);
+    render(&[
+        "--frames",
+        "2",
+        "--out",
+        "zlib-seq.png",
+        "--png-compression",
+        "default",
+    ]);
+    for k in ["0000", "0001"] {
+        let (plain, fast, zlib) = (
+            format!("seq-{k}.png"),
+            format!("fast-seq-{k}.png"),
+            format!("zlib-seq-{k}.png"),
+        );
+        assert!(bytes(&plain) == bytes(&fast), "frame {k}");
+        assert!(bytes(&plain) != bytes(&zlib), "frame {k}");
+        assert!(pixels(&plain) == pixels(&zlib), "frame {k}");
+    }
+
+    // An unknown level is a usage error (clap's exit code 2) that names the levels.
+    let output = shadelab(&dir, &["render", "--png-compression", "fastest"]);
+    assert_eq!(output.status.code(), Some(2));
+    assert!(
+        stderr(&output).contains("fast, default, best"),
+        "{}",
+        stderr(&output)
+    );
+    assert!(!dir.join("render.png").exists());
+}
+
+#[test]
 fn info_lists_the_devices_and_the_pick() {
     let dir = scratch("info");
     let output = shadelab(&dir, &["info"]);

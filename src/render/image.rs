@@ -1,12 +1,14 @@
 //! The rendered picture on the CPU, and writing it as PNG or OpenEXR.
 
 use std::borrow::Cow;
+use std::fmt;
 use std::fs::File;
-use std::io::BufWriter;
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::str::FromStr;
 
 use image::codecs::openexr::OpenExrEncoder;
-use image::codecs::png::PngEncoder;
+use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use image::{ExtendedColorType, ImageEncoder};
 
 use crate::color;
@@ -36,6 +38,80 @@ impl PixelFormat {
                 path: path.to_owned(),
             }),
         }
+    }
+}
+
+/// How hard a PNG is compressed. PNG is lossless: every level decodes to the same
+/// pixels, and they trade encoding time against file size. Measured on rendered
+/// 1920×1080 frames in docs/png-output.md.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PngCompression {
+    /// fdeflate with the Sub filter: about 4 ms a 1920×1080 frame, files about a
+    /// tenth larger than the image crate's own default (fdeflate, adaptive filter,
+    /// twice the time). For image sequences, where encoding shares the CPU with
+    /// lavapipe and must keep up with it.
+    Fast,
+    /// zlib level 6 with an adaptive filter per row, what libpng and most tools write:
+    /// files a quarter to a half smaller than `Fast`'s for about 100 ms a 1920×1080 frame,
+    /// nothing beside the seconds a single render takes.
+    #[default]
+    Default,
+    /// zlib level 9 with an adaptive filter per row: a few per cent smaller still, for
+    /// two to three times `Default`'s time.
+    Best,
+}
+
+impl PngCompression {
+    /// Every level, fastest first.
+    pub const ALL: [PngCompression; 3] = [
+        PngCompression::Fast,
+        PngCompression::Default,
+        PngCompression::Best,
+    ];
+
+    /// What sequences (`render --frames`, the benchmark's `offscreen:output=png`) use:
+    /// a sequence is bound by its slowest stage, and encoding must not be it.
+    pub const SEQUENCE: PngCompression = PngCompression::Fast;
+
+    /// The name `--png-compression` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            PngCompression::Fast => "fast",
+            PngCompression::Default => "default",
+            PngCompression::Best => "best",
+        }
+    }
+
+    /// The image crate's settings for this level. (Its `PngEncoder::new`, what
+    /// shadelab used before the levels, is `CompressionType::Fast` with the adaptive
+    /// filter: the crate's `CompressionType::Default` is not its default.)
+    fn encoder_settings(self) -> (CompressionType, FilterType) {
+        match self {
+            // Sub was the fastest filter on every frame measured and, unlike NoFilter
+            // (which fdeflate stores uncompressed), still compresses to 5-7% of raw.
+            PngCompression::Fast => (CompressionType::Fast, FilterType::Sub),
+            PngCompression::Default => (CompressionType::Default, FilterType::Adaptive),
+            PngCompression::Best => (CompressionType::Best, FilterType::Adaptive),
+        }
+    }
+}
+
+impl fmt::Display for PngCompression {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for PngCompression {
+    type Err = String;
+
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        PngCompression::ALL
+            .into_iter()
+            .find(|level| level.name() == s)
+            .ok_or_else(|| {
+                format!("`{s}` is not a PNG compression; there are fast, default and best")
+            })
     }
 }
 
@@ -126,10 +202,16 @@ impl Image {
         }
     }
 
-    /// Writes the image as PNG (8-bit sRGB) or OpenEXR (linear float) as the extension
-    /// says, converting the pixels when they are stored the other way. The file is
-    /// written under a temporary name and renamed, so no partial file is ever seen.
+    /// Writes the image as PNG (8-bit sRGB, [`PngCompression::Default`]) or OpenEXR
+    /// (linear float) as the extension says, converting the pixels when they are stored
+    /// the other way. The file is written under a temporary name and renamed, so no
+    /// partial file is ever seen.
     pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
+        self.save_with(path, PngCompression::default())
+    }
+
+    /// [`Image::save`] with a PNG compression of its own (an EXR ignores it).
+    pub fn save_with(&self, path: impl AsRef<Path>, png: PngCompression) -> Result<()> {
         let path = path.as_ref();
         let format = PixelFormat::for_path(path)?;
         let (w, h) = (self.width, self.height);
@@ -138,17 +220,7 @@ impl Image {
             message: e.to_string(),
         };
         write_atomically(path, |out| match format {
-            PixelFormat::Srgb8 => {
-                let bytes: Cow<'_, [u8]> = match &self.pixels {
-                    Pixels::Srgb8(p) => Cow::Borrowed(p),
-                    Pixels::LinearF32(_) => {
-                        Cow::Owned(self.rows().flat_map(|(x, y)| self.srgb8(x, y)).collect())
-                    }
-                };
-                PngEncoder::new(out)
-                    .write_image(&bytes, w, h, ExtendedColorType::Rgba8)
-                    .map_err(encode_error)
-            }
+            PixelFormat::Srgb8 => self.write_png(out, png).map_err(encode_error),
             PixelFormat::LinearF32 => {
                 let floats: Cow<'_, [f32]> = match &self.pixels {
                     Pixels::LinearF32(p) => Cow::Borrowed(p),
@@ -166,6 +238,28 @@ impl Image {
                     .map_err(encode_error)
             }
         })
+    }
+
+    /// Encodes the image as an 8-bit sRGB PNG into `out` (sRGB-encoding linear pixels
+    /// first); [`Image::save_with`] is this into a file written atomically.
+    fn write_png(
+        &self,
+        out: impl Write,
+        compression: PngCompression,
+    ) -> std::result::Result<(), image::ImageError> {
+        let bytes: Cow<'_, [u8]> = match &self.pixels {
+            Pixels::Srgb8(p) => Cow::Borrowed(p),
+            Pixels::LinearF32(_) => {
+                Cow::Owned(self.rows().flat_map(|(x, y)| self.srgb8(x, y)).collect())
+            }
+        };
+        let (level, filter) = compression.encoder_settings();
+        PngEncoder::new_with_quality(out, level, filter).write_image(
+            &bytes,
+            self.width,
+            self.height,
+            ExtendedColorType::Rgba8,
+        )
     }
 
     /// Every (x, y), row by row from the top.
@@ -203,4 +297,82 @@ pub fn write_atomically(
         let _ = std::fs::remove_file(&temp);
     }
     result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A frame with what rendered frames hold: a flat background, smooth gradients,
+    /// hard edges, and noise that no filter predicts, in every channel and alpha.
+    fn frame(width: u32, height: u32) -> Image {
+        let mut state = 0x2545_f491_u32;
+        let mut pixels = Vec::with_capacity(4 * (width * height) as usize);
+        for y in 0..height {
+            for x in 0..width {
+                state ^= state << 13;
+                state ^= state >> 17;
+                state ^= state << 5;
+                let inside = (x as i32 - 40).pow(2) + (y as i32 - 30).pow(2) < 400;
+                let pixel = if inside {
+                    [(x * 3) as u8, (y * 5) as u8, (x + y) as u8, 255]
+                } else if x > 70 {
+                    state.to_le_bytes()
+                } else {
+                    [20, 22, 30, 255]
+                };
+                pixels.extend(pixel);
+            }
+        }
+        Image::new(width, height, Pixels::Srgb8(pixels)).unwrap()
+    }
+
+    #[test]
+    fn every_png_compression_decodes_to_the_same_pixels() {
+        let image = frame(97, 61);
+        let Pixels::Srgb8(expected) = image.pixels() else {
+            unreachable!()
+        };
+        let mut sizes = Vec::new();
+        for level in PngCompression::ALL {
+            let mut png = Vec::new();
+            image.write_png(&mut png, level).unwrap();
+            let decoded = image::load_from_memory_with_format(&png, image::ImageFormat::Png)
+                .unwrap()
+                .into_rgba8();
+            assert_eq!(decoded.dimensions(), (97, 61), "{level}");
+            assert!(decoded.as_raw() == expected, "{level} changed pixels");
+            sizes.push(png.len());
+        }
+        // The levels differ in what they write, or the setting would not reach the encoder.
+        assert!(
+            sizes[0] > sizes[1],
+            "fast {} vs default {}",
+            sizes[0],
+            sizes[1]
+        );
+    }
+
+    #[test]
+    fn linear_pixels_are_written_as_their_srgb_encoding_at_every_level() {
+        let floats: Vec<f32> = (0..4 * 16 * 8).map(|i| (i % 37) as f32 / 36.0).collect();
+        let image = Image::new(16, 8, Pixels::LinearF32(floats)).unwrap();
+        let expected: Vec<u8> = image.rows().flat_map(|(x, y)| image.srgb8(x, y)).collect();
+        for level in PngCompression::ALL {
+            let mut png = Vec::new();
+            image.write_png(&mut png, level).unwrap();
+            let decoded = image::load_from_memory(&png).unwrap().into_rgba8();
+            assert!(decoded.as_raw() == &expected, "{level}");
+        }
+    }
+
+    #[test]
+    fn png_compression_names_round_trip_and_unknown_ones_are_refused() {
+        for level in PngCompression::ALL {
+            assert_eq!(level.name().parse::<PngCompression>(), Ok(level));
+        }
+        assert_eq!(PngCompression::default(), PngCompression::Default);
+        let refused = "fastest".parse::<PngCompression>().unwrap_err();
+        assert!(refused.contains("fast, default and best"), "{refused}");
+    }
 }
