@@ -1,8 +1,11 @@
 //! The CPU-side hot paths, measured with criterion: loading the bunny from OBJ,
-//! computing vertex normals (smooth, and with a crease angle), and the CPU reference
-//! rasterizer drawing the default scene small.
+//! computing vertex normals (smooth, and with a crease angle), the CPU reference
+//! rasterizer drawing the default scene small, and PNG encoding of a 1920×1080 frame
+//! at each compression level × filter of the image crate (docs/png-output.md).
 //!
 //!     cargo bench --bench cpu
+//!     cargo bench --bench cpu -- png             # the PNG group alone
+//!     SHADELAB_PNG_FRAME=frame.png cargo bench --bench cpu -- png   # another frame
 
 use std::hint::black_box;
 use std::path::Path;
@@ -58,10 +61,84 @@ fn reference_rasterizer(c: &mut Criterion) {
     group.finish();
 }
 
+/// The frame PNG encoding is measured on: `$SHADELAB_PNG_FRAME` when set (any PNG,
+/// e.g. a frame of `shadelab render --size 1920x1080`), otherwise the default scene
+/// drawn at 1920×1080 by the CPU reference, which draws the GPU's picture, so the
+/// encoder sees the flat background, gradients and edges a real frame has.
+fn png_frame() -> (u32, u32, Vec<u8>) {
+    if let Some(path) = std::env::var_os("SHADELAB_PNG_FRAME") {
+        let frame = image::open(&path)
+            .unwrap_or_else(|e| panic!("SHADELAB_PNG_FRAME={}: {e}", Path::new(&path).display()))
+            .into_rgba8();
+        return (frame.width(), frame.height(), frame.into_raw());
+    }
+    let mut scene = Scene::default_scene().expect("the default scene");
+    scene.image.width = 1920;
+    scene.image.height = 1080;
+    let image = shadelab::reference::render(&scene, PixelFormat::Srgb8).expect("renders");
+    let shadelab::render::Pixels::Srgb8(bytes) = image.pixels() else {
+        unreachable!("asked for 8-bit sRGB")
+    };
+    (image.width(), image.height(), bytes.clone())
+}
+
+fn png_encoding(c: &mut Criterion) {
+    use image::ImageEncoder;
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+
+    let (width, height, rgba) = png_frame();
+    let encode = |compression, filter| {
+        // Sized for the frame so growing the buffer is not part of the measurement.
+        let mut out = Vec::with_capacity(rgba.len() + 1024);
+        PngEncoder::new_with_quality(&mut out, compression, filter)
+            .write_image(
+                black_box(&rgba),
+                width,
+                height,
+                image::ExtendedColorType::Rgba8,
+            )
+            .expect("encodes");
+        out
+    };
+    let compressions = [
+        ("fast", CompressionType::Fast),
+        ("default", CompressionType::Default),
+        ("best", CompressionType::Best),
+        ("level1", CompressionType::Level(1)),
+        ("uncompressed", CompressionType::Uncompressed),
+    ];
+    let filters = [
+        ("none", FilterType::NoFilter),
+        ("sub", FilterType::Sub),
+        ("up", FilterType::Up),
+        ("avg", FilterType::Avg),
+        ("paeth", FilterType::Paeth),
+        ("adaptive", FilterType::Adaptive),
+    ];
+    let mut group = c.benchmark_group(format!("png {width}x{height}"));
+    group.sample_size(10);
+    group.warm_up_time(std::time::Duration::from_millis(500));
+    for (compression_name, compression) in compressions {
+        for (filter_name, filter) in filters {
+            // Criterion measures time only: the size each setting gives is printed once.
+            let bytes = encode(compression, filter).len();
+            eprintln!(
+                "png {compression_name}/{filter_name}: {bytes} bytes ({:.1}% of raw RGBA)",
+                100.0 * bytes as f64 / rgba.len() as f64
+            );
+            group.bench_function(format!("{compression_name}/{filter_name}"), |b| {
+                b.iter(|| encode(compression, filter))
+            });
+        }
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
     obj_loading,
     normal_generation,
-    reference_rasterizer
+    reference_rasterizer,
+    png_encoding
 );
 criterion_main!(benches);
