@@ -906,21 +906,16 @@ fn the_glsl_layout_has_the_sizes_of_the_rust_structs() {
     );
 
     // Objects: a runtime array of the struct, in std430.
-    for (binding, what, fields, size) in [(
-        si::BINDING_OBJECTS,
-        "Object",
-        object_fields(case.transforms[0]),
-        size_of::<GpuObject>(),
-    )] {
-        let block = spirv.block(STORAGE_BUFFER, Some((0, binding)));
-        assert_eq!(spirv.members(block).len(), 1, "{what}s: one member");
-        let (element, length, stride) = spirv.array(spirv.members(block)[0]);
-        assert_eq!(length, None, "{what}s: a runtime array");
-        assert_eq!(stride as usize, size, "{what}'s std430 array stride");
-        assert_members(&spirv, element, what, &fields, 0);
-        let words: usize = fields.iter().map(|(_, v)| v.words().len()).sum();
-        assert_eq!(4 * words, size, "{what}'s fields against the Rust size");
-    }
+    let block = spirv.block(STORAGE_BUFFER, Some((0, si::BINDING_OBJECTS)));
+    assert_eq!(spirv.members(block).len(), 1, "Objects: one member");
+    let (element, length, stride) = spirv.array(spirv.members(block)[0]);
+    assert_eq!(length, None, "Objects: a runtime array");
+    let size = size_of::<GpuObject>();
+    assert_eq!(stride as usize, size, "Object's std430 array stride");
+    let fields = object_fields(case.transforms[0]);
+    assert_members(&spirv, element, "Object", &fields, 0);
+    let words: usize = fields.iter().map(|(_, v)| v.words().len()).sum();
+    assert_eq!(4 * words, size, "Object's fields against the Rust size");
 
     // DrawConstants: the push constants.
     let draw = spirv.block(STORAGE_PUSH_CONSTANT, None);
