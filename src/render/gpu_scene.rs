@@ -143,6 +143,7 @@ impl GpuScene {
             Ok(unique.len() - 1)
         };
         let mut draws = Vec::with_capacity(scene.objects.len());
+        let mut closed_meshes: Vec<(*const Mesh, bool)> = Vec::new();
         for (object_index, object) in scene.objects.iter().enumerate() {
             let material = &scene.materials[object.material];
             // Flat shading reads the face normal from each triangle's first vertex.
@@ -157,8 +158,18 @@ impl GpuScene {
                 object.transform.transform_point3(b.center())
             });
             let determinant = glam::Mat3::from_mat4(object.transform).determinant();
+            // Whether the mesh is closed, worked out once per mesh the scene shares.
+            let closed = || {
+                let key = Arc::as_ptr(&object.mesh);
+                if let Some(&(_, closed)) = closed_meshes.iter().find(|(m, _)| *m == key) {
+                    return closed;
+                }
+                let closed = object.mesh.is_closed_outward();
+                closed_meshes.push((key, closed));
+                closed
+            };
             draws.push(Draw {
-                variant: DrawVariant::new(material, &object.mesh, determinant),
+                variant: DrawVariant::new(material, determinant, closed),
                 constants: DrawConstants {
                     object_index: object_index as u32,
                     material_index: object.material as u32,

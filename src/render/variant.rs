@@ -7,8 +7,8 @@
 //! [`crate::shader_interface`]), or a piece of fixed-function state.
 
 use crate::scene::{
-    Attenuation, Background, Brdf, Component, Light, LightKind, MAX_LIGHTS, Material, Mesh,
-    Shading, TextureBlend,
+    Attenuation, Background, Brdf, Component, Light, LightKind, MAX_LIGHTS, Material, Shading,
+    TextureBlend,
 };
 use crate::shader_interface as si;
 
@@ -82,9 +82,11 @@ pub struct DrawVariant {
 }
 
 impl DrawVariant {
-    /// The variant a draw of `mesh` with `material` under a transform whose 3×3 part
-    /// has determinant `determinant` needs.
-    pub fn new(material: &Material, mesh: &Mesh, determinant: f32) -> Self {
+    /// The variant a draw with `material` under a transform whose 3×3 part has
+    /// determinant `determinant` needs, of a mesh that `closed` says (when asked) is
+    /// closed and faces outwards
+    /// ([`crate::scene::Mesh::is_closed_outward`]).
+    pub fn new(material: &Material, determinant: f32, closed: impl FnOnce() -> bool) -> Self {
         let diffuse_map = material.diffuse_map.is_some();
         DrawVariant {
             transparent: material.is_transparent(),
@@ -97,7 +99,7 @@ impl DrawVariant {
             } else {
                 TextureBlend::Modulate
             },
-            cull_back_faces: culls_back_faces(material, mesh, determinant),
+            cull_back_faces: culls_back_faces(material, determinant, closed),
         }
     }
 }
@@ -107,12 +109,13 @@ impl DrawVariant {
 /// front face of the same mesh, from any eye outside it), the material is opaque (a
 /// transparent one shows its far side through its near side) and not marked
 /// `double_sided`, and the transform keeps the triangles' winding (a mirroring one
-/// turns it round).
-pub fn culls_back_faces(material: &Material, mesh: &Mesh, determinant: f32) -> bool {
-    !material.double_sided
-        && !material.is_transparent()
-        && determinant > 0.0
-        && mesh.is_closed_outward()
+/// turns it round). `closed` is asked last, only where the rest allow culling.
+pub fn culls_back_faces(
+    material: &Material,
+    determinant: f32,
+    closed: impl FnOnce() -> bool,
+) -> bool {
+    !material.double_sided && !material.is_transparent() && determinant > 0.0 && closed()
 }
 
 /// A mesh pipeline's whole key, besides the target's format and samples.
