@@ -6,6 +6,7 @@
 #include "environment.glsl"
 
 layout(location = 0) in vec2 in_ndc;
+layout(location = 1) noperspective in vec3 in_ray;   // towards the far plane (sky.vert)
 layout(location = 0) out vec4 out_color;
 
 void main() {
@@ -13,8 +14,7 @@ void main() {
     if (BACKGROUND == BACKGROUND_BACKDROP) {
         color = textureLod(backdrop, in_ndc * 0.5 + 0.5, 0.0).rgb;
     } else {
-        vec4 far_point = frame.inverse_view_proj * vec4(in_ndc, 1.0, 1.0);
-        color = environment(far_point.xyz / far_point.w - frame.camera_position);
+        color = environment(in_ray);
     }
     out_color = vec4(color * frame.exposure, 1.0);
 }
