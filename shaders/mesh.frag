@@ -22,9 +22,9 @@ void main() {
     vec2 uv = USES_UV ? in_uv : vec2(0.0);
     Shaded lit;
     if (SHADING == SHADING_FLAT) {
-        lit = Shaded(in_face_base, in_face_specular);
+        lit = Shaded(in_face_base, SEPARATE_SPECULAR ? in_face_specular : vec3(0.0));
     } else if (SHADING == SHADING_GOURAUD) {
-        lit = Shaded(in_vertex_base, in_vertex_specular);
+        lit = Shaded(in_vertex_base, SEPARATE_SPECULAR ? in_vertex_specular : vec3(0.0));
     } else {
         // Two-sided lighting: a back face (seen through a hole in an open mesh) is lit
         // as the surface it is, facing the viewer.

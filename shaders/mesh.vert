@@ -50,11 +50,16 @@ void main() {
     vec3 v = normalize(frame.camera_position - world.xyz);
     Material m = material;
     Shaded lit = shade(m, surface, v);
+    // One colour, one varying, unless an albedo map keeps the specular light apart:
+    // any other texture joins the sum.
+    if (!SEPARATE_SPECULAR) {
+        lit = Shaded(lit.base + lit.specular, vec3(0.0));
+    }
     // As OpenGL clamps vertex colours for a fixed-point framebuffer (GL_FIXED_ONLY):
-    // the one colour, or the primary and the secondary (specular) colour apart when
-    // an albedo texture keeps them apart (GL_SEPARATE_SPECULAR_COLOR).
+    // the one colour, or the primary and the secondary (specular) colour apart
+    // (GL_SEPARATE_SPECULAR_COLOR).
     if (CLAMP_VERTEX_COLOR) {
-        if (DIFFUSE_MAP && BLEND == TEXTURE_BLEND_ALBEDO) {
+        if (SEPARATE_SPECULAR) {
             lit = Shaded(clamp(lit.base, 0.0, 1.0), clamp(lit.specular, 0.0, 1.0));
         } else {
             lit = Shaded(clamp(lit.base + lit.specular, 0.0, 1.0), vec3(0.0));
@@ -62,9 +67,13 @@ void main() {
     }
     if (SHADING == SHADING_FLAT) {
         out_face_base = lit.base;
-        out_face_specular = lit.specular;
+        if (SEPARATE_SPECULAR) {
+            out_face_specular = lit.specular;
+        }
     } else {
         out_vertex_base = lit.base;
-        out_vertex_specular = lit.specular;
+        if (SEPARATE_SPECULAR) {
+            out_vertex_specular = lit.specular;
+        }
     }
 }

@@ -45,6 +45,9 @@ bool attenuated(uint j) {
 const bool MODEL_USES_TANGENT = MODEL == MODEL_ANISO_GGX || MODEL == MODEL_WARD;
 // Whether the model sees the environment instead of the lights.
 const bool MODEL_SEES_ENVIRONMENT = MODEL == MODEL_MIRROR || MODEL == MODEL_GLASS;
+// Whether the specular light travels apart from the ambient and diffuse light: only an
+// albedo map colours the one and not the other.
+const bool SEPARATE_SPECULAR = DIFFUSE_MAP && BLEND == TEXTURE_BLEND_ALBEDO;
 // Whether anything samples a material's texture maps or shows the coordinates.
 const bool USES_UV = DIFFUSE_MAP || SPECULAR_MAP || COMPONENT == COMPONENT_UV;
 
