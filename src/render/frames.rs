@@ -422,8 +422,7 @@ impl FrameRecording<'_> {
         self.targets.begin(rec, self.clear.extend(1.0).to_array());
         // The opaque meshes first, then the background where none of them drew (its
         // depth test against the far plane), so its pixels are shaded once at most;
-        // then what lets it show through. The statistics count the mesh draws alone:
-        // query 0 the opaque ones, query 1 the transparent ones.
+        // then what lets it show through. The statistics count the mesh draws alone.
         let (opaque, transparent) = gpu_scene.draws_from(self.eye);
         let mut meshes = MeshRecording {
             rec,
