@@ -58,16 +58,14 @@ void main() {
     put(frame.exposure);
     put(frame.camera_forward);
     put(frame.near);
-    put(frame.ambient_light);
-    put(frame.far);
     put(frame.background_color);
-    put(frame.environment_intensity);
+    put(frame.far);
     put(frame.sky_zenith);
-    put(frame.shadow_map_size);
+    put(frame.environment_intensity);
     put(frame.sky_horizon);
-    put(frame.shadow_atlas_columns);
+    put(frame.shadow_map_size);
     put(frame.sky_ground);
-    put(frame._pad0);
+    put(frame.shadow_atlas_columns);
     for (int i = 0; i < MAX_LIGHTS; ++i) {
         put(frame.lights[i].position);
         put(frame.lights[i].kind);
@@ -85,7 +83,7 @@ void main() {
         put(objects[i].normal_matrix);
     }
 
-    put(material.ambient);
+    put(material.ambient_term);
     put(material.shininess);
     put(material.diffuse);
     put(material.sigma);

@@ -78,8 +78,9 @@ impl Value {
 /// The fields of one struct in GLSL declaration order: (name, value).
 type Fields = Vec<(&'static str, Value)>;
 
-/// `Light` of scene.glsl for `light`, or for an unused slot (`None`), which is zeroed.
-fn light_fields(light: Option<&Light>, shadow: Option<ShadowSlot>) -> Fields {
+/// `Light` of scene.glsl for `light` in an image of `exposure`, or for an unused slot
+/// (`None`), which is zeroed.
+fn light_fields(light: Option<&Light>, shadow: Option<ShadowSlot>, exposure: f32) -> Fields {
     let Some(light) = light else {
         return vec![
             ("position", Value::Vec3(Vec3::ZERO)),
@@ -121,8 +122,11 @@ fn light_fields(light: Option<&Light>, shadow: Option<ShadowSlot>) -> Fields {
         ("kind", Value::Uint(kind)),
         ("direction", Value::Vec3(direction)),
         ("spot_cos_cutoff", Value::Float(cos_cutoff)),
-        // Lj = colour × intensity (src/scene/light.rs).
-        ("radiance", Value::Vec3(light.color * light.intensity)),
+        // Lj = colour × intensity (src/scene/light.rs), scaled by the exposure.
+        (
+            "radiance",
+            Value::Vec3(light.color * light.intensity * exposure),
+        ),
         ("spot_exponent", Value::Float(exponent)),
         ("attenuation", Value::Vec3(Vec3::new(a.k0, a.k1, a.k2))),
         (
@@ -162,16 +166,14 @@ fn frame_fields(scene: &Scene, camera: &Camera, shadows: &ShadowLayout) -> Field
             Value::Vec3((camera.target - camera.position).normalize()),
         ),
         ("near", Value::Float(camera.near)),
-        ("ambient_light", Value::Vec3(scene.ambient_light)),
-        ("far", Value::Float(camera.far)),
         ("background_color", Value::Vec3(background)),
-        ("environment_intensity", Value::Float(intensity)),
+        ("far", Value::Float(camera.far)),
         ("sky_zenith", Value::Vec3(sky.zenith)),
-        ("shadow_map_size", Value::Float(shadows.tile_size as f32)),
+        ("environment_intensity", Value::Float(intensity)),
         ("sky_horizon", Value::Vec3(sky.horizon)),
-        ("shadow_atlas_columns", Value::Uint(shadows.columns)),
+        ("shadow_map_size", Value::Float(shadows.tile_size as f32)),
         ("sky_ground", Value::Vec3(sky.ground)),
-        ("_pad0", Value::Uint(0)),
+        ("shadow_atlas_columns", Value::Uint(shadows.columns)),
     ]
 }
 
@@ -185,10 +187,10 @@ fn object_fields(model: Mat4) -> Fields {
     ]
 }
 
-/// `Material` of material.glsl.
-fn material_fields(m: &Material) -> Fields {
+/// `Material` of material.glsl, lit by `ambient_light` (La × exposure).
+fn material_fields(m: &Material, ambient_light: Vec3) -> Fields {
     vec![
-        ("ambient", Value::Vec3(m.ambient)),
+        ("ambient_term", Value::Vec3(m.ambient * ambient_light)),
         ("shininess", Value::Float(m.shininess)),
         ("diffuse", Value::Vec3(m.diffuse)),
         ("sigma", Value::Float(m.sigma)),
@@ -378,6 +380,11 @@ fn cases() -> Vec<Case> {
 }
 
 impl Case {
+    /// The ambient light a material block is built with: La scaled by the exposure.
+    fn ambient_light(&self) -> Vec3 {
+        self.scene.ambient_light * self.scene.image.exposure
+    }
+
     /// Every word the probe writes, named, in its order.
     fn expected(&self) -> Vec<(String, u32)> {
         let mut words = Vec::new();
@@ -396,14 +403,17 @@ impl Case {
             let shadow = self.shadows.slots.get(i).copied().flatten();
             add(
                 format!("frame.lights[{i}]."),
-                light_fields(self.lights.get(i), shadow),
+                light_fields(self.lights.get(i), shadow, self.scene.image.exposure),
             );
         }
         for (i, t) in self.transforms.iter().enumerate() {
             add(format!("objects[{i}]."), object_fields(*t));
         }
         for (i, m) in self.materials.iter().enumerate() {
-            add(format!("materials[{i}]."), material_fields(m));
+            add(
+                format!("materials[{i}]."),
+                material_fields(m, self.ambient_light()),
+            );
         }
         add("draw.".into(), draw_fields(&self.draw));
         words
@@ -657,7 +667,11 @@ fn every_field_of_every_shader_visible_struct_reads_back_through_the_glsl() {
             .copied()
             .map(GpuObject::new)
             .collect();
-        let materials: Vec<GpuMaterial> = case.materials.iter().map(GpuMaterial::new).collect();
+        let materials: Vec<GpuMaterial> = case
+            .materials
+            .iter()
+            .map(|m| GpuMaterial::new(m, case.ambient_light()))
+            .collect();
         let got = probe.read(&frame, &objects, &materials, &case.draw);
 
         if got.len() != expected.len() {
@@ -879,7 +893,7 @@ fn the_glsl_layout_has_the_sizes_of_the_rust_structs() {
         size_of::<GpuLight>(),
         "Light's std140 array stride against size_of::<GpuLight>()"
     );
-    let light_fields = light_fields(case.lights.first(), None);
+    let light_fields = light_fields(case.lights.first(), None, 1.0);
     assert_members(&spirv, light, "Light", &light_fields, 0);
     let light_words: usize = light_fields.iter().map(|(_, v)| v.words().len()).sum();
     assert_eq!(4 * light_words, size_of::<GpuLight>(), "Light's fields");
@@ -896,7 +910,7 @@ fn the_glsl_layout_has_the_sizes_of_the_rust_structs() {
         Some((si::SET_MATERIAL, si::BINDING_MATERIAL)),
     );
     assert_eq!(spirv.members(block).len(), 1, "MaterialBlock: one member");
-    let fields = material_fields(&case.materials[0]);
+    let fields = material_fields(&case.materials[0], Vec3::ONE);
     assert_members(&spirv, spirv.members(block)[0], "Material", &fields, 0);
     let words: usize = fields.iter().map(|(_, v)| v.words().len()).sum();
     assert_eq!(

@@ -169,7 +169,8 @@ void add_light(inout Lobes total, uint j, Material m, Surface surface, vec3 v) {
 
 // What the pipeline's COMPONENT shows at `surface` seen along `v` (unit, towards the
 // eye), before texturing: linear radiance scaled by the exposure, or a debug view of
-// the inputs (in `base`).
+// the inputs (in `base`). The lights' radiance and the ambient term come scaled by
+// the exposure from the host (src/render/gpu_types.rs).
 Shaded shade(Material m, Surface surface, vec3 v) {
     switch (COMPONENT) {
         case COMPONENT_NORMAL: return Shaded(0.5 + 0.5 * surface.normal, vec3(0.0));
@@ -184,10 +185,13 @@ Shaded shade(Material m, Surface surface, vec3 v) {
         m.specular *= sample_map(specular_map, surface.uv).rgb;
     }
     vec3 n = surface.normal;
-    vec3 ambient = m.ambient * frame.ambient_light;
+    // Folded on the host, as the lights' radiance is already scaled by the exposure:
+    // on lavapipe every uniform a fragment reads costs a load per block it shades.
+    vec3 ambient = m.ambient_term;
     Lobes total = Lobes(vec3(0.0), vec3(0.0));
     if (MODEL == MODEL_MIRROR) {
-        total.specular = m.specular * environment(reflect(-v, n));
+        // The environment is not exposed on the host: scaled here.
+        total.specular = m.specular * (environment(reflect(-v, n)) * frame.exposure);
     } else if (MODEL == MODEL_GLASS) {
         // Snell's law at the front face (the object is treated as solid glass of
         // unbounded depth: the exit is not traced), weighted by the Fresnel equation.
@@ -196,7 +200,7 @@ Shaded shade(Material m, Surface surface, vec3 v) {
         float f = fresnel_dielectric(vec3(f0), max(dot(n, v), 0.0)).x;
         vec3 reflected = environment(reflect(-v, n));
         vec3 refracted = environment(refract(-v, n, 1.0 / eta));
-        total.specular = m.specular * (f * reflected + (1.0 - f) * refracted);
+        total.specular = m.specular * ((f * reflected + (1.0 - f) * refracted) * frame.exposure);
     } else {
         // MAX_LIGHTS (src/shader_interface.rs) slots.
         ADD_LIGHT(0u) ADD_LIGHT(1u) ADD_LIGHT(2u) ADD_LIGHT(3u)
@@ -209,8 +213,6 @@ Shaded shade(Material m, Surface surface, vec3 v) {
         case COMPONENT_SPECULAR: shaded = Shaded(vec3(0.0), total.specular); break;
         default: shaded = Shaded(ambient + total.diffuse, total.specular); break;
     }
-    shaded.base *= frame.exposure;
-    shaded.specular *= frame.exposure;
     return shaded;
 }
 

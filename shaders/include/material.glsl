@@ -7,7 +7,7 @@
 
 // Every parameter of every model; each model reads the ones its page in docs/models/ lists.
 struct Material {
-    vec3 ambient;          // ka
+    vec3 ambient_term;     // ka ⊙ La × exposure: the ambient term whole (GpuMaterial::new)
     float shininess;       // p
     vec3 diffuse;          // kd, ρ, or the base colour
     float sigma;           // Oren-Nayar's σ, radians

@@ -13,7 +13,7 @@ struct Light {
     uint kind;              // LIGHT_*; what the shaders branch on is the pipeline's LIGHT_KINDS
     vec3 direction;         // unit, world space, the way the light travels
     float spot_cos_cutoff;  // cosine of the spot cone's half angle
-    vec3 radiance;          // colour × intensity: Lj of the lighting equation
+    vec3 radiance;          // colour × intensity × exposure: Lj of the lighting equation, exposed
     float spot_exponent;    // falloff towards the spot cone's edge
     vec3 attenuation;       // k0, k1, k2 of att = 1 / (k0 + k1·d + k2·d²)
     int shadow_tile;        // tile of the shadow-map atlas, or −1 for no shadows
@@ -24,19 +24,18 @@ layout(set = 0, binding = BINDING_FRAME, std140) uniform FrameUniforms {
     mat4 view_proj;
     mat4 inverse_view_proj;
     vec3 camera_position;
-    float exposure;            // scales linear radiance before it is stored
+    float exposure;            // scales linear radiance before it is stored (the lights' and
+                               // the ambient term's come scaled already)
     vec3 camera_forward;       // unit view direction
     float near;
-    vec3 ambient_light;        // La
-    float far;
     vec3 background_color;     // the environment when BACKGROUND is BACKGROUND_COLOR
-    float environment_intensity;  // scale of the environment map (BACKGROUND_MAP)
+    float far;
     vec3 sky_zenith;           // the environment when BACKGROUND is BACKGROUND_SKY
-    float shadow_map_size;     // texels along each side of a shadow map (an atlas tile)
+    float environment_intensity;  // scale of the environment map (BACKGROUND_MAP)
     vec3 sky_horizon;
-    uint shadow_atlas_columns; // tiles per row of the shadow-map atlas
+    float shadow_map_size;     // texels along each side of a shadow map (an atlas tile)
     vec3 sky_ground;
-    uint _pad0;
+    uint shadow_atlas_columns; // tiles per row of the shadow-map atlas
     Light lights[MAX_LIGHTS];
 } frame;
 

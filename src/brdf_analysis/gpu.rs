@@ -163,7 +163,11 @@ impl Evaluator for GpuEvaluator {
                     materials.len()
                 ))
             })?;
-        let gpu_materials: Vec<GpuMaterial> = materials.iter().map(GpuMaterial::new).collect();
+        // Reflection alone: no ambient light.
+        let gpu_materials: Vec<GpuMaterial> = materials
+            .iter()
+            .map(|m| GpuMaterial::new(m, glam::Vec3::ZERO))
+            .collect();
         let pair_data: Vec<[f32; 8]> = pairs
             .iter()
             .map(|p| [p.s.x, p.s.y, p.s.z, 0.0, p.v.x, p.v.y, p.v.z, 0.0])

@@ -207,6 +207,7 @@ impl GpuScene {
             &objects,
         )?;
         // A uniform block per material: its set binds it with its maps.
+        let ambient_light = scene.ambient_light * scene.image.exposure;
         let materials = scene
             .materials
             .iter()
@@ -215,7 +216,7 @@ impl GpuScene {
                     ctx,
                     "material",
                     vk::BufferUsageFlags::UNIFORM_BUFFER,
-                    &[GpuMaterial::new(m)],
+                    &[GpuMaterial::new(m, ambient_light)],
                 )
             })
             .collect::<Result<Vec<_>>>()?;

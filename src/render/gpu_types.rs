@@ -4,7 +4,7 @@
 //! maps) is in the variant key, `super::variant`.
 
 use bytemuck::{Pod, Zeroable};
-use glam::{Mat3, Mat4};
+use glam::{Mat3, Mat4, Vec3};
 
 use crate::scene::{Background, Camera, Light, LightKind, MAX_LIGHTS, Material, Scene};
 
@@ -44,11 +44,13 @@ pub struct ShadowSlot {
 }
 
 impl GpuLight {
-    /// The light as the shaders see it, with its shadow map if it has one.
-    pub fn new(light: &Light, shadow: Option<ShadowSlot>) -> Self {
+    /// The light as the shaders see it, with its shadow map if it has one, its
+    /// radiance scaled by the image's `exposure` (one product a frame here rather than
+    /// one a fragment there).
+    pub fn new(light: &Light, shadow: Option<ShadowSlot>, exposure: f32) -> Self {
         let a = light.attenuation;
         let mut gpu = GpuLight {
-            radiance: light.radiance().to_array(),
+            radiance: (light.radiance() * exposure).to_array(),
             attenuation: [a.k0, a.k1, a.k2],
             shadow_tile: shadow.map_or(-1, |s| s.tile as i32),
             shadow_matrix: shadow
@@ -90,16 +92,14 @@ pub struct FrameUniforms {
     exposure: f32,
     camera_forward: [f32; 3],
     near: f32,
-    ambient_light: [f32; 3],
-    far: f32,
     background_color: [f32; 3],
-    environment_intensity: f32,
+    far: f32,
     sky_zenith: [f32; 3],
-    shadow_map_size: f32,
+    environment_intensity: f32,
     sky_horizon: [f32; 3],
-    shadow_atlas_columns: u32,
+    shadow_map_size: f32,
     sky_ground: [f32; 3],
-    _pad0: u32,
+    shadow_atlas_columns: u32,
     lights: [GpuLight; MAX_LIGHTS],
 }
 
@@ -110,7 +110,6 @@ impl FrameUniforms {
         let settings = &scene.image;
         let mut uniforms = FrameUniforms {
             exposure: settings.exposure,
-            ambient_light: scene.ambient_light.to_array(),
             environment_intensity: 1.0,
             shadow_map_size: shadows.tile_size as f32,
             shadow_atlas_columns: shadows.columns,
@@ -130,7 +129,11 @@ impl FrameUniforms {
             }
         }
         for (i, (slot, light)) in uniforms.lights.iter_mut().zip(lights).enumerate() {
-            *slot = GpuLight::new(light, shadows.slots.get(i).copied().flatten());
+            *slot = GpuLight::new(
+                light,
+                shadows.slots.get(i).copied().flatten(),
+                settings.exposure,
+            );
         }
         uniforms.set_camera(camera, settings.aspect());
         uniforms
@@ -171,7 +174,7 @@ impl GpuObject {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct GpuMaterial {
-    ambient: [f32; 3],
+    ambient_term: [f32; 3],
     shininess: f32,
     diffuse: [f32; 3],
     sigma: f32,
@@ -187,10 +190,12 @@ pub struct GpuMaterial {
 }
 
 impl GpuMaterial {
-    /// The material's parameters (its texture maps are bound apart, per material).
-    pub fn new(m: &Material) -> Self {
+    /// The material's parameters (its texture maps are bound apart, per material),
+    /// lit by the ambient light `ambient_light` (La scaled by the exposure): the block
+    /// holds the ambient term ka ⊙ La whole, so a fragment reads one vec3 for it.
+    pub fn new(m: &Material, ambient_light: Vec3) -> Self {
         GpuMaterial {
-            ambient: m.ambient.to_array(),
+            ambient_term: (m.ambient * ambient_light).to_array(),
             shininess: m.shininess,
             diffuse: m.diffuse.to_array(),
             sigma: m.sigma,
@@ -228,7 +233,7 @@ mod tests {
         assert_eq!(std::mem::size_of::<GpuLight>(), 128);
         assert_eq!(
             std::mem::size_of::<FrameUniforms>(),
-            2 * 64 + 7 * 16 + 128 * MAX_LIGHTS
+            2 * 64 + 6 * 16 + 128 * MAX_LIGHTS
         );
         assert_eq!(std::mem::size_of::<GpuObject>(), 128);
         assert_eq!(std::mem::size_of::<GpuMaterial>(), 80);
