@@ -76,7 +76,7 @@ fn png_frame() -> (u32, u32, Vec<u8>) {
     scene.image.width = 1920;
     scene.image.height = 1080;
     let image = shadelab::reference::render(&scene, PixelFormat::Srgb8).expect("renders");
-    let shadelab::render::Pixels::Srgb8(bytes) = image.pixels() else {
+    let shadelab::image::Pixels::Srgb8(bytes) = image.pixels() else {
         unreachable!("asked for 8-bit sRGB")
     };
     (image.width(), image.height(), bytes.clone())

@@ -27,10 +27,7 @@ fn main() -> Result<(), shadelab::Error> {
             .nth(1)
             .unwrap_or_else(|| "docs/images/lighting".into()),
     );
-    std::fs::create_dir_all(&out).map_err(|e| shadelab::Error::Io {
-        path: out.clone(),
-        reason: e,
-    })?;
+    std::fs::create_dir_all(&out).map_err(|e| shadelab::image::OutputError::io(&out, e))?;
     let mut renderer = Renderer::new(&RendererOptions::default())?;
     let mut save = |name: &str, scene: &Scene| -> Result<(), shadelab::Error> {
         let path = out.join(format!("{name}.png"));

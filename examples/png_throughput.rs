@@ -26,8 +26,8 @@ use std::path::Path;
 use std::sync::{Arc, Barrier};
 use std::time::Instant;
 
-use shadelab::render::image::PngCompression;
-use shadelab::render::{FrameOptions, Pixels};
+use shadelab::image::{Pixels, PngCompression};
+use shadelab::render::FrameOptions;
 use shadelab::sequence::EncoderPool;
 use shadelab::{Image, PixelFormat, Renderer, RendererOptions, Scene};
 

@@ -1,4 +1,5 @@
-//! The rendered picture on the CPU, and writing it as PNG or OpenEXR.
+//! The rendered picture on the CPU, and writing it as PNG or OpenEXR: a leaf module,
+//! shared by the renderer that produces images and the CPU reference that checks them.
 
 use std::borrow::Cow;
 use std::fmt;
@@ -12,7 +13,59 @@ use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use image::{ExtendedColorType, ImageEncoder};
 
 use crate::color;
-use crate::error::{Error, Result};
+
+/// What can go wrong making an image or writing it out.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// A file could not be written. (The reason is in the message, and not also
+    /// offered as a `source`, so that a report of the error chain says it once.)
+    #[error("{}: {reason}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        reason: std::io::Error,
+    },
+
+    /// An output file name whose format is not supported.
+    #[error("{}: unsupported output format; use .png (sRGB, 8-bit) or .exr (linear float)", path.display())]
+    Format {
+        /// The requested output.
+        path: PathBuf,
+    },
+
+    /// An image could not be encoded.
+    #[error("{}: cannot encode the image: {message}", path.display())]
+    Encode {
+        /// The output file.
+        path: PathBuf,
+        /// What the encoder reported.
+        message: String,
+    },
+
+    /// Pixels that do not make an image of the size given.
+    #[error("{values} values cannot be a {width}x{height} RGBA image")]
+    PixelCount {
+        /// How many values there are.
+        values: usize,
+        /// The width asked for.
+        width: u32,
+        /// The height asked for.
+        height: u32,
+    },
+}
+
+impl OutputError {
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>, reason: std::io::Error) -> Self {
+        OutputError::Io {
+            path: path.into(),
+            reason,
+        }
+    }
+}
+
+type Result<T, E = OutputError> = std::result::Result<T, E>;
 
 /// How pixels are stored, which decides the colour attachment format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -34,7 +87,7 @@ impl PixelFormat {
         match extension.as_deref() {
             Some("png") => Ok(PixelFormat::Srgb8),
             Some("exr") => Ok(PixelFormat::LinearF32),
-            _ => Err(Error::OutputFormat {
+            _ => Err(OutputError::Format {
                 path: path.to_owned(),
             }),
         }
@@ -140,9 +193,11 @@ impl Image {
             Pixels::LinearF32(p) => p.len(),
         };
         if len != 4 * width as usize * height as usize {
-            return Err(Error::InvalidSetting(format!(
-                "{len} values cannot be a {width}x{height} RGBA image"
-            )));
+            return Err(OutputError::PixelCount {
+                values: len,
+                width,
+                height,
+            });
         }
         Ok(Image {
             width,
@@ -215,7 +270,7 @@ impl Image {
         let path = path.as_ref();
         let format = PixelFormat::for_path(path)?;
         let (w, h) = (self.width, self.height);
-        let encode_error = |e: image::ImageError| Error::Encode {
+        let encode_error = |e: image::ImageError| OutputError::Encode {
             path: path.to_owned(),
             message: e.to_string(),
         };
@@ -269,28 +324,28 @@ impl Image {
 }
 
 /// Runs `write` on a temporary file beside `path`, then renames it to `path`. On any
-/// error the temporary file is removed and `path` is left as it was.
-pub fn write_atomically(
+/// error the temporary file is removed and `path` is left as it was. `write` fails
+/// with any error an [`OutputError`] converts into.
+pub fn write_atomically<E: From<OutputError>>(
     path: &Path,
-    write: impl FnOnce(&mut BufWriter<File>) -> Result<()>,
-) -> Result<()> {
+    write: impl FnOnce(&mut BufWriter<File>) -> Result<(), E>,
+) -> Result<(), E> {
+    let io = |e| E::from(OutputError::io(path, e));
     let file_name = path
         .file_name()
-        .ok_or_else(|| Error::io(path, std::io::Error::other("not a file name")))?;
+        .ok_or_else(|| io(std::io::Error::other("not a file name")))?;
     let mut temp_name = std::ffi::OsString::from(".");
     temp_name.push(file_name);
     temp_name.push(format!(".{}.tmp", std::process::id()));
     let temp: PathBuf = path.with_file_name(temp_name);
 
     let result = (|| {
-        let file = File::create(&temp).map_err(|e| Error::io(path, e))?;
+        let file = File::create(&temp).map_err(io)?;
         let mut out = BufWriter::new(file);
         write(&mut out)?;
-        let file = out
-            .into_inner()
-            .map_err(|e| Error::io(path, e.into_error()))?;
-        file.sync_all().map_err(|e| Error::io(path, e))?;
-        std::fs::rename(&temp, path).map_err(|e| Error::io(path, e))
+        let file = out.into_inner().map_err(|e| io(e.into_error()))?;
+        file.sync_all().map_err(io)?;
+        std::fs::rename(&temp, path).map_err(io)
     })();
     if result.is_err() {
         // Nothing else can be done about a temporary file that cannot be removed.

@@ -12,7 +12,10 @@
 //! ```
 //!
 //! The layers, from the bottom: [`vk`] wraps raw Vulkan in RAII types; [`scene`] holds
-//! what is drawn; [`render`] turns a scene into an [`Image`].
+//! what is drawn; [`image`] is the picture on the CPU and its files; [`error`] gathers
+//! their errors; [`render`] turns a scene into an [`Image`], and [`reference`] draws
+//! the same on the CPU to check it; [`sequence`], [`bench`] and [`brdf_analysis`] are
+//! built on them. `tests/layers.rs` checks that no module uses one above it.
 
 #![warn(missing_docs)]
 
@@ -20,16 +23,19 @@ pub mod bench;
 pub mod brdf_analysis;
 pub mod color;
 pub mod error;
+pub mod image;
 pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod sequence;
 pub mod shader_interface;
 pub mod shaders;
+pub mod spec;
 pub mod vk;
 
 pub use error::{Error, Result};
-pub use render::{FrameOptions, Frames, Image, PixelFormat, Renderer, RendererOptions};
+pub use image::{Image, PixelFormat, Pixels};
+pub use render::{FrameOptions, Frames, Renderer, RendererOptions};
 pub use scene::Scene;
 pub use vk::{AdapterInfo, DeviceSelector, Validation};
 
@@ -48,7 +54,9 @@ pub struct DeviceList {
 pub fn list_devices(selector: &DeviceSelector) -> Result<DeviceList> {
     let instance = vk::Instance::new(Validation::Off)?;
     let adapters = vk::adapter::enumerate(&instance)?;
-    let picked = vk::adapter::choose(&adapters, selector).map(|a| a.index);
+    let picked = vk::adapter::choose(&adapters, selector)
+        .map(|a| a.index)
+        .map_err(Error::from);
     Ok(DeviceList {
         loader_version: instance.loader_version(),
         adapters,

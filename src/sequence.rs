@@ -11,8 +11,8 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::error::{Error, Result};
-use crate::render::image::PngCompression;
-use crate::render::{FrameOptions, FrameResult, Image, PixelFormat, Renderer};
+use crate::image::{Image, PixelFormat, PngCompression};
+use crate::render::{FrameOptions, FrameResult, Renderer};
 use crate::scene::Scene;
 
 /// Which frames of a sequence one job renders: those whose number is `index` modulo
@@ -279,7 +279,7 @@ mod tests {
                 let pixels = (0..4 * 24 * 16)
                     .map(|i| (i as u8).wrapping_mul(k + 1))
                     .collect();
-                Image::new(24, 16, crate::render::Pixels::Srgb8(pixels)).unwrap()
+                Image::new(24, 16, crate::image::Pixels::Srgb8(pixels)).unwrap()
             })
             .collect();
         for (workers, png) in [(1, PngCompression::SEQUENCE), (3, PngCompression::Best)] {
@@ -293,7 +293,7 @@ mod tests {
                 let decoded = image::open(dir.join(format!("{png}-{k}.png")))
                     .unwrap()
                     .into_rgba8();
-                let crate::render::Pixels::Srgb8(expected) = image.pixels() else {
+                let crate::image::Pixels::Srgb8(expected) = image.pixels() else {
                     unreachable!()
                 };
                 assert!(decoded.as_raw() == expected, "{png} frame {k}");

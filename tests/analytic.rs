@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use common::{gpu, point_light, save_failure, sphere_hit, sphere_scene};
 use glam::{Mat4, Vec3};
-use shadelab::render::Pixels;
+use shadelab::image::Pixels;
 use shadelab::scene::{
     Attenuation, Background, Brdf, Component, Material, SceneObject, Shape, Sky,
 };

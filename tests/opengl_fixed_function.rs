@@ -10,8 +10,8 @@ use std::sync::Arc;
 
 use common::{gpu, save_failure};
 use glam::{Mat3, Mat4, Vec3, Vec4};
+use shadelab::image::Pixels;
 use shadelab::reference::raster::{ClipVertex, draw_triangle};
-use shadelab::render::Pixels;
 use shadelab::scene::{
     Attenuation, Background, Brdf, Camera, Component, ImageSettings, Light, LightKind, Material,
     SceneObject, Shading, Shape,

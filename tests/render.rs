@@ -5,7 +5,7 @@ mod common;
 
 use common::{blinn_phong, gpu, point_light, save_failure, sphere_hit, sphere_scene};
 use glam::Vec3;
-use shadelab::render::Pixels;
+use shadelab::image::Pixels;
 use shadelab::scene::{Attenuation, Light, LightKind};
 use shadelab::{Image, PixelFormat};
 

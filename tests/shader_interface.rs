@@ -18,9 +18,8 @@ use std::sync::Arc;
 use ash::vk;
 use glam::{Mat3, Mat4, Vec3};
 use gpu_allocator::MemoryLocation;
-use shadelab::render::gpu_types::{
-    DrawConstants, FrameUniforms, GpuLight, GpuMaterial, GpuObject, ShadowLayout, ShadowSlot,
-};
+use shadelab::render::gpu_types::{DrawConstants, FrameUniforms, GpuLight, GpuMaterial, GpuObject};
+use shadelab::render::shadows::{ShadowLayout, ShadowSlot};
 use shadelab::scene::{
     Attenuation, Background, Brdf, Camera, ColorSpace, EnvironmentMap, ImageSettings, Light,
     LightKind, MAX_LIGHTS, Material, Sky, Texture,

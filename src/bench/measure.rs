@@ -172,7 +172,7 @@ fn scratch_dir() -> Result<std::path::PathBuf> {
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.subsec_nanos());
     let dir = std::env::temp_dir().join(format!("shadelab-bench-{}-{nanos}", std::process::id()));
-    std::fs::create_dir_all(&dir).map_err(|e| crate::Error::io(&dir, e))?;
+    std::fs::create_dir_all(&dir).map_err(|e| crate::error::OutputError::io(&dir, e))?;
     Ok(dir)
 }
 

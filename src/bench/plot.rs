@@ -7,7 +7,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use super::report::{Report, SweepReport};
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 const WIDTH: u32 = 1100;
 const ROW: u32 = 22;
@@ -19,7 +19,7 @@ pub fn plot_svg(report: &Report, path: &Path) -> Result<()> {
     // A row more for the legend of the floor.
     let bars = 90 + ROW * (report.scenes.len().max(1) as u32 + u32::from(has_floor));
     let height = bars + SWEEP_HEIGHT * report.sweeps.len() as u32;
-    let fail = |e: String| Error::Encode {
+    let fail = |e: String| crate::error::OutputError::Encode {
         path: path.to_owned(),
         message: e,
     };

@@ -13,8 +13,8 @@ use glam::{Mat4, Vec3};
 use crate::error::{Error, Result};
 use crate::scene::{
     ALL_BRDFS, ALL_SHADINGS, Background, Brdf, Camera, ColorSpace, Filter, Light, LightKind,
-    Material, Sampling, Scene, SceneObject, Shading, Shape, Sky, Texture, TextureBlend, TextureMap,
-    Wrap,
+    Material, Overrides, Sampling, Scene, SceneObject, Shading, Shape, Sky, Texture, TextureBlend,
+    TextureMap, Wrap,
 };
 
 /// A scene name with its options, as written on the command line.
@@ -42,7 +42,7 @@ impl FromStr for SceneSpec {
         {
             return SceneSpec::scene_file(file);
         }
-        let (name, parts) = crate::scene::split_spec(text)?;
+        let (name, parts) = crate::spec::split(text)?;
         let name = name.to_owned();
         let kind = kind(&name)?;
         if kind.name == SCENE_FILE {
@@ -421,11 +421,12 @@ pub fn build(spec: &SceneSpec, inputs: &SceneInputs) -> Result<BuiltScene> {
     let mut scene = match spec.name.as_str() {
         "shading" => {
             let mut scene = inputs.base.clone();
-            let (brdf, shading) = (brdf()?, shading(Shading::Phong)?);
-            for material in &mut scene.materials {
-                material.brdf = brdf;
-                material.shading = shading;
+            Overrides {
+                brdf: Some(brdf()?),
+                shading: Some(shading(Shading::Phong)?),
+                ..Overrides::default()
             }
+            .apply(&mut scene)?;
             scene
         }
         "vertex" => {

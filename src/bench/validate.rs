@@ -86,7 +86,7 @@ fn compare(device: &Image, reference: &Image) -> Validation {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::Pixels;
+    use crate::image::Pixels;
 
     fn flat(w: u32, h: u32, v: u8) -> Image {
         Image::new(w, h, Pixels::Srgb8(vec![v; (w * h * 4) as usize])).unwrap()

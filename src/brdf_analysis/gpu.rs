@@ -2,6 +2,12 @@
 //! the renderer's own `brdf_lobes`: one compute pipeline per model (the `MODEL`
 //! specialization constant, as the renderer's pipelines have it), one dispatch per run
 //! of materials of one model, every material at every pair of directions.
+//!
+//! It reads two types from the layers it measures, on purpose: the materials go to the
+//! shader as the renderer's own [`GpuMaterial`], so the GPU evaluates exactly the block
+//! layout a frame's draws read (a layout of its own could drift from it unseen), and
+//! the values come back as the reference's [`Lobes`], the type the CPU evaluator
+//! returns, so [`Evaluator`]'s two implementations are compared value for value.
 
 use std::collections::BTreeMap;
 use std::sync::Arc;

@@ -51,7 +51,7 @@ impl FromStr for Subject {
     type Err = Error;
 
     fn from_str(text: &str) -> Result<Self> {
-        let (name, options) = crate::scene::split_spec(text)?;
+        let (name, options) = crate::spec::split(text)?;
         let brdf: Brdf = name.parse().map_err(Error::InvalidSetting)?;
         if brdf.family() == Family::Environment {
             return Err(Error::InvalidSetting(format!(

@@ -11,7 +11,7 @@ use plotters::prelude::*;
 use super::Subject;
 use super::directions::{self, DirectionPair};
 use super::evaluate::Evaluator;
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 const SIZE: (u32, u32) = (1120, 400);
 /// Width of the polar chart; the legend takes the rest.
@@ -95,13 +95,13 @@ pub fn lobes(
 
 /// Draws `lobes` (light at `incidence` degrees) as SVG into `path`.
 pub fn plot_svg(lobes: &[Lobe], incidence: f64, path: &Path) -> Result<()> {
-    let fail = |e: String| Error::Encode {
+    let fail = |e: String| crate::error::OutputError::Encode {
         path: path.to_owned(),
         message: e,
     };
     let root = SVGBackend::new(path, SIZE).into_drawing_area();
     draw(lobes, incidence, &root).map_err(|e| fail(e.to_string()))?;
-    root.present().map_err(|e| fail(e.to_string()))
+    Ok(root.present().map_err(|e| fail(e.to_string()))?)
 }
 
 type DrawResult = std::result::Result<(), Box<dyn std::error::Error>>;

@@ -10,6 +10,8 @@ use shadelab::bench::scenes::{self, SceneInputs, SceneSpec};
 use shadelab::bench::{self as bench, BenchOptions, Progress, Sweep};
 use shadelab::{Renderer, RendererOptions, Scene};
 
+use super::common::say;
+
 /// Measure GPU paths offscreen, in vkmark's conventions. Examples:
 ///   shadelab bench                                     the default suite
 ///   shadelab bench -b shading:shading=gouraud -b shading:shading=phong:brdf=cook-torrance -s 1920x1080
@@ -37,7 +39,7 @@ pub struct BenchArgs {
     list_scenes: bool,
 
     /// Image size [default: 800x600; a --scene file: its own]. Example: -s 1920x1080
-    #[arg(short, long, value_name = "WIDTHxHEIGHT", value_parser = crate::parse_size)]
+    #[arg(short, long, value_name = "WIDTHxHEIGHT", value_parser = super::common::parse_size)]
     size: Option<(u32, u32)>,
 
     /// Seconds each scene is measured (a scene's own `:duration=` wins). Example: --duration 5
@@ -127,13 +129,13 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
         say!("{}", report::compare(&read(a)?, &read(b)?));
         return Ok(());
     }
-    let duration = crate::seconds(args.duration, "--duration")?;
-    let timeout = crate::seconds(args.timeout, "--timeout")?;
+    let duration = super::common::seconds(args.duration, "--duration")?;
+    let timeout = super::common::seconds(args.timeout, "--timeout")?;
     if args.frames_in_flight == 0 || args.frames_in_flight > 16 {
         bail!("--frames-in-flight must be 1 to 16");
     }
     for out in [&args.json, &args.csv, &args.plot].into_iter().flatten() {
-        crate::check_output_dir(out)?;
+        super::common::check_output_dir(out)?;
     }
 
     let mut base = Scene::default_scene()?;
@@ -148,7 +150,7 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
     };
     renderer_options.timeout = timeout;
     let mut renderer = Renderer::new(&renderer_options)?;
-    crate::warn_if_software(renderer.adapter());
+    super::common::warn_if_software(renderer.adapter());
     let scenes: Vec<SceneSpec> = args
         .benchmarks
         .iter()
@@ -178,7 +180,7 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
         floor: !args.no_floor,
     };
 
-    let bar = crate::progress_bar(0);
+    let bar = super::common::progress_bar(0);
     let mut progress = |p: Progress<'_>| match p {
         Progress::Total(n) => bar.set_length(n),
         Progress::Step(what) => bar.set_message(what.to_owned()),
@@ -198,7 +200,7 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
     if let Some(path) = &args.plot {
         shadelab::bench::plot::plot_svg(&report, path)?;
     }
-    crate::validation_verdict(&renderer.validation_log())?;
+    super::common::validation_verdict(&renderer.validation_log())?;
     let failed: Vec<&str> = report
         .scenes
         .iter()

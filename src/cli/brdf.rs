@@ -18,6 +18,8 @@ use shadelab::brdf_analysis::{
 use shadelab::vk::Context;
 use shadelab::vk::context::ContextOptions;
 
+use super::common::say;
+
 /// Check energy conservation and reciprocity of every reflection model numerically.
 /// Examples:
 ///   shadelab brdf                                  the default table of every model
@@ -163,7 +165,7 @@ pub fn brdf(args: &BrdfArgs, options: &RendererOptions) -> Result<()> {
             device: options.device.clone(),
             validation: options.validation,
         })?;
-        crate::warn_if_software(ctx.adapter());
+        super::common::warn_if_software(ctx.adapter());
         Backend::Gpu(CrossChecked::new(GpuEvaluator::new(
             Arc::clone(&ctx),
             options.timeout,
@@ -177,7 +179,7 @@ pub fn brdf(args: &BrdfArgs, options: &RendererOptions) -> Result<()> {
         } else {
             args.materials.clone()
         };
-        let bar = crate::progress_bar(subjects.len() as u64);
+        let bar = super::common::progress_bar(subjects.len() as u64);
         let report =
             brdf_analysis::analyse(backend.evaluator(), &subjects, &settings, &mut |done| {
                 bar.set_position(done as u64)
@@ -278,7 +280,7 @@ pub fn brdf(args: &BrdfArgs, options: &RendererOptions) -> Result<()> {
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
     if let Backend::Gpu(checked) = &backend {
-        crate::validation_verdict(&checked.inner().validation_log())?;
+        super::common::validation_verdict(&checked.inner().validation_log())?;
         let difference = checked.agreement().max_relative_difference;
         if difference > AGREEMENT_TOLERANCE {
             bail!(

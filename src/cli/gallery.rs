@@ -12,6 +12,8 @@ use clap::Parser;
 use serde::Deserialize;
 use shadelab::{PixelFormat, Renderer, RendererOptions};
 
+use super::common::say;
+
 /// Render every figure of the lecture and an index.html showing them. Example:
 ///   shadelab gallery --out gallery && xdg-open gallery/index.html
 #[derive(Debug, clap::Args)]
@@ -30,7 +32,7 @@ pub struct GalleryArgs {
 
     /// Render every picture at this size instead of its own (small for a quick look).
     /// Example: --size 160x120
-    #[arg(long, value_name = "WIDTHxHEIGHT", value_parser = crate::parse_size)]
+    #[arg(long, value_name = "WIDTHxHEIGHT", value_parser = super::common::parse_size)]
     size: Option<(u32, u32)>,
 
     /// Only the figures with these ids (repeatable). Example: --only cut-off
@@ -69,7 +71,7 @@ struct Picture {
 #[command(no_binary_name = true)]
 struct RenderLine {
     #[command(flatten)]
-    args: crate::RenderArgs,
+    args: super::render::RenderArgs,
 }
 
 /// One picture written.
@@ -116,9 +118,9 @@ pub fn gallery(args: &GalleryArgs, options: RendererOptions) -> Result<()> {
         .with_context(|| format!("cannot create {}", args.out.display()))?;
 
     let mut renderer = Renderer::new(&options)?;
-    crate::warn_if_software(renderer.adapter());
+    super::common::warn_if_software(renderer.adapter());
     let count: usize = figures.iter().map(|f| f.images.len()).sum();
-    let bar = crate::progress_bar(count as u64);
+    let bar = super::common::progress_bar(count as u64);
     let mut rendered: Vec<Vec<Rendered>> = Vec::new();
     for figure in &figures {
         let mut pictures = Vec::new();
@@ -145,7 +147,7 @@ pub fn gallery(args: &GalleryArgs, options: RendererOptions) -> Result<()> {
         rendered.push(pictures);
     }
     bar.finish_and_clear();
-    crate::validation_verdict(&renderer.validation_log())?;
+    super::common::validation_verdict(&renderer.validation_log())?;
 
     let index = args.out.join("index.html");
     std::fs::write(&index, page(&manifest, &figures, &rendered))
@@ -192,7 +194,7 @@ fn render_picture(
     if size.is_some() {
         args.size = size;
     }
-    let scene = crate::load_scene(args)?;
+    let scene = args.load_scene()?;
     Ok(renderer.render(&scene, PixelFormat::Srgb8)?)
 }
 

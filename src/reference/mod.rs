@@ -21,8 +21,8 @@ use std::sync::Arc;
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
 
 use crate::color;
-use crate::error::{Error, Result};
-use crate::render::{Image, PixelFormat, Pixels};
+use crate::error::{Result, SceneError};
+use crate::image::{Image, PixelFormat, Pixels};
 use crate::scene::texture::{MipLevel, Texture, TextureMap, Wrap};
 use crate::scene::{
     Aabb, Brdf, Camera, Component, Light, LightKind, Material, Mesh, Scene, Shading, TextureBlend,
@@ -38,7 +38,7 @@ pub fn render(scene: &Scene, format: PixelFormat) -> Result<Image> {
         log::warn!("the CPU reference draws no wireframe");
     }
     let camera = scene.resolved_camera();
-    camera.check().map_err(Error::InvalidScene)?;
+    camera.check().map_err(SceneError::Invalid)?;
     let lights = scene.resolved_lights(&camera);
     let settings = &scene.image;
     let (grid_x, grid_y) = sample_grid(settings.msaa);
@@ -229,7 +229,7 @@ impl Target {
                     .collect(),
             ),
         };
-        Image::new(width, height, pixels)
+        Ok(Image::new(width, height, pixels)?)
     }
 }
 

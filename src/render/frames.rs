@@ -17,19 +17,19 @@ use ash::vk;
 use glam::Vec3;
 
 use super::gpu_scene::{Draw, GpuScene};
-use super::gpu_types::FrameUniforms;
-use super::image::Image;
+use super::gpu_types::{DrawConstants, FrameUniforms};
 use super::shadows::ShadowMaps;
 use super::targets::{Readback, RenderTargets};
 use super::textures::GpuTextures;
 use super::variant::DrawVariant;
 use crate::error::Result;
+use crate::image::Image;
 use crate::scene::{Brdf, Camera};
 use crate::shader_interface as si;
 use crate::vk::query::PIPELINE_STATISTICS_COUNT;
 use crate::vk::{
-    Context, DescriptorSetLayout, GraphicsPipeline, PipelineLayout, QueryPool, Recorder,
-    SubmissionRing,
+    Context, DescriptorSetLayout, GraphicsPipeline, ImageState, PipelineLayout, QueryPool,
+    Recorder, SubmissionRing,
 };
 
 /// How a [`Frames`] sequence runs.
@@ -391,6 +391,55 @@ struct FrameRecording<'a> {
 }
 
 impl FrameRecording<'_> {
+    /// Records the depth passes, one per shadow-casting light into its tile of the
+    /// atlas, with the depth-only shadow pipeline, and leaves the maps ready to be
+    /// read. Without a shadow-casting light (no shadow pipeline) the atlas is only
+    /// cleared.
+    fn record_shadow_maps(&self, rec: &Recorder<'_>) {
+        let (shadows, scene, pipelines) = (self.shadows, self.gpu_scene, self.pipelines);
+        // The previous frame's lighting may still be reading the maps.
+        rec.image_barrier(
+            shadows.atlas(),
+            ImageState::discarding(ImageState::SHADER_READ),
+            ImageState::DEPTH_ATTACHMENT,
+        );
+        let casting = shadows
+            .slots()
+            .iter()
+            .enumerate()
+            .filter_map(|(light, slot)| slot.as_ref().map(|s| (light, s)));
+        match pipelines.shadow.as_deref() {
+            Some(pipeline) if shadows.slots().iter().any(Option::is_some) => {
+                for (light, slot) in casting {
+                    rec.begin_depth_rendering(shadows.atlas(), shadows.tile_area(slot.tile));
+                    rec.bind_pipeline(pipeline);
+                    for draw in scene.draws() {
+                        let constants = DrawConstants {
+                            shadow_light: light as u32,
+                            ..draw.constants
+                        };
+                        rec.push_constants(
+                            &pipelines.layout,
+                            pipelines.push_stages,
+                            bytemuck::bytes_of(&constants),
+                        );
+                        scene.record_draw(rec, draw);
+                    }
+                    rec.end_rendering();
+                }
+            }
+            _ => {
+                rec.begin_depth_rendering(shadows.atlas(), shadows.tile_area(0));
+                rec.end_rendering();
+            }
+        }
+        rec.image_barrier(
+            shadows.atlas(),
+            ImageState::DEPTH_ATTACHMENT,
+            ImageState::SHADER_READ,
+        );
+    }
+
     /// Records one frame: uploads (first frame only), shadow maps, the background, the
     /// meshes (opaque, then transparent back to front), the wireframe, the resolve, and
     /// the copy back; with timestamps between the passes and statistics over the meshes.
@@ -415,9 +464,7 @@ impl FrameRecording<'_> {
         let layout = &pipelines.layout;
         let stages = pipelines.push_stages;
         rec.bind_descriptor_set(layout, 0, gpu_scene.descriptor_set(self.slot));
-        // Without a shadow-casting light the atlas is only cleared.
-        self.shadows
-            .record(rec, pipelines.shadow.as_deref(), layout, gpu_scene, stages);
+        self.record_shadow_maps(rec);
         stamp(1);
         self.targets.begin(rec, self.clear.extend(1.0).to_array());
         // The opaque meshes first, then the background where none of them drew (its

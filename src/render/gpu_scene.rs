@@ -261,7 +261,7 @@ impl GpuScene {
                     kind: uniform,
                     buffer: parameters,
                 });
-                pool.allocate(material_layout, &writes)
+                Ok(pool.allocate(material_layout, &writes)?)
             })
             .collect::<Result<Vec<_>>>()?;
         Ok(GpuScene {
@@ -307,7 +307,7 @@ impl GpuScene {
 
     /// Sets the uniforms frame slot `slot` draws with (not in use by the GPU).
     pub fn write_uniforms(&mut self, slot: usize, uniforms: &FrameUniforms) -> Result<()> {
-        self.uniforms[slot].write(0, bytemuck::bytes_of(uniforms))
+        Ok(self.uniforms[slot].write(0, bytemuck::bytes_of(uniforms))?)
     }
 
     /// Every draw, opaque ones grouped by variant first.
@@ -386,7 +386,13 @@ fn device_local(
     size: usize,
     usage: vk::BufferUsageFlags,
 ) -> Result<GpuBuffer> {
-    GpuBuffer::new(ctx, name, size as u64, usage, MemoryLocation::GpuOnly)
+    Ok(GpuBuffer::new(
+        ctx,
+        name,
+        size as u64,
+        usage,
+        MemoryLocation::GpuOnly,
+    )?)
 }
 
 fn host_buffer<T: Pod>(
@@ -395,5 +401,5 @@ fn host_buffer<T: Pod>(
     usage: vk::BufferUsageFlags,
     items: &[T],
 ) -> Result<GpuBuffer> {
-    GpuBuffer::with_data(ctx, name, usage, cast_slice(items))
+    Ok(GpuBuffer::with_data(ctx, name, usage, cast_slice(items))?)
 }

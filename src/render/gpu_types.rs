@@ -6,6 +6,7 @@
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat3, Mat4, Vec3};
 
+use super::shadows::{ShadowLayout, ShadowSlot};
 use crate::scene::{Background, Camera, Light, LightKind, MAX_LIGHTS, Material, Scene};
 
 /// `Light` in scene.glsl (std140, 128 bytes).
@@ -21,26 +22,6 @@ pub struct GpuLight {
     attenuation: [f32; 3],
     shadow_tile: i32,
     shadow_matrix: [f32; 16],
-}
-
-/// Where the shadow maps are: the atlas's tiles and, per light, its tile and matrix.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ShadowLayout {
-    /// Texels along each side of a tile.
-    pub tile_size: u32,
-    /// Tiles per row of the atlas.
-    pub columns: u32,
-    /// Per light, in the scene's order: its shadow map, if it casts shadows.
-    pub slots: Vec<Option<ShadowSlot>>,
-}
-
-/// Where a light's shadow map is, when it casts shadows.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ShadowSlot {
-    /// The tile of the shadow-map atlas.
-    pub tile: u32,
-    /// World to the light's clip space.
-    pub view_projection: Mat4,
 }
 
 impl GpuLight {

@@ -1,5 +1,5 @@
 //! From a scene to pixels: the renderer, the offscreen targets, the GPU copy of a
-//! scene, frames in flight, and the CPU-side image with its PNG and EXR output.
+//! scene, and frames in flight. The pixels come back as a [`crate::image::Image`].
 //!
 //! [`Renderer::prepare`] checks a scene, resolves its camera and lights, and puts it
 //! on the GPU as [`Frames`]: a [`gpu_scene::GpuScene`] (buffers and a descriptor set
@@ -13,7 +13,6 @@
 pub mod frames;
 pub mod gpu_scene;
 pub mod gpu_types;
-pub mod image;
 mod renderer;
 pub mod shadows;
 pub mod targets;
@@ -21,5 +20,4 @@ pub mod textures;
 pub mod variant;
 
 pub use frames::{FrameOptions, FrameResult, Frames, PassTimes, PipelineCounts};
-pub use image::{Image, PixelFormat, Pixels};
 pub use renderer::{Renderer, RendererOptions, WireframeMethod, default_cache_dir};

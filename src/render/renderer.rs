@@ -11,12 +11,12 @@ use ash::vk;
 use super::frames::{FrameOptions, FrameParts, FramePipelines, Frames};
 use super::gpu_scene::{FrameInputs, GpuScene, MATERIAL_BINDINGS, SCENE_BINDINGS};
 use super::gpu_types::{DrawConstants, FrameUniforms};
-use super::image::{Image, PixelFormat, write_atomically};
 use super::shadows::{SHADOW_FORMAT, ShadowMaps};
 use super::targets::{DEPTH_FORMAT, RenderTargets, color_format};
 use super::textures::GpuTextures;
 use super::variant::{DrawVariant, MeshVariant, SceneVariant, background_pass_id};
-use crate::error::{Error, Result};
+use crate::error::{Error, OutputError, Result, SceneError};
+use crate::image::{Image, PixelFormat, write_atomically};
 use crate::scene::{Background, Scene, Vertex};
 use crate::shader_interface as si;
 use crate::shaders;
@@ -230,9 +230,9 @@ impl Renderer {
         let mut frames = self.prepare(scene, format, options)?;
         frames.submit(&scene.resolved_camera())?;
         let frame = frames.finish()?.pop();
-        frame
-            .and_then(|f| f.image)
-            .ok_or_else(|| Error::InvalidSetting("the frame was not read back".into()))
+        frame.and_then(|f| f.image).ok_or(Error::Internal(
+            "a frame rendered for its picture was not read back",
+        ))
     }
 
     /// Puts `scene` on the GPU, ready to be drawn frame after frame into images of
@@ -245,17 +245,18 @@ impl Renderer {
         options: FrameOptions,
     ) -> Result<Frames> {
         if self.ctx.is_lost() {
-            return Err(Error::DeviceLost);
+            return Err(crate::vk::Error::DeviceLost.into());
         }
         scene.check()?;
         let settings = &scene.image;
         let max = self.ctx.adapter().limits.max_image_dimension_2d;
         if settings.width > max || settings.height > max {
-            return Err(Error::ImageSize {
+            return Err(SceneError::ImageSize {
                 width: settings.width,
                 height: settings.height,
                 reason: format!("the device's maxImageDimension2D is {max}"),
-            });
+            }
+            .into());
         }
         let samples = self.effective_msaa(settings.msaa, format);
         if samples != settings.msaa {
@@ -266,7 +267,7 @@ impl Renderer {
         }
 
         let camera = scene.resolved_camera();
-        camera.check().map_err(Error::InvalidScene)?;
+        camera.check().map_err(SceneError::Invalid)?;
         let lights = scene.resolved_lights(&camera);
         let bounds = scene.bounds().unwrap_or(crate::scene::Aabb {
             min: glam::Vec3::splat(-1.0),
@@ -389,10 +390,10 @@ impl Renderer {
         };
         let data = self.pipeline_cache.data()?;
         if let Some(dir) = file.parent() {
-            std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+            std::fs::create_dir_all(dir).map_err(|e| OutputError::io(dir, e))?;
         }
         write_atomically(file, |out| {
-            std::io::Write::write_all(out, &data).map_err(|e| Error::io(file, e))
+            std::io::Write::write_all(out, &data).map_err(|e| OutputError::io(file, e))
         })?;
         self.cache_dirty = false;
         Ok(())

@@ -11,19 +11,35 @@
 use std::sync::Arc;
 
 use ash::vk;
+use glam::Mat4;
 
-use super::gpu_scene::GpuScene;
-use super::gpu_types::{DrawConstants, ShadowLayout, ShadowSlot};
 use crate::error::Result;
 use crate::scene::{Aabb, Light};
 use crate::shader_interface as si;
-use crate::vk::{
-    Context, GpuImage, GraphicsPipeline, ImageDesc, ImageState, PipelineLayout, Recorder, Sampler,
-    SamplerDesc, Write,
-};
+use crate::vk::{Context, GpuImage, ImageDesc, Sampler, SamplerDesc, Write};
 
 /// The depth format of shadow maps.
 pub const SHADOW_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
+/// Where the shadow maps are: the atlas's tiles and, per light, its tile and matrix.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShadowLayout {
+    /// Texels along each side of a tile.
+    pub tile_size: u32,
+    /// Tiles per row of the atlas.
+    pub columns: u32,
+    /// Per light, in the scene's order: its shadow map, if it casts shadows.
+    pub slots: Vec<Option<ShadowSlot>>,
+}
+
+/// Where a light's shadow map is, when it casts shadows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShadowSlot {
+    /// The tile of the shadow-map atlas.
+    pub tile: u32,
+    /// World to the light's clip space.
+    pub view_projection: Mat4,
+}
 
 /// The shadow maps of one scene, tiles of one atlas.
 pub struct ShadowMaps {
@@ -133,7 +149,7 @@ impl ShadowMaps {
     }
 
     /// Where tile `tile` lies in the atlas.
-    fn tile_area(&self, tile: u32) -> vk::Rect2D {
+    pub(super) fn tile_area(&self, tile: u32) -> vk::Rect2D {
         vk::Rect2D {
             offset: vk::Offset2D {
                 x: ((tile % self.columns) * self.size) as i32,
@@ -146,55 +162,9 @@ impl ShadowMaps {
         }
     }
 
-    /// Records the depth passes, one per shadow-casting light into its tile, with
-    /// `pipeline` (the depth-only shadow pipeline; `None` when no light casts shadows,
-    /// and then the atlas is only cleared), and leaves the maps ready to be read.
-    pub fn record(
-        &self,
-        rec: &Recorder<'_>,
-        pipeline: Option<&GraphicsPipeline>,
-        layout: &PipelineLayout,
-        scene: &GpuScene,
-        push_stages: vk::ShaderStageFlags,
-    ) {
-        // The previous frame's lighting may still be reading the maps.
-        rec.image_barrier(
-            &self.atlas,
-            ImageState::discarding(ImageState::SHADER_READ),
-            ImageState::DEPTH_ATTACHMENT,
-        );
-        let slots: Vec<(usize, &ShadowSlot)> = self
-            .slots
-            .iter()
-            .enumerate()
-            .filter_map(|(light, slot)| slot.as_ref().map(|s| (light, s)))
-            .collect();
-        match pipeline {
-            Some(pipeline) if !slots.is_empty() => {
-                for (light, slot) in slots {
-                    rec.begin_depth_rendering(&self.atlas, self.tile_area(slot.tile));
-                    rec.bind_pipeline(pipeline);
-                    for draw in scene.draws() {
-                        let constants = DrawConstants {
-                            shadow_light: light as u32,
-                            ..draw.constants
-                        };
-                        rec.push_constants(layout, push_stages, bytemuck::bytes_of(&constants));
-                        scene.record_draw(rec, draw);
-                    }
-                    rec.end_rendering();
-                }
-            }
-            _ => {
-                rec.begin_depth_rendering(&self.atlas, self.tile_area(0));
-                rec.end_rendering();
-            }
-        }
-        rec.image_barrier(
-            &self.atlas,
-            ImageState::DEPTH_ATTACHMENT,
-            ImageState::SHADER_READ,
-        );
+    /// The atlas, a tile per shadow-casting light.
+    pub(super) fn atlas(&self) -> &GpuImage {
+        &self.atlas
     }
 
     /// The shadow-map atlas binding.

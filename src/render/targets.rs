@@ -7,8 +7,8 @@ use std::sync::Arc;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
-use super::image::{Image, PixelFormat, Pixels};
 use crate::error::Result;
+use crate::image::{Image, PixelFormat, Pixels};
 use crate::vk::{ColorTarget, Context, GpuBuffer, GpuImage, ImageState, Recorder};
 
 /// Depth attachment format: 32-bit float, which every Vulkan device supports.
@@ -205,7 +205,7 @@ impl Readback {
                 Pixels::LinearF32(floats)
             }
         };
-        Image::new(extent.width, extent.height, pixels)
+        Ok(Image::new(extent.width, extent.height, pixels)?)
     }
 }
 

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
-use crate::error::{Error, Result};
+use crate::error::{Result, SceneError};
 use crate::scene::texture::{ColorSpace, Filter, MipLevel, Sampling, Texels, Texture, Wrap};
 use crate::scene::{Background, Material, Scene, TextureMap};
 use crate::shader_interface as si;
@@ -113,9 +113,10 @@ impl GpuTextures {
             return Ok(slot);
         }
         if self.slots.len() == MAX_TEXTURES {
-            return Err(Error::InvalidScene(format!(
+            return Err(SceneError::Invalid(format!(
                 "more than {MAX_TEXTURES} textures (or samplings of one) in one scene"
-            )));
+            ))
+            .into());
         }
         let slot = Slot {
             texture: self.texture(ctx, texture, true)?,

@@ -10,13 +10,13 @@ use serde::Deserialize;
 
 use super::camera::{Camera, DEFAULT_FOV_Y_DEGREES};
 use super::environment::{Background, EnvironmentMap, Sky};
+use super::error::{Result, SceneError};
 use super::light::{Attenuation, Light, LightKind};
 use super::material::{Brdf, Material, ParamValue};
 use super::mesh::Mesh;
 use super::normals::Normals;
 use super::texture::{ColorSpace, Sampling, Texture, TextureMap};
 use super::{ImageSettings, Scene, SceneObject};
-use crate::error::{Error, Result};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -257,7 +257,7 @@ pub(crate) struct Sources<'a> {
 /// Parses scene-file text. `path` names the file in errors; `sources` read the meshes
 /// and images it names.
 pub(crate) fn parse_scene(text: &str, path: &Path, sources: &Sources<'_>) -> Result<Scene> {
-    let file_error = |message: String| Error::SceneFile {
+    let file_error = |message: String| SceneError::File {
         path: path.to_owned(),
         message,
     };
@@ -406,7 +406,7 @@ pub(crate) fn parse_scene(text: &str, path: &Path, sources: &Sources<'_>) -> Res
         });
     }
     scene.check().map_err(|e| match e {
-        Error::InvalidScene(message) => file_error(message),
+        SceneError::Invalid(message) => file_error(message),
         other => other,
     })?;
     Ok(scene)

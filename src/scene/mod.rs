@@ -34,12 +34,14 @@ macro_rules! named {
 
 pub mod camera;
 pub mod environment;
+pub mod error;
 mod file;
 pub mod light;
 pub mod material;
 pub mod mesh;
 pub mod normals;
 pub mod obj;
+pub mod overrides;
 pub mod shapes;
 pub mod texture;
 mod topology;
@@ -53,6 +55,7 @@ use glam::{Mat4, Vec3};
 
 pub use camera::Camera;
 pub use environment::{Background, EnvironmentMap, Sky};
+pub use error::SceneError;
 use file::{MeshPart, MeshRef, Sources};
 pub use light::{Attenuation, Light, LightKind, MAX_LIGHTS};
 pub use material::{
@@ -60,27 +63,11 @@ pub use material::{
 };
 pub use mesh::{Aabb, Mesh, MeshError, Vertex};
 pub use normals::Normals;
+pub use overrides::Overrides;
 pub use shapes::Shape;
 pub use texture::{ColorSpace, Filter, Sampling, Texture, TextureMap, Wrap};
 
-use crate::error::{Error, Result};
-
-/// Splits a spec written `NAME[:KEY=VALUE]...` (a benchmark scene, a material of
-/// `shadelab brdf`) into its name and its options, trimmed, in the order given.
-pub fn split_spec(text: &str) -> Result<(&str, Vec<(&str, &str)>)> {
-    let mut parts = text.split(':');
-    let name = parts.next().unwrap_or_default().trim();
-    let options = parts
-        .map(|part| {
-            part.split_once('=')
-                .map(|(key, value)| (key.trim(), value.trim()))
-                .ok_or_else(|| {
-                    Error::InvalidSetting(format!("`{part}` in `{text}` is not KEY=VALUE"))
-                })
-        })
-        .collect::<Result<_>>()?;
-    Ok((name, options))
-}
+use error::Result;
 
 /// The scene `shadelab render` draws with no arguments (`assets/scenes/default.toml`).
 pub const DEFAULT_SCENE_TOML: &str = include_str!("../../assets/scenes/default.toml");
@@ -248,12 +235,12 @@ impl Scene {
                 mesh: obj::parse_obj(BUNNY_OBJ, Path::new("bunny.obj"))?,
                 material: None,
             }]),
-            other => Err(Error::InvalidScene(format!(
+            other => Err(SceneError::Invalid(format!(
                 "the default scene names `{other}`, which is not embedded"
             ))),
         };
         let read_texture = |name: &str, _| -> Result<Arc<Texture>> {
-            Err(Error::InvalidScene(format!(
+            Err(SceneError::Invalid(format!(
                 "the default scene names the image `{name}`, which is not embedded"
             )))
         };
@@ -267,7 +254,7 @@ impl Scene {
     /// Reads a scene file; mesh and image files are found relative to it.
     pub fn load(path: impl AsRef<Path>) -> Result<Scene> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError::io(path, e))?;
         Scene::from_toml(&text, path)
     }
 
@@ -280,7 +267,7 @@ impl Scene {
             MeshRef::File(file) => mesh_parts(&base.join(file)),
             MeshRef::Shape(spec) => Ok(vec![MeshPart {
                 name: spec.to_string(),
-                mesh: shape_mesh(spec).map_err(|message| Error::SceneFile {
+                mesh: shape_mesh(spec).map_err(|message| SceneError::File {
                     path: path.to_owned(),
                     message,
                 })?,
@@ -312,7 +299,10 @@ impl Scene {
     /// library (the scene's first where it has none). Framed anew unless the scene sets
     /// a camera.
     pub fn with_mesh_file(self, spec: &str) -> Result<Scene> {
-        if Shape::parse(spec).map_err(Error::InvalidSetting)?.is_some() {
+        if Shape::parse(spec)
+            .map_err(SceneError::InvalidSetting)?
+            .is_some()
+        {
             return Ok(self.with_mesh(spec, load_mesh(spec)?));
         }
         let parts = mesh_parts(Path::new(spec))?;
@@ -393,7 +383,7 @@ impl Scene {
 
     /// Checks everything the renderer relies on that types cannot express.
     pub fn check(&self) -> Result<()> {
-        let invalid = |m: String| Err(Error::InvalidScene(m));
+        let invalid = |m: String| Err(SceneError::Invalid(m));
         let ImageSettings {
             width,
             height,
@@ -409,14 +399,14 @@ impl Scene {
             ));
         }
         if width == 0 || height == 0 {
-            return Err(Error::ImageSize {
+            return Err(SceneError::ImageSize {
                 width,
                 height,
                 reason: "width and height must be at least 1".into(),
             });
         }
         if u64::from(width) * u64::from(height) > MAX_PIXELS {
-            return Err(Error::ImageSize {
+            return Err(SceneError::ImageSize {
                 width,
                 height,
                 reason: format!("more than {MAX_PIXELS} pixels"),
@@ -469,7 +459,7 @@ impl Scene {
                     object.name
                 ));
             }
-            object.mesh.validate().map_err(|error| Error::Mesh {
+            object.mesh.validate().map_err(|error| SceneError::Mesh {
                 source_name: object.name.clone(),
                 error,
             })?;
@@ -484,7 +474,7 @@ pub fn load_mesh(spec: &str) -> Result<Mesh> {
     match Shape::parse(spec) {
         Ok(Some(shape)) => Ok(shape.mesh()),
         Ok(None) => obj::load_obj(&PathBuf::from(spec)),
-        Err(message) => Err(Error::InvalidSetting(message)),
+        Err(message) => Err(SceneError::InvalidSetting(message)),
     }
 }
 

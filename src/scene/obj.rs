@@ -8,11 +8,11 @@ use std::sync::Arc;
 
 use glam::Vec3;
 
+use super::error::{Result, SceneError};
 use super::material::{Brdf, Material, TextureBlend};
 use super::mesh::{Mesh, MeshError, Vertex};
 use super::normals::Normals;
 use super::texture::{ColorSpace, Sampling, Texture, TextureMap};
-use crate::error::{Error, Result};
 
 /// An OBJ file: its objects (one per material they use) and the materials of its MTL
 /// libraries.
@@ -37,7 +37,7 @@ pub struct ObjPart {
 
 /// Loads the OBJ file at `path` as one mesh, without its materials.
 pub fn load_obj(path: &Path) -> Result<Mesh> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = std::fs::read(path).map_err(|e| SceneError::io(path, e))?;
     parse_obj(&bytes, path)
 }
 
@@ -56,21 +56,21 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
 /// textures (paths relative to the file that names them). A missing library or
 /// texture is an error that names it.
 pub fn load_obj_model(path: &Path) -> Result<ObjModel> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = std::fs::read(path).map_err(|e| SceneError::io(path, e))?;
     let dir = path.parent().unwrap_or(Path::new("."));
     // tobj reports a failed library as OpenFileFailed alone: keep the real error.
-    let failure: RefCell<Option<Error>> = RefCell::new(None);
+    let failure: RefCell<Option<SceneError>> = RefCell::new(None);
     let libraries: RefCell<Vec<PathBuf>> = RefCell::new(Vec::new());
     let parts = parse_parts(&bytes, path, &|library| {
         let file = dir.join(library);
         libraries.borrow_mut().push(file.clone());
         let result = std::fs::read(&file)
-            .map_err(|e| Error::Obj {
+            .map_err(|e| SceneError::Obj {
                 path: path.to_owned(),
                 message: format!("cannot read its material library {}: {e}", file.display()),
             })
             .and_then(|text| {
-                tobj::load_mtl_buf(&mut text.as_slice()).map_err(|e| Error::Obj {
+                tobj::load_mtl_buf(&mut text.as_slice()).map_err(|e| SceneError::Obj {
                     path: file.clone(),
                     message: format!("not a valid MTL file: {e}"),
                 })
@@ -155,7 +155,7 @@ fn convert_material(
     m.diffuse_map = map(&mtl.diffuse_texture)?;
     m.specular_map = map(&mtl.specular_texture)?;
     m.blend = TextureBlend::Albedo;
-    m.check().map_err(Error::InvalidScene)?;
+    m.check().map_err(SceneError::Invalid)?;
     Ok(m)
 }
 
@@ -165,7 +165,7 @@ fn parse_parts(
     path: &Path,
     read_library: &dyn Fn(&Path) -> tobj::MTLLoadResult,
 ) -> Result<Vec<(ObjPart, Option<tobj::Material>)>> {
-    let obj_error = |message: String| Error::Obj {
+    let obj_error = |message: String| SceneError::Obj {
         path: path.to_owned(),
         message,
     };
@@ -183,7 +183,7 @@ fn parse_parts(
             .map_err(|e| obj_error(describe(e, text)))?;
     let materials = materials.unwrap_or_default();
 
-    let mesh_error = |error| Error::Mesh {
+    let mesh_error = |error| SceneError::Mesh {
         source_name: path.display().to_string(),
         error,
     };

@@ -5,8 +5,8 @@
 use std::path::Path;
 use std::sync::Arc;
 
+use super::error::{Result, SceneError};
 use crate::color;
-use crate::error::{Error, Result};
 
 /// The largest width or height of a texture: larger ones are refused before decoding.
 pub const MAX_TEXTURE_SIZE: u32 = 16384;
@@ -63,14 +63,14 @@ impl Texture {
     /// Loads a PNG, JPEG, OpenEXR or Radiance HDR file. Its header is checked against
     /// [`MAX_TEXTURE_SIZE`] and [`MAX_TEXTURE_BYTES`] before anything is decoded.
     pub fn load(path: &Path, color_space: ColorSpace) -> Result<Texture> {
-        let bad = |message: String| Error::Texture {
+        let bad = |message: String| SceneError::Texture {
             path: path.to_owned(),
             message,
         };
         let reader = image::ImageReader::open(path)
-            .map_err(|e| Error::io(path, e))?
+            .map_err(|e| SceneError::io(path, e))?
             .with_guessed_format()
-            .map_err(|e| Error::io(path, e))?;
+            .map_err(|e| SceneError::io(path, e))?;
         if reader.format().is_none() {
             return Err(bad("not a PNG, JPEG, OpenEXR or Radiance HDR image".into()));
         }
@@ -84,9 +84,9 @@ impl Texture {
             )));
         }
         let mut reader = image::ImageReader::open(path)
-            .map_err(|e| Error::io(path, e))?
+            .map_err(|e| SceneError::io(path, e))?
             .with_guessed_format()
-            .map_err(|e| Error::io(path, e))?;
+            .map_err(|e| SceneError::io(path, e))?;
         let mut limits = image::Limits::default();
         limits.max_image_width = Some(MAX_TEXTURE_SIZE);
         limits.max_image_height = Some(MAX_TEXTURE_SIZE);
@@ -122,7 +122,7 @@ impl Texture {
         color_space: ColorSpace,
     ) -> Result<Texture> {
         if rgba.len() != 4 * width as usize * height as usize || width == 0 || height == 0 {
-            return Err(Error::InvalidSetting(format!(
+            return Err(SceneError::InvalidSetting(format!(
                 "{} bytes cannot be a {width}x{height} RGBA texture",
                 rgba.len()
             )));

@@ -7,8 +7,8 @@ use std::str::FromStr;
 use ash::vk;
 
 use super::VkResultExt;
+use super::error::{Error, Result};
 use super::instance::Instance;
-use crate::error::{Error, Result};
 
 /// The kind of a physical device, in the order of preference.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]

@@ -8,7 +8,7 @@ use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 
 use super::VkResultExt;
 use super::context::Context;
-use crate::error::{Error, Result};
+use super::error::{Error, Result};
 
 /// A `VkBuffer` bound to memory from the context's allocator; both freed on drop.
 pub struct GpuBuffer {

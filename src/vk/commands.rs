@@ -12,10 +12,10 @@ use super::VkResultExt;
 use super::buffer::GpuBuffer;
 use super::context::Context;
 use super::descriptors::DescriptorSet;
+use super::error::{Error, Result};
 use super::image::GpuImage;
 use super::pipeline::{ComputePipeline, GraphicsPipeline, PipelineLayout};
 use super::query::QueryPool;
-use crate::error::{Error, Result};
 
 /// Command buffers recorded and submitted in turn, each with its own fence: while the
 /// GPU runs one slot's submission the CPU records the next (frames in flight). A slot
@@ -204,7 +204,7 @@ impl Fence {
                 if result == vk::Result::ERROR_DEVICE_LOST {
                     self.ctx.mark_lost();
                 }
-                Err(Error::Vulkan {
+                Err(Error::Call {
                     call: "vkWaitForFences",
                     result,
                 })

@@ -12,8 +12,8 @@ use gpu_allocator::{AllocationSizes, AllocatorDebugSettings};
 use super::VkResultExt;
 use super::adapter::{self, AdapterInfo, DeviceSelector};
 use super::debug::ValidationLog;
+use super::error::{Error, Result};
 use super::instance::{Instance, Validation};
-use crate::error::{Error, Result};
 
 /// How to create a [`Context`].
 #[derive(Debug, Clone, Default)]

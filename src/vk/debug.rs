@@ -8,7 +8,7 @@ use std::sync::{Arc, Mutex};
 use ash::vk;
 
 use super::VkResultExt;
-use crate::error::Result;
+use super::error::Result;
 
 /// Validation messages collected from one Vulkan instance.
 #[derive(Debug, Default)]

@@ -7,9 +7,9 @@ use ash::vk;
 use super::VkResultExt;
 use super::buffer::GpuBuffer;
 use super::context::Context;
+use super::error::Result;
 use super::image::{GpuImage, ImageView};
 use super::sampler::Sampler;
-use crate::error::Result;
 
 /// A `VkDescriptorSetLayout`, destroyed on drop.
 pub struct DescriptorSetLayout {

@@ -9,7 +9,7 @@ use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 
 use super::VkResultExt;
 use super::context::Context;
-use crate::error::Result;
+use super::error::Result;
 
 /// What to create.
 #[derive(Debug, Clone, Copy)]

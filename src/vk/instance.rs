@@ -8,7 +8,7 @@ use ash::vk;
 
 use super::VkResultExt;
 use super::debug::{self, DebugMessenger, ValidationLog};
-use crate::error::{Error, Result};
+use super::error::{Error, Result};
 
 const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 
@@ -126,7 +126,7 @@ impl Instance {
                 // The loader found no driver at all (none installed, or VK_DRIVER_FILES
                 // pointing at nothing).
                 vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::NoVulkanDevice,
-                result => Error::Vulkan {
+                result => Error::Call {
                     call: "vkCreateInstance",
                     result,
                 },

@@ -15,6 +15,7 @@ pub mod commands;
 pub mod context;
 pub mod debug;
 pub mod descriptors;
+pub mod error;
 pub mod image;
 pub mod instance;
 pub mod pipeline;
@@ -36,8 +37,8 @@ pub use pipeline::{
 pub use query::QueryPool;
 pub use sampler::{Sampler, SamplerDesc};
 
-use crate::error::{Error, Result};
 use ash::vk;
+pub use error::{Error, INSTALL_HINT, Result};
 
 /// Attaches the name of the Vulkan call to a failed `vk::Result`.
 pub(crate) trait VkResultExt<T> {
@@ -46,6 +47,6 @@ pub(crate) trait VkResultExt<T> {
 
 impl<T> VkResultExt<T> for std::result::Result<T, vk::Result> {
     fn call(self, call: &'static str) -> Result<T> {
-        self.map_err(|result| Error::Vulkan { call, result })
+        self.map_err(|result| Error::Call { call, result })
     }
 }

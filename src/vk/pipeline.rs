@@ -8,7 +8,7 @@ use ash::vk;
 use super::VkResultExt;
 use super::context::Context;
 use super::descriptors::DescriptorSetLayout;
-use crate::error::Result;
+use super::error::Result;
 
 /// A `VkShaderModule`, alive only while pipelines are built from it.
 struct ShaderModule<'a> {

@@ -8,7 +8,7 @@ use ash::vk;
 
 use super::VkResultExt;
 use super::context::Context;
-use crate::error::{Error, Result};
+use super::error::{Error, Result};
 
 /// A `VkQueryPool`, destroyed on drop.
 pub struct QueryPool {

@@ -6,7 +6,7 @@ use ash::vk;
 
 use super::VkResultExt;
 use super::context::Context;
-use crate::error::Result;
+use super::error::Result;
 
 /// What a sampler does.
 #[derive(Debug, Clone, Copy, PartialEq)]

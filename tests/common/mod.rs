@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::sync::{Arc, Once};
 
 use glam::Vec3;
-use shadelab::render::Pixels;
+use shadelab::image::Pixels;
 use shadelab::scene::{
     Attenuation, Background, Brdf, Camera, Component, ImageSettings, Light, LightKind, Material,
     SceneObject, Shape,

@@ -1,0 +1,217 @@
+//! What the commands share: the global flags and the renderer they ask for, flag
+//! parsers, the terminal's progress bar, and the verdicts printed at the end.
+
+use std::path::Path;
+use std::str::FromStr;
+use std::time::Duration;
+
+use anyhow::{Result, bail};
+use clap::builder::{PossibleValuesParser, TypedValueParser};
+use shadelab::image::PngCompression;
+use shadelab::scene::{ALL_COMPONENTS, ALL_SHADINGS, Component, Shading};
+use shadelab::{AdapterInfo, DeviceSelector, RendererOptions, Validation};
+
+/// Prints a line to stdout. A closed pipe (`shadelab info | head`) is not an error
+/// worth a panic: the rest of the output is dropped.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        let line = format!($($arg)*);
+        let _ = std::io::Write::write_all(&mut std::io::stdout().lock(), (line + "\n").as_bytes());
+    }};
+}
+pub(crate) use say;
+
+/// The flags every command takes.
+#[derive(Debug, clap::Args)]
+pub struct GlobalArgs {
+    /// The Vulkan device to use, by index, part of its name or UUID as `shadelab info`
+    /// lists them. Example: --device llvmpipe
+    #[arg(
+        long,
+        global = true,
+        env = "SHADELAB_DEVICE",
+        value_name = "INDEX|NAME|UUID"
+    )]
+    pub device: Option<DeviceSelector>,
+
+    /// Run under VK_LAYER_KHRONOS_validation, log what it reports and fail if it
+    /// reports anything. Example: --validation
+    #[arg(long, global = true, env = "SHADELAB_VALIDATION", value_parser = clap::builder::BoolishValueParser::new())]
+    pub validation: bool,
+
+    /// More log output: -v for info, -vv for debug. Example: -v
+    #[arg(short, long, global = true, action = clap::ArgAction::Count)]
+    pub verbose: u8,
+}
+
+impl GlobalArgs {
+    /// The device `--device` picks (the first suitable one without it).
+    pub fn selector(&self) -> DeviceSelector {
+        self.device.clone().unwrap_or_default()
+    }
+
+    /// The renderer the flags ask for, keeping compiled pipelines on disk unless
+    /// `no_pipeline_cache`.
+    pub fn renderer_options(&self, no_pipeline_cache: bool) -> RendererOptions {
+        RendererOptions {
+            device: self.selector(),
+            validation: if self.validation {
+                Validation::Required
+            } else {
+                Validation::Off
+            },
+            pipeline_cache_dir: if no_pipeline_cache {
+                None
+            } else {
+                shadelab::render::default_cache_dir()
+            },
+            ..RendererOptions::default()
+        }
+    }
+}
+
+/// A library enum with a name per value, parsed by that name: `--shading gouraud`,
+/// `--component specular`. The names come from the library, so a flag's possible
+/// values are the ones the scene format takes.
+pub trait Named: FromStr<Err = String> + Copy + Send + Sync + 'static {
+    /// Every value.
+    fn all() -> &'static [Self];
+    /// The value's name.
+    fn name(self) -> &'static str;
+}
+
+impl Named for Shading {
+    fn all() -> &'static [Self] {
+        &ALL_SHADINGS
+    }
+    fn name(self) -> &'static str {
+        Shading::name(self)
+    }
+}
+
+impl Named for Component {
+    fn all() -> &'static [Self] {
+        &ALL_COMPONENTS
+    }
+    fn name(self) -> &'static str {
+        Component::name(self)
+    }
+}
+
+impl Named for PngCompression {
+    fn all() -> &'static [Self] {
+        &PngCompression::ALL
+    }
+    fn name(self) -> &'static str {
+        PngCompression::name(self)
+    }
+}
+
+/// The parser of a [`Named`] flag: clap lists and completes the names, and the flag's
+/// value is typed.
+pub fn named<T: Named>() -> impl TypedValueParser<Value = T> {
+    PossibleValuesParser::new(T::all().iter().map(|v| v.name())).try_map(|s| s.parse::<T>())
+}
+
+/// `--msaa N`: samples per pixel, 1, 2, 4 or 8.
+pub fn msaa() -> impl TypedValueParser<Value = u32> {
+    PossibleValuesParser::new(["1", "2", "4", "8"]).try_map(|s| s.parse::<u32>())
+}
+
+/// `WIDTHxHEIGHT`, e.g. `800x600`.
+pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("`{text}` is not WIDTHxHEIGHT, e.g. 800x600");
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    Ok((
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    ))
+}
+
+/// `value` seconds from the flag `flag`: positive and not absurdly large.
+pub fn seconds(value: f64, flag: &str) -> Result<Duration> {
+    Duration::try_from_secs_f64(value)
+        .ok()
+        .filter(|d| !d.is_zero())
+        .ok_or_else(|| anyhow::anyhow!("{flag} must be a positive number of seconds"))
+}
+
+/// Refuses an output whose folder does not exist, before any time is spent on it.
+pub fn check_output_dir(out: &Path) -> Result<()> {
+    let dir = match out.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        bail!(
+            "{}: the folder {} does not exist",
+            out.display(),
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+/// A progress bar of `len` steps on the terminal only: piped or redirected output
+/// stays clean.
+pub fn progress_bar(len: u64) -> indicatif::ProgressBar {
+    use std::io::IsTerminal as _;
+    let bar = if std::io::stdout().is_terminal() {
+        indicatif::ProgressBar::new(len)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+/// Fails when the validation layer reported anything on the device `log` watches
+/// (with `--validation`).
+pub fn validation_verdict(log: &shadelab::vk::ValidationLog) -> Result<()> {
+    let report = log.report();
+    if !report.is_clean() {
+        bail!(
+            "the validation layer reported {} error(s) and {} warning(s)",
+            report.errors,
+            report.warnings
+        );
+    }
+    Ok(())
+}
+
+/// Says so when the device is a CPU rasterizer: its timings are not a GPU's.
+pub fn warn_if_software(adapter: &AdapterInfo) {
+    if adapter.is_software() {
+        log::warn!(
+            "{} is a software rasterizer running on the CPU: right for tests and offscreen \
+             renders, not for GPU timings",
+            adapter.name
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse_as_width_by_height() {
+        assert_eq!(parse_size("800x600"), Ok((800, 600)));
+        assert_eq!(parse_size(" 64 X 48 "), Ok((64, 48)));
+        assert!(parse_size("800").is_err());
+        assert!(parse_size("800x-1").is_err());
+    }
+
+    #[test]
+    fn every_named_value_parses_by_its_name() {
+        for &s in Shading::all() {
+            assert_eq!(Named::name(s).parse::<Shading>(), Ok(s));
+        }
+        for &c in Component::all() {
+            assert_eq!(Named::name(c).parse::<Component>(), Ok(c));
+        }
+    }
+}

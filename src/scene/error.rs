@@ -1,0 +1,101 @@
+//! What reading or checking a scene can fail with: a file that cannot be read, an
+//! OBJ, texture or scene file that does not parse, a mesh or setting that cannot be
+//! drawn.
+
+use std::path::PathBuf;
+
+use super::MeshError;
+
+/// Every error of the scene layer.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// A file could not be read. (The reason is in the message, and not also offered
+    /// as a `source`, so that a report of the error chain says it once.)
+    #[error("{}: {reason}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        reason: std::io::Error,
+    },
+
+    /// An OBJ file could not be parsed.
+    #[error("{}: not a valid OBJ file: {message}", path.display())]
+    Obj {
+        /// The file.
+        path: PathBuf,
+        /// What tobj reported.
+        message: String,
+    },
+
+    /// A mesh is unusable: empty, out-of-range indices, non-finite coordinates.
+    #[error("{source_name}: {error}")]
+    Mesh {
+        /// Where the mesh came from (a file or a shape).
+        source_name: String,
+        /// What is wrong with it.
+        error: MeshError,
+    },
+
+    /// A texture could not be read or is unusable.
+    #[error("{}: {message}", path.display())]
+    Texture {
+        /// The image file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
+
+    /// A scene file could not be parsed, or names something that does not exist.
+    #[error("{}: {message}", path.display())]
+    File {
+        /// The scene file.
+        path: PathBuf,
+        /// What is wrong, with the key or line where the parser knows it.
+        message: String,
+    },
+
+    /// A scene is inconsistent (for example an object refers to a missing material).
+    #[error("invalid scene: {0}")]
+    Invalid(String),
+
+    /// An image size that cannot be rendered.
+    #[error("invalid image size {width}x{height}: {reason}")]
+    ImageSize {
+        /// Requested width in pixels.
+        width: u32,
+        /// Requested height in pixels.
+        height: u32,
+        /// Why it cannot be rendered.
+        reason: String,
+    },
+
+    /// A mesh asked for by name (`--mesh`) could not be loaded.
+    #[error("cannot load mesh `{spec}` (an OBJ file, or one of the shapes {shapes})")]
+    MeshSpec {
+        /// What was asked for.
+        spec: String,
+        /// The shapes there are, for the message.
+        shapes: String,
+        /// Why it could not be loaded.
+        #[source]
+        error: Box<SceneError>,
+    },
+
+    /// A setting outside its range, or a spec that does not parse (`--mesh`).
+    #[error("{0}")]
+    InvalidSetting(String),
+}
+
+impl SceneError {
+    /// An I/O error on `path`.
+    pub(crate) fn io(path: impl Into<PathBuf>, reason: std::io::Error) -> Self {
+        SceneError::Io {
+            path: path.into(),
+            reason,
+        }
+    }
+}
+
+/// The scene layer's result type.
+pub type Result<T, E = SceneError> = std::result::Result<T, E>;

@@ -1,0 +1,81 @@
+//! What the Vulkan layer can fail with: no loader or device, a call that failed, a lost
+//! or hung device, memory. Everything above turns it into the library's
+//! [`crate::Error`].
+
+use std::time::Duration;
+
+use ash::vk;
+
+/// What to install when no Vulkan driver is found.
+pub const INSTALL_HINT: &str = "install Mesa's CPU Vulkan driver (lavapipe) and the loader: \
+     `sudo apt-get install mesa-vulkan-drivers libvulkan1` on Debian or Ubuntu; \
+     check VK_DRIVER_FILES / VK_ICD_FILENAMES if they are set";
+
+/// Every error of the Vulkan layer.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// `libvulkan.so.1` could not be loaded.
+    #[error("the Vulkan loader could not be loaded ({0}); {INSTALL_HINT}")]
+    NoVulkanLoader(String),
+
+    /// The loader found no driver, or no device a driver offers.
+    #[error("no Vulkan driver or device was found; {INSTALL_HINT}")]
+    NoVulkanDevice,
+
+    /// No device offers what the renderer needs.
+    #[error("no Vulkan device is suitable: {0}")]
+    NoSuitableDevice(String),
+
+    /// `--device` matched nothing.
+    #[error("no Vulkan device matches `{0}`; `shadelab info` lists the devices")]
+    DeviceNotFound(String),
+
+    /// `--device` matched a device that cannot run the renderer.
+    #[error("device `{name}` cannot be used: {reason}")]
+    DeviceUnsuitable {
+        /// The device's name.
+        name: String,
+        /// What it lacks.
+        reason: String,
+    },
+
+    /// The validation layer was required but is not installed.
+    #[error(
+        "VK_LAYER_KHRONOS_validation is not installed; \
+         `sudo apt-get install vulkan-validationlayers`"
+    )]
+    ValidationLayerMissing,
+
+    /// A Vulkan call failed.
+    #[error("{call} failed: {result}")]
+    Call {
+        /// The Vulkan entry point, e.g. `vkCreateDevice`.
+        call: &'static str,
+        /// What it returned.
+        result: vk::Result,
+    },
+
+    /// Device memory could not be allocated or freed.
+    #[error("device memory: {0}")]
+    Allocation(#[from] gpu_allocator::AllocationError),
+
+    /// The device lacks a feature the request needs.
+    #[error("the device does not support {0}")]
+    Unsupported(String),
+
+    /// The device stopped answering during an earlier frame.
+    #[error("the GPU stopped answering during an earlier frame; create a new renderer")]
+    DeviceLost,
+
+    /// The GPU did not finish a submission in time.
+    #[error("the GPU did not finish within {0:?} (a hung or overloaded device)")]
+    Timeout(Duration),
+
+    /// A broken invariant of the Vulkan layer itself: a bug to report, not a user
+    /// mistake.
+    #[error("internal error: {0}")]
+    Internal(&'static str),
+}
+
+/// The Vulkan layer's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
