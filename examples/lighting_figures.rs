@@ -13,9 +13,9 @@ use std::sync::Arc;
 
 use glam::{Mat4, Vec3};
 use shadelab::scene::{
-    ALL_BRDFS, ALL_SHADINGS, Background, Brdf, Camera, ColorSpace, Component, EnvironmentMap,
-    ImageSettings, Light, LightKind, Material, Sampling, SceneObject, Shading, Shape, Sky, Texture,
-    TextureBlend, TextureMap, texture::Texels,
+    Background, Brdf, Camera, ColorSpace, Component, EnvironmentMap, ImageSettings, Light,
+    LightKind, Material, Sampling, SceneObject, Shading, Shape, Sky, Texture, TextureBlend,
+    TextureMap, texture::Texels,
 };
 use shadelab::{PixelFormat, Renderer, RendererOptions, Scene};
 
@@ -36,7 +36,7 @@ fn main() -> Result<(), shadelab::Error> {
         Ok(())
     };
 
-    for brdf in ALL_BRDFS {
+    for brdf in Brdf::ALL {
         save(brdf.name(), &sphere(model_material(brdf)))?;
     }
     for (component, name) in [
@@ -49,7 +49,7 @@ fn main() -> Result<(), shadelab::Error> {
         scene.image.component = component;
         save(name, &scene)?;
     }
-    for shading in ALL_SHADINGS {
+    for shading in Shading::ALL {
         let mut scene = sphere(Material {
             shading,
             ..model_material(Brdf::BlinnPhong)

@@ -8,8 +8,8 @@ use std::sync::Arc;
 use common::{gpu, point_light, save_failure, sphere_hit};
 use glam::{Mat4, Vec3};
 use shadelab::scene::{
-    ALL_BRDFS, ALL_COMPONENTS, ALL_SHADINGS, Attenuation, Background, Brdf, Camera, Component,
-    ImageSettings, Light, LightKind, Material, SceneObject, Shading, Shape, Sky,
+    Attenuation, Background, Brdf, Camera, Component, ImageSettings, Light, LightKind, Material,
+    SceneObject, Shading, Shape, Sky,
 };
 use shadelab::{Image, PixelFormat, Scene};
 
@@ -181,9 +181,9 @@ fn assert_backends_agree(
 #[test]
 fn every_model_and_shading_mode_agrees_with_the_cpu_reference() {
     let mut gpu = gpu();
-    for brdf in ALL_BRDFS {
+    for brdf in Brdf::ALL {
         let mut pictures = Vec::new();
-        for shading in ALL_SHADINGS {
+        for shading in Shading::ALL {
             let scene = matrix_scene(brdf, shading);
             pictures.push(assert_backends_agree(
                 &mut gpu,
@@ -224,8 +224,8 @@ fn every_model_and_shading_mode_agrees_with_the_cpu_reference() {
 fn every_component_and_debug_view_agrees_with_the_cpu_reference() {
     let mut gpu = gpu();
     for brdf in [Brdf::BlinnPhong, Brdf::CookTorrance, Brdf::Mirror] {
-        for component in ALL_COMPONENTS {
-            for shading in ALL_SHADINGS {
+        for component in Component::ALL {
+            for shading in Shading::ALL {
                 let mut scene = matrix_scene(brdf, shading);
                 scene.image.component = component;
                 let name = format!("component-{brdf}-{}-{shading}", component.name());
@@ -240,7 +240,7 @@ fn models_differ_from_each_other() {
     // Every model draws its own picture: no two share one by accident (say, a model
     // falling through to the default branch of the shader's switch).
     let mut gpu = gpu();
-    let pictures: Vec<Image> = ALL_BRDFS
+    let pictures: Vec<Image> = Brdf::ALL
         .iter()
         .map(|&b| gpu.render(&matrix_scene(b, Shading::Phong), PixelFormat::LinearF32))
         .collect();
@@ -251,8 +251,8 @@ fn models_differ_from_each_other() {
             assert!(
                 a.worst > 0.01,
                 "{} and {} render alike",
-                ALL_BRDFS[i],
-                ALL_BRDFS[j]
+                Brdf::ALL[i],
+                Brdf::ALL[j]
             );
         }
     }
@@ -264,7 +264,7 @@ fn eight_bit_output_agrees_including_clamped_gouraud_vertices() {
     // on an 8-bit target, on both backends, before interpolating.
     let mut gpu = gpu();
     for brdf in [Brdf::BlinnPhong, Brdf::Phong, Brdf::CookTorrance] {
-        for shading in ALL_SHADINGS {
+        for shading in Shading::ALL {
             let mut scene = matrix_scene(brdf, shading);
             scene.lights.as_mut().unwrap()[0].intensity = 4.0;
             let name = format!("srgb-{brdf}-{shading}");

@@ -465,7 +465,7 @@ fn brdf_list_names_every_model_and_its_parameters() {
     let output = shadelab(&dir, &["render", "--brdf", "list"]);
     assert!(output.status.success(), "{}", stderr(&output));
     let out = stdout(&output);
-    for brdf in shadelab::scene::ALL_BRDFS {
+    for brdf in shadelab::scene::Brdf::ALL {
         assert!(
             out.contains(brdf.name()),
             "`{}` missing from:\n{out}",

@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use shadelab::brdf_analysis::{self, CpuEvaluator, Settings, Subject};
-use shadelab::scene::{ALL_BRDFS, Family};
+use shadelab::scene::{Brdf, Family};
 
 fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -175,7 +175,7 @@ fn every_model_has_a_page_with_its_glsl_its_picture_and_its_measured_properties(
     )
     .unwrap();
 
-    for brdf in ALL_BRDFS {
+    for brdf in Brdf::ALL {
         let name = brdf.name();
         assert!(
             index.contains(&format!("({name}.md)")),

@@ -27,7 +27,7 @@ use shadelab::scene::{
 use shadelab::shader_interface as si;
 use shadelab::vk::context::ContextOptions;
 use shadelab::vk::{
-    Binding, ComputePipeline, Context, DescriptorPool, DescriptorSetLayout, GpuBuffer,
+    Binding, ComputePipeline, Context, DescriptorPool, DescriptorSetLayout, GpuBuffer, InUse,
     PipelineCache, PipelineLayout, SubmissionRing, Write,
 };
 use shadelab::{Scene, shaders};
@@ -603,16 +603,22 @@ impl Probe {
             pipeline_layout,
             ..
         } = self;
-        ring.submit(0, |rec| {
+        // The ring holds what the dispatch reads until it has completed, even if a
+        // panic below drops these.
+        let output = Arc::new(output);
+        let in_use: Vec<InUse> = vec![
+            Arc::new(frame_buffer),
+            Arc::new(object_buffer),
+            Arc::new(material_buffer),
+            Arc::new(pool),
+            Arc::clone(&output) as InUse,
+        ];
+        ring.submit(0, in_use, |rec| {
             rec.bind_compute_pipeline(pipeline);
             rec.bind_compute_descriptor_set(pipeline_layout, 0, set);
             rec.bind_compute_descriptor_set(pipeline_layout, si::SET_MATERIAL, material_set);
-            rec.push_constants(
-                pipeline_layout,
-                vk::ShaderStageFlags::COMPUTE,
-                bytemuck::bytes_of(draw),
-            );
-            rec.dispatch([1, 1, 1]);
+            rec.push_constants(pipeline_layout, draw);
+            rec.dispatch([1, 1, 1])?;
             rec.memory_barrier(
                 (
                     vk::PipelineStageFlags2::COMPUTE_SHADER,

@@ -89,7 +89,7 @@ float shadow_compare(int tile, vec2 uv, float reference) {
 // the bilinear blend of four depth comparisons (LESS_OR_EQUAL). The point is moved
 // off the surface towards the light by 1.5 shadow-map texels (a normal offset), and
 // compared 1e-4 of the depth range nearer, so a surface does not shadow itself. Seen
-// from the light, outside the map is lit. `shadow_factor` in src/reference/ is the same.
+// from the light, outside the map is lit. `lit_fraction` in src/reference/mod.rs is the same.
 float shadow_factor(Light light, vec3 p, vec3 n, vec3 s) {
     mat4 m = light.shadow_matrix;
     vec4 clip = m * vec4(p, 1.0);

@@ -12,9 +12,8 @@ use glam::{Mat4, Vec3};
 
 use crate::error::{Error, Result};
 use crate::scene::{
-    ALL_BRDFS, ALL_SHADINGS, Background, Brdf, Camera, ColorSpace, Filter, Light, LightKind,
-    Material, Overrides, Sampling, Scene, SceneObject, Shading, Shape, Sky, Texture, TextureBlend,
-    TextureMap, Wrap,
+    Background, Brdf, Camera, ColorSpace, Filter, Light, LightKind, Material, Overrides, Sampling,
+    Scene, SceneObject, Shading, Shape, Sky, Texture, TextureBlend, TextureMap, Wrap,
 };
 
 /// A scene name with its options, as written on the command line.
@@ -330,8 +329,8 @@ fn kind(name: &str) -> Result<&'static SceneKind> {
 /// each other scene, with the texture filters and output modes side by side.
 pub fn default_suite() -> Vec<SceneSpec> {
     let mut suite: Vec<String> = Vec::new();
-    for shading in ALL_SHADINGS {
-        for brdf in ALL_BRDFS {
+    for shading in Shading::ALL {
+        for brdf in Brdf::ALL {
             suite.push(format!("shading:shading={shading}:brdf={brdf}"));
         }
     }
@@ -841,10 +840,7 @@ fn textured_floor(filter: Filter, anisotropy: f32) -> Result<Scene> {
 /// different sides, directional and spot in turn.
 fn shadowed(base: &Scene, lights: usize) -> Scene {
     let mut scene = base.clone();
-    let bounds = scene.bounds().unwrap_or(crate::scene::Aabb {
-        min: Vec3::splat(-1.0),
-        max: Vec3::splat(1.0),
-    });
+    let bounds = scene.bounds_or_unit_box();
     let (centre, radius) = (bounds.center(), bounds.radius().max(1e-3));
     let floor_material = scene.materials.len();
     scene.materials.push(plain(Brdf::Lambert, Shading::Phong));
@@ -924,7 +920,7 @@ mod tests {
     fn the_suite_covers_every_model_and_shading_mode() {
         let suite = default_suite();
         let shading = suite.iter().filter(|s| s.name == "shading").count();
-        assert_eq!(shading, ALL_BRDFS.len() * ALL_SHADINGS.len());
+        assert_eq!(shading, Brdf::ALL.len() * Shading::ALL.len());
         for kind in SCENES {
             let in_suite = suite.iter().any(|s| s.name == kind.name);
             assert_eq!(

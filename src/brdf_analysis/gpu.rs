@@ -23,7 +23,7 @@ use crate::reference::brdf::Lobes;
 use crate::render::gpu_types::GpuMaterial;
 use crate::scene::{Brdf, Family, Material};
 use crate::vk::{
-    Binding, ComputePipeline, Context, DescriptorPool, DescriptorSetLayout, GpuBuffer,
+    Binding, ComputePipeline, Context, DescriptorPool, DescriptorSetLayout, GpuBuffer, InUse,
     PipelineCache, PipelineLayout, SubmissionRing, ValidationLog, Write,
 };
 
@@ -180,26 +180,32 @@ impl Evaluator for GpuEvaluator {
             .collect();
         debug_assert_eq!(size_of::<[f32; 8]>(), PAIR_BYTES);
         let usage = vk::BufferUsageFlags::STORAGE_BUFFER;
-        let material_buffer = GpuBuffer::with_data(
+        // Shared with the submission (see `SubmissionRing::submit`): a failed wait
+        // below returns early, and the ring still holds them until the GPU is done.
+        let material_buffer = Arc::new(GpuBuffer::with_data(
             &self.ctx,
             "brdf materials",
             usage,
             bytemuck::cast_slice(&gpu_materials),
-        )?;
-        let pair_buffer = GpuBuffer::with_data(
+        )?);
+        let pair_buffer = Arc::new(GpuBuffer::with_data(
             &self.ctx,
             "brdf direction pairs",
             usage,
             bytemuck::cast_slice(&pair_data),
-        )?;
-        let value_buffer = GpuBuffer::new(
+        )?);
+        let value_buffer = Arc::new(GpuBuffer::new(
             &self.ctx,
             "brdf values",
             value_bytes,
             usage,
             MemoryLocation::GpuToCpu,
-        )?;
-        let pool = DescriptorPool::new(&self.ctx, 1, &[(vk::DescriptorType::STORAGE_BUFFER, 3)])?;
+        )?);
+        let pool = Arc::new(DescriptorPool::new(
+            &self.ctx,
+            1,
+            &[(vk::DescriptorType::STORAGE_BUFFER, 3)],
+        )?);
         let buffer = |binding, buffer| Write::Buffer {
             binding,
             kind: vk::DescriptorType::STORAGE_BUFFER,
@@ -232,7 +238,13 @@ impl Evaluator for GpuEvaluator {
             ..
         } = self;
         let pairs_per_dispatch = *pairs_per_dispatch;
-        ring.submit(0, |rec| {
+        let in_use: Vec<InUse> = vec![
+            material_buffer,
+            pair_buffer,
+            Arc::clone(&value_buffer) as InUse,
+            pool,
+        ];
+        ring.submit(0, in_use, |rec| {
             rec.bind_compute_descriptor_set(pipeline_layout, 0, set);
             for &(brdf, first_material, count) in &runs {
                 rec.bind_compute_pipeline(&pipelines[&brdf]);
@@ -242,13 +254,9 @@ impl Evaluator for GpuEvaluator {
                         first_material,
                         first_pair,
                     };
-                    rec.push_constants(
-                        pipeline_layout,
-                        vk::ShaderStageFlags::COMPUTE,
-                        bytemuck::bytes_of(&counts),
-                    );
+                    rec.push_constants(pipeline_layout, &counts);
                     let pairs_here = (pair_count - first_pair).min(pairs_per_dispatch);
-                    rec.dispatch([pairs_here.div_ceil(WORKGROUP_SIZE), count, 1]);
+                    rec.dispatch([pairs_here.div_ceil(WORKGROUP_SIZE), count, 1])?;
                 }
             }
             // The shader's writes become visible to the host's reads after the fence.

@@ -8,7 +8,7 @@ use std::time::Duration;
 use anyhow::{Result, bail};
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use shadelab::image::PngCompression;
-use shadelab::scene::{ALL_COMPONENTS, ALL_SHADINGS, Component, Shading};
+use shadelab::scene::{Component, Shading};
 use shadelab::{AdapterInfo, DeviceSelector, RendererOptions, Validation};
 
 /// Prints a line to stdout. A closed pipe (`shadelab info | head`) is not an error
@@ -82,7 +82,7 @@ pub trait Named: FromStr<Err = String> + Copy + Send + Sync + 'static {
 
 impl Named for Shading {
     fn all() -> &'static [Self] {
-        &ALL_SHADINGS
+        &Shading::ALL
     }
     fn name(self) -> &'static str {
         Shading::name(self)
@@ -91,7 +91,7 @@ impl Named for Shading {
 
 impl Named for Component {
     fn all() -> &'static [Self] {
-        &ALL_COMPONENTS
+        &Component::ALL
     }
     fn name(self) -> &'static str {
         Component::name(self)

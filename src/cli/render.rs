@@ -7,8 +7,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Result, bail};
 use shadelab::image::PngCompression;
 use shadelab::scene::{
-    ALL_BRDFS, Brdf, Component, Family, Filter, Normals, Overrides, ParamValue, Shading,
-    TextureBlend,
+    Brdf, Component, Family, Filter, Normals, Overrides, ParamValue, Shading, TextureBlend,
 };
 use shadelab::sequence::{EncoderPool, OrbitOptions, Shard};
 use shadelab::{PixelFormat, Renderer, RendererOptions, Scene};
@@ -275,7 +274,7 @@ pub fn render(global: &GlobalArgs, args: &RenderArgs) -> Result<()> {
 /// `--brdf list`: every model, its family and its parameters.
 fn list_brdfs() {
     say!("Reflection models (--brdf NAME), with the parameters each reads (--param KEY=VALUE):");
-    for brdf in ALL_BRDFS {
+    for brdf in Brdf::ALL {
         let family = match brdf.family() {
             Family::Classic => "classic equation",
             Family::Physical => "BRDF",

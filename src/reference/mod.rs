@@ -44,10 +44,7 @@ pub fn render(scene: &Scene, format: PixelFormat) -> Result<Image> {
     let (grid_x, grid_y) = sample_grid(settings.msaa);
     let mut target = Target::new(settings.width * grid_x, settings.height * grid_y);
     let view_proj = camera.projection(settings.aspect()) * camera.view();
-    let bounds = scene.bounds().unwrap_or(Aabb {
-        min: Vec3::splat(-1.0),
-        max: Vec3::splat(1.0),
-    });
+    let bounds = scene.bounds_or_unit_box();
     let context = ShadeContext {
         scene,
         camera: &camera,
@@ -69,14 +66,10 @@ pub fn render(scene: &Scene, format: PixelFormat) -> Result<Image> {
         .iter()
         .enumerate()
         .map(|(i, o)| {
-            let centre = o
-                .mesh
-                .bounds()
-                .map_or(Vec3::ZERO, |b| o.transform.transform_point3(b.center()));
             (
                 i,
                 scene.materials[o.material].is_transparent(),
-                (centre - camera.position).length(),
+                (o.world_centre() - camera.position).length(),
             )
         })
         .collect();

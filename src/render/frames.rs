@@ -28,7 +28,7 @@ use crate::scene::{Brdf, Camera};
 use crate::shader_interface as si;
 use crate::vk::query::PIPELINE_STATISTICS_COUNT;
 use crate::vk::{
-    Context, DescriptorSetLayout, GraphicsPipeline, ImageState, PipelineLayout, QueryPool,
+    Context, DescriptorSetLayout, GraphicsPipeline, ImageState, InUse, PipelineLayout, QueryPool,
     Recorder, SubmissionRing,
 };
 
@@ -122,33 +122,38 @@ pub(crate) struct FramePipelines {
     pub layout: Arc<PipelineLayout>,
     /// The layouts the descriptor sets were allocated with, kept while they are used.
     pub _set_layouts: [Arc<DescriptorSetLayout>; 2],
-    pub push_stages: vk::ShaderStageFlags,
 }
 
 /// Timestamps per frame: before everything, after the shadow maps, after the main
 /// pass, after the copy.
 const TIMESTAMPS: u32 = 4;
 
-/// What one frame in flight owns.
+/// What one frame in flight owns on the GPU: handed to the ring with each of its
+/// submissions, as what they use.
 struct FrameSlot {
     readback: Option<Readback>,
     timestamps: Option<QueryPool>,
     statistics: Option<QueryPool>,
-    /// The frame submitted in this slot and not yet collected, with its host time.
-    frame: Option<(u64, Duration)>,
 }
 
-/// A scene on the GPU, ready to be drawn frame after frame (see the module docs).
-/// Made by [`crate::Renderer::prepare`].
-pub struct Frames {
-    // Dropped first: waits for the frames in flight before anything they use goes.
-    ring: SubmissionRing,
-    slots: Vec<FrameSlot>,
+/// What every frame's commands use: handed to the ring with each submission, so it
+/// lives until the last frame that uses it has completed, whatever drops first.
+struct FrameResources {
     gpu_scene: GpuScene,
     shadows: ShadowMaps,
     textures: GpuTextures,
     targets: RenderTargets,
     pipelines: FramePipelines,
+}
+
+/// A scene on the GPU, ready to be drawn frame after frame (see the module docs).
+/// Made by [`crate::Renderer::prepare`].
+pub struct Frames {
+    ring: SubmissionRing,
+    slots: Vec<Arc<FrameSlot>>,
+    /// Per slot, the frame submitted there and not yet collected, with its host time.
+    submitted: Vec<Option<(u64, Duration)>>,
+    resources: Arc<FrameResources>,
     /// The uniforms of the scene's lights and materials; each frame sets its camera.
     uniforms: FrameUniforms,
     aspect: f32,
@@ -182,7 +187,7 @@ impl Frames {
             + u32::from(draws.iter().any(|d| d.variant.transparent));
         let mut slots = Vec::with_capacity(parts.ring.len());
         for _ in 0..parts.ring.len() {
-            slots.push(FrameSlot {
+            slots.push(Arc::new(FrameSlot {
                 readback: if options.readback {
                     Some(parts.targets.readback(ctx)?)
                 } else {
@@ -200,8 +205,7 @@ impl Frames {
                 statistics: (options.measure && groups > 0)
                     .then(|| QueryPool::pipeline_statistics(ctx, groups).ok())
                     .flatten(),
-                frame: None,
-            });
+            }));
         }
         let limits = &ctx.adapter().limits;
         let bits = limits.timestamp_valid_bits;
@@ -213,12 +217,15 @@ impl Frames {
                 (1u64 << bits) - 1
             },
             ring: parts.ring,
+            submitted: vec![None; slots.len()],
             slots,
-            gpu_scene: parts.gpu_scene,
-            shadows: parts.shadows,
-            textures: parts.textures,
-            targets: parts.targets,
-            pipelines: parts.pipelines,
+            resources: Arc::new(FrameResources {
+                gpu_scene: parts.gpu_scene,
+                shadows: parts.shadows,
+                textures: parts.textures,
+                targets: parts.targets,
+                pipelines: parts.pipelines,
+            }),
             uniforms: parts.uniforms,
             aspect: parts.aspect,
             clear: parts.clear,
@@ -234,12 +241,7 @@ impl Frames {
 
     /// Triangles the mesh draws of one frame rasterize.
     pub fn triangles(&self) -> u64 {
-        self.gpu_scene.triangles()
-    }
-
-    /// Whether frames carry GPU pass times (the device has timestamps).
-    pub fn has_gpu_times(&self) -> bool {
-        self.slots.iter().all(|s| s.timestamps.is_some())
+        self.resources.gpu_scene.triangles()
     }
 
     /// Whether frames carry pipeline statistics (the device has them).
@@ -259,38 +261,28 @@ impl Frames {
         self.ring.wait(slot)?;
         let started = Instant::now();
         self.uniforms.set_camera(camera, self.aspect);
-        self.gpu_scene.write_uniforms(slot, &self.uniforms)?;
-        let upload = !self.uploaded;
-        let Frames {
-            ring,
-            slots,
-            gpu_scene,
-            shadows,
-            textures,
-            targets,
-            pipelines,
-            clear,
-            ..
-        } = self;
-        let frame = &slots[slot];
+        let resources = &self.resources;
+        resources.gpu_scene.write_uniforms(slot, &self.uniforms)?;
+        let frame = &self.slots[slot];
         let recording = FrameRecording {
             slot,
             frame,
-            gpu_scene,
-            shadows,
-            textures,
-            targets,
-            pipelines,
-            clear: *clear,
+            gpu_scene: &resources.gpu_scene,
+            shadows: &resources.shadows,
+            textures: &resources.textures,
+            targets: &resources.targets,
+            pipelines: &resources.pipelines,
+            clear: self.clear,
             eye: camera.position,
-            upload,
+            upload: !self.uploaded,
         };
-        ring.submit(slot, |rec| {
+        let in_use: Vec<InUse> = vec![Arc::clone(resources) as InUse, Arc::clone(frame) as InUse];
+        self.ring.submit(slot, in_use, |rec| {
             recording.record(rec);
             Ok(())
         })?;
         self.uploaded = true;
-        self.slots[slot].frame = Some((index, started.elapsed()));
+        self.submitted[slot] = Some((index, started.elapsed()));
         self.next += 1;
         Ok(previous)
     }
@@ -310,7 +302,7 @@ impl Frames {
 
     /// Waits for the frame in `slot`, if it holds one, and reads its results.
     fn collect(&mut self, slot: usize) -> Result<Option<FrameResult>> {
-        let Some((index, host)) = self.slots[slot].frame.take() else {
+        let Some((index, host)) = self.submitted[slot].take() else {
             return Ok(None);
         };
         self.ring.wait(slot)?;
@@ -418,11 +410,7 @@ impl FrameRecording<'_> {
                             shadow_light: light as u32,
                             ..draw.constants
                         };
-                        rec.push_constants(
-                            &pipelines.layout,
-                            pipelines.push_stages,
-                            bytemuck::bytes_of(&constants),
-                        );
+                        rec.push_constants(&pipelines.layout, &constants);
                         scene.record_draw(rec, draw);
                     }
                     rec.end_rendering();
@@ -462,7 +450,6 @@ impl FrameRecording<'_> {
         }
         stamp(0);
         let layout = &pipelines.layout;
-        let stages = pipelines.push_stages;
         rec.bind_descriptor_set(layout, 0, gpu_scene.descriptor_set(self.slot));
         self.record_shadow_maps(rec);
         stamp(1);
@@ -520,7 +507,7 @@ impl FrameRecording<'_> {
         if let Some(wireframe) = &pipelines.wireframe {
             rec.bind_pipeline(wireframe);
             for draw in gpu_scene.draws() {
-                rec.push_constants(layout, stages, bytemuck::bytes_of(&draw.constants));
+                rec.push_constants(layout, &draw.constants);
                 gpu_scene.record_wireframe(rec, draw);
             }
         }
@@ -563,11 +550,7 @@ impl MeshRecording<'_, '_> {
                 rec.bind_descriptor_set(layout, si::SET_MATERIAL, set);
                 self.material = Some(draw.constants.material_index);
             }
-            rec.push_constants(
-                layout,
-                self.pipelines.push_stages,
-                bytemuck::bytes_of(&draw.constants),
-            );
+            rec.push_constants(layout, &draw.constants);
             self.gpu_scene.record_draw(rec, draw);
         }
     }

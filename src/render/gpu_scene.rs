@@ -3,23 +3,23 @@
 //! set, and the draws, each with the shader variant its material asks for.
 
 use std::borrow::Cow;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use ash::vk;
 use bytemuck::{Pod, Zeroable, cast_slice};
-use gpu_allocator::MemoryLocation;
 
 use glam::Vec3;
 
 use super::gpu_types::{DrawConstants, FrameUniforms, GpuMaterial, GpuObject};
 use super::textures::GpuTextures;
 use super::variant::DrawVariant;
-use crate::error::Result;
-use crate::scene::{Mesh, Scene, Shading};
+use crate::error::{Error, Result};
+use crate::scene::{Mesh, Scene, Shading, Vertex};
 use crate::shader_interface as si;
 use crate::vk::descriptors::DescriptorSet;
 use crate::vk::{
-    Binding, Context, DescriptorPool, DescriptorSetLayout, GpuBuffer, Recorder, Write,
+    Binding, Context, DescriptorPool, DescriptorSetLayout, GpuBuffer, IndexedGeometry, Recorder,
+    Write,
 };
 
 /// The bindings of descriptor set 0, the scene's, as `shaders/include/scene.glsl`
@@ -55,16 +55,6 @@ const STAGES: vk::ShaderStageFlags = vk::ShaderStageFlags::from_raw(
     vk::ShaderStageFlags::VERTEX.as_raw() | vk::ShaderStageFlags::FRAGMENT.as_raw(),
 );
 
-/// A mesh in device-local memory, and the staging buffers it is copied from: they
-/// must live until the frame's submission has completed, as long as the scene does.
-pub struct GpuMesh {
-    vertices: GpuBuffer,
-    indices: GpuBuffer,
-    index_count: u32,
-    staged_vertices: GpuBuffer,
-    staged_indices: GpuBuffer,
-}
-
 /// One draw call: a mesh, with an object's transform and material.
 pub struct Draw {
     /// What the draw's material and mesh fix of its pipeline.
@@ -84,11 +74,13 @@ pub struct GpuScene {
     descriptor_sets: Vec<DescriptorSet>,
     material_sets: Vec<DescriptorSet>,
     _descriptor_pool: DescriptorPool,
-    uniforms: Vec<GpuBuffer>,
+    /// Written between the frames that read them (a slot's only once its frame has
+    /// completed), through a lock: the scene is shared with the frames in flight.
+    uniforms: Vec<Mutex<GpuBuffer>>,
     _objects: GpuBuffer,
     _materials: Vec<GpuBuffer>,
     draws: Vec<Draw>,
-    meshes: Vec<GpuMesh>,
+    meshes: Vec<IndexedGeometry>,
 }
 
 /// What a [`GpuScene`] is made from.
@@ -138,7 +130,12 @@ impl GpuScene {
             } else {
                 Cow::Borrowed(mesh.as_ref())
             };
-            meshes.push(GpuMesh::new(ctx, &data)?);
+            meshes.push(IndexedGeometry::new(
+                ctx,
+                cast_slice(&data.vertices),
+                size_of::<Vertex>(),
+                &data.indices,
+            )?);
             unique.push(key);
             Ok(unique.len() - 1)
         };
@@ -154,9 +151,7 @@ impl GpuScene {
             } else {
                 mesh
             };
-            let centre = object.mesh.bounds().map_or(Vec3::ZERO, |b| {
-                object.transform.transform_point3(b.center())
-            });
+            let centre = object.world_centre();
             let determinant = glam::Mat3::from_mat4(object.transform).determinant();
             // Whether the mesh is closed, worked out once per mesh the scene shares.
             let closed = || {
@@ -268,7 +263,7 @@ impl GpuScene {
             descriptor_sets,
             material_sets,
             _descriptor_pool: pool,
-            uniforms,
+            uniforms: uniforms.into_iter().map(Mutex::new).collect(),
             _objects: objects,
             _materials: materials,
             draws,
@@ -279,8 +274,7 @@ impl GpuScene {
     /// Records the staging copies, and a barrier that makes them visible to vertex input.
     pub fn record_uploads(&self, rec: &Recorder<'_>) {
         for mesh in &self.meshes {
-            rec.copy_buffer(&mesh.staged_vertices, &mesh.vertices);
-            rec.copy_buffer(&mesh.staged_indices, &mesh.indices);
+            rec.upload_geometry(mesh);
         }
         rec.memory_barrier(
             (
@@ -306,8 +300,11 @@ impl GpuScene {
     }
 
     /// Sets the uniforms frame slot `slot` draws with (not in use by the GPU).
-    pub fn write_uniforms(&mut self, slot: usize, uniforms: &FrameUniforms) -> Result<()> {
-        Ok(self.uniforms[slot].write(0, bytemuck::bytes_of(uniforms))?)
+    pub fn write_uniforms(&self, slot: usize, uniforms: &FrameUniforms) -> Result<()> {
+        let mut buffer = self.uniforms[slot]
+            .lock()
+            .map_err(|_| Error::Internal("a frame's uniforms were left half-written"))?;
+        Ok(buffer.write(0, bytemuck::bytes_of(uniforms))?)
     }
 
     /// Every draw, opaque ones grouped by variant first.
@@ -337,62 +334,19 @@ impl GpuScene {
     pub fn triangles(&self) -> u64 {
         self.draws
             .iter()
-            .map(|d| u64::from(self.meshes[d.mesh].index_count / 3))
+            .map(|d| u64::from(self.meshes[d.mesh].index_count() / 3))
             .sum()
     }
 
     /// Records `draw` (its pipeline and push constants already set).
     pub fn record_draw(&self, rec: &Recorder<'_>, draw: &Draw) {
-        let mesh = &self.meshes[draw.mesh];
-        rec.draw_indexed(&mesh.vertices, &mesh.indices, mesh.index_count);
+        rec.draw_indexed(&self.meshes[draw.mesh]);
     }
 
     /// Records `draw`'s triangles for the wireframe pass.
     pub fn record_wireframe(&self, rec: &Recorder<'_>, draw: &Draw) {
-        let mesh = &self.meshes[draw.wireframe];
-        rec.draw_indexed(&mesh.vertices, &mesh.indices, mesh.index_count);
+        rec.draw_indexed(&self.meshes[draw.wireframe]);
     }
-}
-
-impl GpuMesh {
-    fn new(ctx: &Arc<Context>, mesh: &Mesh) -> Result<Self> {
-        let vertex_bytes: &[u8] = cast_slice(&mesh.vertices);
-        let index_bytes: &[u8] = cast_slice(&mesh.indices);
-        let dst = vk::BufferUsageFlags::TRANSFER_DST;
-        let src = vk::BufferUsageFlags::TRANSFER_SRC;
-        Ok(GpuMesh {
-            vertices: device_local(
-                ctx,
-                "vertices",
-                vertex_bytes.len(),
-                vk::BufferUsageFlags::VERTEX_BUFFER | dst,
-            )?,
-            indices: device_local(
-                ctx,
-                "indices",
-                index_bytes.len(),
-                vk::BufferUsageFlags::INDEX_BUFFER | dst,
-            )?,
-            index_count: mesh.indices.len() as u32,
-            staged_vertices: GpuBuffer::with_data(ctx, "staging vertices", src, vertex_bytes)?,
-            staged_indices: GpuBuffer::with_data(ctx, "staging indices", src, index_bytes)?,
-        })
-    }
-}
-
-fn device_local(
-    ctx: &Arc<Context>,
-    name: &str,
-    size: usize,
-    usage: vk::BufferUsageFlags,
-) -> Result<GpuBuffer> {
-    Ok(GpuBuffer::new(
-        ctx,
-        name,
-        size as u64,
-        usage,
-        MemoryLocation::GpuOnly,
-    )?)
 }
 
 fn host_buffer<T: Pod>(

@@ -269,10 +269,7 @@ impl Renderer {
         let camera = scene.resolved_camera();
         camera.check().map_err(SceneError::Invalid)?;
         let lights = scene.resolved_lights(&camera);
-        let bounds = scene.bounds().unwrap_or(crate::scene::Aabb {
-            min: glam::Vec3::splat(-1.0),
-            max: glam::Vec3::splat(1.0),
-        });
+        let bounds = scene.bounds_or_unit_box();
         let slots = options.frames_in_flight.max(1);
         let shadows = ShadowMaps::new(&self.ctx, &lights, &bounds, settings.shadow_map_size)?;
         let shadow_layout = shadows.layout();
@@ -374,7 +371,6 @@ impl Renderer {
                 meshes,
                 layout: Arc::clone(&self.pipeline_layout),
                 _set_layouts: self.set_layouts.clone(),
-                push_stages: PUSH_STAGES,
             },
             uniforms,
             aspect: settings.aspect(),

@@ -95,8 +95,6 @@ impl ShadowMaps {
                     height: size * rows,
                 },
                 mip_levels: 1,
-                layers: 1,
-                array_view: false,
                 samples: 1,
                 usage: vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::SAMPLED,
             },
@@ -112,7 +110,6 @@ impl ShadowMaps {
                 address_u: vk::SamplerAddressMode::CLAMP_TO_EDGE,
                 address_v: vk::SamplerAddressMode::CLAMP_TO_EDGE,
                 anisotropy: None,
-                compare: None,
             },
         )?;
         Ok(ShadowMaps {
@@ -171,7 +168,7 @@ impl ShadowMaps {
     pub fn write(&self) -> Write<'_> {
         Write::Images {
             binding: si::BINDING_SHADOW_ATLAS,
-            images: vec![((&self.atlas).into(), &self.sampler)],
+            images: vec![(&self.atlas, &self.sampler)],
         }
     }
 }

@@ -172,8 +172,6 @@ impl GpuTextures {
                     height: texture.height,
                 },
                 mip_levels: levels,
-                layers: 1,
-                array_view: false,
                 samples: 1,
                 usage: vk::ImageUsageFlags::SAMPLED
                     | vk::ImageUsageFlags::TRANSFER_DST
@@ -241,11 +239,11 @@ impl GpuTextures {
         [
             Write::Images {
                 binding: si::BINDING_ENVIRONMENT_MAP,
-                images: vec![(image(self.environment).into(), &self.environment_sampler)],
+                images: vec![(image(self.environment), &self.environment_sampler)],
             },
             Write::Images {
                 binding: si::BINDING_BACKDROP,
-                images: vec![(image(self.backdrop).into(), &self.backdrop_sampler)],
+                images: vec![(image(self.backdrop), &self.backdrop_sampler)],
             },
         ]
     }
@@ -264,7 +262,7 @@ impl GpuTextures {
             };
             Write::Images {
                 binding,
-                images: vec![(image.into(), sampler)],
+                images: vec![(image, sampler)],
             }
         };
         [
@@ -287,7 +285,6 @@ fn image_sampler(address_u: vk::SamplerAddressMode) -> SamplerDesc {
         address_u,
         address_v: vk::SamplerAddressMode::CLAMP_TO_EDGE,
         anisotropy: None,
-        compare: None,
     }
 }
 
@@ -315,7 +312,6 @@ fn sampler_desc(sampling: Sampling) -> SamplerDesc {
         address_u: address,
         address_v: address,
         anisotropy: (sampling.anisotropy > 1.0).then_some(sampling.anisotropy),
-        compare: None,
     }
 }
 

@@ -2,7 +2,6 @@
 //! The formulas are in `docs/models/` (a page per model); the GLSL is `shaders/include/brdf.glsl`
 //! and the independent Rust of the CPU reference is `src/reference/brdf.rs`.
 
-use std::fmt;
 use std::str::FromStr;
 
 use glam::Vec3;
@@ -43,21 +42,6 @@ pub enum Brdf {
 }
 
 /// Every model, in the order `--brdf list` shows them.
-pub const ALL_BRDFS: [Brdf; 12] = [
-    Brdf::Lambert,
-    Brdf::Phong,
-    Brdf::BlinnPhong,
-    Brdf::PhongNormalized,
-    Brdf::BlinnPhongNormalized,
-    Brdf::OrenNayar,
-    Brdf::CookTorrance,
-    Brdf::CookTorranceBeckmann,
-    Brdf::AnisoGgx,
-    Brdf::Ward,
-    Brdf::Mirror,
-    Brdf::Glass,
-];
-
 /// How a model's reflected light is summed over the lights.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Family {
@@ -161,25 +145,23 @@ impl Param {
     ];
 }
 
-impl Brdf {
-    /// The name on the command line and in scene files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Brdf::Lambert => "lambert",
-            Brdf::Phong => "phong",
-            Brdf::BlinnPhong => "blinn-phong",
-            Brdf::PhongNormalized => "phong-normalized",
-            Brdf::BlinnPhongNormalized => "blinn-phong-normalized",
-            Brdf::OrenNayar => "oren-nayar",
-            Brdf::CookTorrance => "cook-torrance",
-            Brdf::CookTorranceBeckmann => "cook-torrance-beckmann",
-            Brdf::AnisoGgx => "aniso-ggx",
-            Brdf::Ward => "ward",
-            Brdf::Mirror => "mirror",
-            Brdf::Glass => "glass",
-        }
-    }
+// In the order the lecture introduces them.
+named!(Brdf, "BRDF",
+    Lambert => "lambert",
+    Phong => "phong",
+    BlinnPhong => "blinn-phong",
+    PhongNormalized => "phong-normalized",
+    BlinnPhongNormalized => "blinn-phong-normalized",
+    OrenNayar => "oren-nayar",
+    CookTorrance => "cook-torrance",
+    CookTorranceBeckmann => "cook-torrance-beckmann",
+    AnisoGgx => "aniso-ggx",
+    Ward => "ward",
+    Mirror => "mirror",
+    Glass => "glass",
+);
 
+impl Brdf {
     /// The `MODEL` specialization constant.
     pub fn id(self) -> u32 {
         self as u32
@@ -242,25 +224,6 @@ impl Brdf {
             Brdf::Glass => &[Ambient, Specular, Ior],
         }
     }
-
-    /// True for models that need a tangent frame.
-    pub fn is_anisotropic(self) -> bool {
-        matches!(self, Brdf::AnisoGgx | Brdf::Ward)
-    }
-}
-
-impl fmt::Display for Brdf {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for Brdf {
-    type Err = String;
-
-    fn from_str(s: &str) -> Result<Self, String> {
-        by_name(&ALL_BRDFS, Brdf::name, s, "BRDF")
-    }
 }
 
 /// The item of `all` whose name is `wanted`, or an error naming `what` and the choices.
@@ -294,36 +257,12 @@ pub enum Shading {
     Phong = si::SHADING_PHONG,
 }
 
-/// Every shading mode.
-pub const ALL_SHADINGS: [Shading; 3] = [Shading::Flat, Shading::Gouraud, Shading::Phong];
+named!(Shading, "shading", Flat => "flat", Gouraud => "gouraud", Phong => "phong");
 
 impl Shading {
-    /// The name on the command line and in scene files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Shading::Flat => "flat",
-            Shading::Gouraud => "gouraud",
-            Shading::Phong => "phong",
-        }
-    }
-
     /// The `SHADING` specialization constant.
     pub fn id(self) -> u32 {
         self as u32
-    }
-}
-
-impl fmt::Display for Shading {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for Shading {
-    type Err = String;
-
-    fn from_str(s: &str) -> Result<Self, String> {
-        by_name(&ALL_SHADINGS, Shading::name, s, "shading")
     }
 }
 

@@ -8,7 +8,7 @@ macro_rules! named {
     ($type:ident, $what:literal, $($variant:ident => $name:literal),+ $(,)?) => {
         impl $type {
             /// Every value, for parsing and listing.
-            pub const ALL: &'static [$type] = &[$($type::$variant),+];
+            pub const ALL: [$type; [$($name),+].len()] = [$($type::$variant),+];
 
             /// The name in scene files and on the command line.
             pub fn name(self) -> &'static str {
@@ -20,7 +20,7 @@ macro_rules! named {
             type Err = String;
 
             fn from_str(s: &str) -> std::result::Result<Self, String> {
-                $crate::scene::material::by_name($type::ALL, $type::name, s, $what)
+                $crate::scene::material::by_name(&$type::ALL, $type::name, s, $what)
             }
         }
 
@@ -58,9 +58,7 @@ pub use environment::{Background, EnvironmentMap, Sky};
 pub use error::SceneError;
 use file::{MeshPart, MeshRef, Sources};
 pub use light::{Attenuation, Light, LightKind, MAX_LIGHTS};
-pub use material::{
-    ALL_BRDFS, ALL_SHADINGS, Brdf, Family, Material, Param, ParamValue, Shading, TextureBlend,
-};
+pub use material::{Brdf, Family, Material, Param, ParamValue, Shading, TextureBlend};
 pub use mesh::{Aabb, Mesh, MeshError, Vertex};
 pub use normals::Normals;
 pub use overrides::Overrides;
@@ -100,31 +98,17 @@ pub enum Component {
     Uv = crate::shader_interface::COMPONENT_UV,
 }
 
-/// Every component, for `--component` and tests.
-pub const ALL_COMPONENTS: [Component; 7] = [
-    Component::All,
-    Component::Ambient,
-    Component::Diffuse,
-    Component::Specular,
-    Component::Normal,
-    Component::Depth,
-    Component::Uv,
-];
+named!(Component, "component",
+    All => "all",
+    Ambient => "ambient",
+    Diffuse => "diffuse",
+    Specular => "specular",
+    Normal => "normal",
+    Depth => "depth",
+    Uv => "uv",
+);
 
 impl Component {
-    /// The name on the command line and in scene files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Component::All => "all",
-            Component::Ambient => "ambient",
-            Component::Diffuse => "diffuse",
-            Component::Specular => "specular",
-            Component::Normal => "normal",
-            Component::Depth => "depth",
-            Component::Uv => "uv",
-        }
-    }
-
     /// The `COMPONENT` specialization constant.
     pub fn id(self) -> u32 {
         self as u32
@@ -134,14 +118,6 @@ impl Component {
     /// and the background behind them is black.
     pub fn is_debug_view(self) -> bool {
         matches!(self, Component::Normal | Component::Depth | Component::Uv)
-    }
-}
-
-impl std::str::FromStr for Component {
-    type Err = String;
-
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
-        material::by_name(&ALL_COMPONENTS, Component::name, s, "component")
     }
 }
 
@@ -203,6 +179,16 @@ pub struct SceneObject {
     pub transform: Mat4,
     /// Index into [`Scene::materials`].
     pub material: usize,
+}
+
+impl SceneObject {
+    /// The centre of the mesh's bounds in the world (the origin for an empty mesh):
+    /// what transparent objects are sorted by, far to near, on the GPU and on the CPU.
+    pub fn world_centre(&self) -> Vec3 {
+        self.mesh
+            .bounds()
+            .map_or(Vec3::ZERO, |b| self.transform.transform_point3(b.center()))
+    }
 }
 
 /// Everything needed to render one image. The default is empty: nothing to draw,
@@ -349,15 +335,19 @@ impl Scene {
             .reduce(Aabb::union)
     }
 
+    /// [`Scene::bounds`], or the box from −1 to 1 for a scene with nothing in it: what
+    /// the camera frames and the shadow maps cover.
+    pub fn bounds_or_unit_box(&self) -> Aabb {
+        self.bounds().unwrap_or(Aabb {
+            min: Vec3::splat(-1.0),
+            max: Vec3::splat(1.0),
+        })
+    }
+
     /// The camera to render with: the scene's, or one framing every object.
     pub fn resolved_camera(&self) -> Camera {
-        self.camera.unwrap_or_else(|| {
-            let bounds = self.bounds().unwrap_or(Aabb {
-                min: Vec3::splat(-1.0),
-                max: Vec3::splat(1.0),
-            });
-            Camera::framing(&bounds, self.image.aspect())
-        })
+        self.camera
+            .unwrap_or_else(|| Camera::framing(&self.bounds_or_unit_box(), self.image.aspect()))
     }
 
     /// The lights to render with: the scene's, or the key light for `camera`.

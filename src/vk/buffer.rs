@@ -1,4 +1,5 @@
-//! Buffers with their device memory.
+//! Buffers with their device memory, and indexed geometry: vertices and indices
+//! whose every index was checked to name a vertex, so a draw of it is safe.
 
 use std::sync::Arc;
 
@@ -34,7 +35,7 @@ impl GpuBuffer {
             .usage(usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE);
         // SAFETY: `info` is a valid create info; the buffer is destroyed in `Drop`.
-        let buffer = unsafe { device.create_buffer(&info, None) }.call("vkCreateBuffer")?;
+        let buffer = unsafe { device.create_buffer(&info, None) }.on(ctx, "vkCreateBuffer")?;
         // SAFETY: `buffer` was just created from this device.
         let requirements = unsafe { device.get_buffer_memory_requirements(buffer) };
         let allocation = ctx.allocate(&AllocationCreateDesc {
@@ -64,7 +65,8 @@ impl GpuBuffer {
             ctx: Arc::clone(ctx),
         };
         // SAFETY: the allocation satisfies the buffer's requirements and is unbound.
-        unsafe { device.bind_buffer_memory(buffer, memory, offset) }.call("vkBindBufferMemory")?;
+        unsafe { device.bind_buffer_memory(buffer, memory, offset) }
+            .on(ctx, "vkBindBufferMemory")?;
         Ok(result)
     }
 
@@ -135,5 +137,67 @@ impl Drop for GpuBuffer {
         if let Some(allocation) = self.allocation.take() {
             self.ctx.free(allocation);
         }
+    }
+}
+
+/// Vertices and 32-bit indices in device-local buffers, with the staging buffers their
+/// data is copied from. Every index was checked against the vertex count when it was
+/// made, so [`Recorder::draw_indexed`](super::Recorder::draw_indexed) of it reads no
+/// vertex out of range. The staging buffers live as long as the geometry, and so
+/// until any submission that copies from them has completed.
+pub struct IndexedGeometry {
+    pub(crate) vertices: GpuBuffer,
+    pub(crate) indices: GpuBuffer,
+    pub(crate) index_count: u32,
+    pub(crate) staged_vertices: GpuBuffer,
+    pub(crate) staged_indices: GpuBuffer,
+}
+
+impl IndexedGeometry {
+    /// `vertex_bytes` holding vertices of `vertex_stride` bytes each, drawn as the
+    /// triangles `indices` names; refused when an index names no vertex.
+    pub fn new(
+        ctx: &Arc<Context>,
+        vertex_bytes: &[u8],
+        vertex_stride: usize,
+        indices: &[u32],
+    ) -> Result<Self> {
+        let vertex_count = vertex_bytes.len() / vertex_stride.max(1);
+        if vertex_bytes.len() % vertex_stride.max(1) != 0 {
+            return Err(Error::Internal("vertex data that is not whole vertices"));
+        }
+        if indices.iter().any(|&i| i as usize >= vertex_count) {
+            return Err(Error::Internal("an index beyond the last vertex"));
+        }
+        let index_count = u32::try_from(indices.len())
+            .map_err(|_| Error::Internal("more than 2^32 indices in one draw"))?;
+        let index_bytes: &[u8] = bytemuck::cast_slice(indices);
+        let device_local = |name, size: usize, usage| {
+            GpuBuffer::new(ctx, name, size as u64, usage, MemoryLocation::GpuOnly)
+        };
+        let (dst, src) = (
+            vk::BufferUsageFlags::TRANSFER_DST,
+            vk::BufferUsageFlags::TRANSFER_SRC,
+        );
+        Ok(IndexedGeometry {
+            vertices: device_local(
+                "vertices",
+                vertex_bytes.len(),
+                vk::BufferUsageFlags::VERTEX_BUFFER | dst,
+            )?,
+            indices: device_local(
+                "indices",
+                index_bytes.len(),
+                vk::BufferUsageFlags::INDEX_BUFFER | dst,
+            )?,
+            index_count,
+            staged_vertices: GpuBuffer::with_data(ctx, "staging vertices", src, vertex_bytes)?,
+            staged_indices: GpuBuffer::with_data(ctx, "staging indices", src, index_bytes)?,
+        })
+    }
+
+    /// How many indices a draw of it reads (three a triangle).
+    pub fn index_count(&self) -> u32 {
+        self.index_count
     }
 }

@@ -2,14 +2,21 @@
 //! (frames in flight, every wait bounded by a timeout), and a [`Recorder`] whose
 //! methods are the commands a frame records (rendering, drawing, copies,
 //! synchronization2 barriers, queries).
+//!
+//! The lifetime rule — what a submission uses lives until it has completed — is kept
+//! by the ring: each submission hands it the resources its commands use ([`InUse`]),
+//! and its slot holds them until its fence has been waited on. An early return that
+//! drops its owner's handles cannot free what the GPU still reads: the slot still
+//! holds it, and the ring's drop waits first.
 
+use std::any::Any;
 use std::sync::Arc;
 use std::time::Duration;
 
 use ash::vk;
 
 use super::VkResultExt;
-use super::buffer::GpuBuffer;
+use super::buffer::{GpuBuffer, IndexedGeometry};
 use super::context::Context;
 use super::descriptors::DescriptorSet;
 use super::error::{Error, Result};
@@ -33,7 +40,13 @@ struct RingSlot {
     fence: Fence,
     /// Submitted and not yet waited for.
     pending: bool,
+    /// What the pending submission uses, released once it has completed.
+    in_use: Vec<InUse>,
 }
+
+/// A resource a submission uses (a buffer, an image, a pool, or a struct holding
+/// them), shared with its owner until the submission has completed.
+pub type InUse = Arc<dyn Any + Send + Sync>;
 
 impl SubmissionRing {
     /// A ring of `slots` command buffers (at least one) on the graphics queue.
@@ -42,8 +55,8 @@ impl SubmissionRing {
             .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER)
             .queue_family_index(ctx.queue_family());
         // SAFETY: a valid create info for this device.
-        let pool =
-            unsafe { ctx.device().create_command_pool(&info, None) }.call("vkCreateCommandPool")?;
+        let pool = unsafe { ctx.device().create_command_pool(&info, None) }
+            .on(ctx, "vkCreateCommandPool")?;
         let mut ring = SubmissionRing {
             slots: Vec::new(),
             pool,
@@ -57,12 +70,13 @@ impl SubmissionRing {
         // SAFETY: the pool is alive and used from this thread only; the buffers are
         // freed with it when the ring drops.
         let buffers = unsafe { ctx.device().allocate_command_buffers(&info) }
-            .call("vkAllocateCommandBuffers")?;
+            .on(ctx, "vkAllocateCommandBuffers")?;
         for cmd in buffers {
             ring.slots.push(RingSlot {
                 cmd,
                 fence: Fence::new(ctx)?,
                 pending: false,
+                in_use: Vec::new(),
             });
         }
         Ok(ring)
@@ -78,32 +92,25 @@ impl SubmissionRing {
         self.slots.is_empty()
     }
 
-    /// Whether `slot` has a submission not yet waited for.
-    pub fn is_pending(&self, slot: usize) -> bool {
-        self.slots[slot].pending
-    }
-
-    /// Waits until `slot`'s submission has completed (at once when it has none).
+    /// Waits until `slot`'s submission has completed (at once when it has none), and
+    /// releases what it used.
     pub fn wait(&mut self, slot: usize) -> Result<()> {
         let slot = &mut self.slots[slot];
-        if !slot.pending {
-            return Ok(());
+        if slot.pending {
+            slot.fence.wait(self.timeout)?;
+            slot.pending = false;
         }
-        slot.fence.wait(self.timeout)?;
-        slot.pending = false;
+        slot.in_use.clear();
         Ok(())
     }
 
-    /// Waits for every slot.
-    pub fn wait_all(&mut self) -> Result<()> {
-        (0..self.slots.len()).try_for_each(|slot| self.wait(slot))
-    }
-
     /// Waits for `slot`, records its command buffer anew with `record`, and submits
-    /// it without waiting.
+    /// it without waiting. `in_use` is every resource the commands use that is not
+    /// known to outlive the ring: the slot keeps it until the submission has completed.
     pub fn submit(
         &mut self,
         slot: usize,
+        in_use: Vec<InUse>,
         record: impl FnOnce(&Recorder<'_>) -> Result<()>,
     ) -> Result<()> {
         self.wait(slot)?;
@@ -112,15 +119,22 @@ impl SubmissionRing {
             cmd,
             fence,
             pending,
+            in_use: kept,
         } = &mut self.slots[slot];
         let begin = vk::CommandBufferBeginInfo::default()
             .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
         // SAFETY: the buffer is not pending (waited above); beginning it resets it,
         // which its pool allows (RESET_COMMAND_BUFFER).
-        unsafe { device.begin_command_buffer(*cmd, &begin) }.call("vkBeginCommandBuffer")?;
-        let recorded = record(&Recorder { device, cmd: *cmd }).and_then(|()| {
+        unsafe { device.begin_command_buffer(*cmd, &begin) }
+            .on(&self.ctx, "vkBeginCommandBuffer")?;
+        let recorder = Recorder {
+            device,
+            cmd: *cmd,
+            max_workgroups: self.ctx.adapter().limits.max_compute_work_group_count,
+        };
+        let recorded = record(&recorder).and_then(|()| {
             // SAFETY: recording was begun above.
-            unsafe { device.end_command_buffer(*cmd) }.call("vkEndCommandBuffer")
+            unsafe { device.end_command_buffer(*cmd) }.on(&self.ctx, "vkEndCommandBuffer")
         });
         if let Err(e) = recorded {
             // A buffer left recording cannot be begun again: back to the initial state.
@@ -130,24 +144,26 @@ impl SubmissionRing {
             return Err(e);
         }
         // SAFETY: the fence is not in use by a pending submission.
-        unsafe { device.reset_fences(&[fence.fence]) }.call("vkResetFences")?;
+        unsafe { device.reset_fences(&[fence.fence]) }.on(&self.ctx, "vkResetFences")?;
         let cmd_infos = [vk::CommandBufferSubmitInfo::default().command_buffer(*cmd)];
         let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmd_infos)];
         {
             let queue = self.ctx.queue();
             // SAFETY: the command buffer is executable; the queue is locked.
-            unsafe { device.queue_submit2(*queue, &submit, fence.fence) }.call("vkQueueSubmit2")?;
+            unsafe { device.queue_submit2(*queue, &submit, fence.fence) }
+                .on(&self.ctx, "vkQueueSubmit2")?;
         }
         *pending = true;
+        *kept = in_use;
         Ok(())
     }
 }
 
 impl Drop for SubmissionRing {
     fn drop(&mut self) {
-        // What the pending submissions use is owned elsewhere and may be destroyed
-        // right after this: let them finish first. A wait that fails marks the context
-        // lost, and then nothing is destroyed.
+        // Let the pending submissions finish before what they use goes (what the slots
+        // hold goes with them, after this; what their owners hold may go right after).
+        // A wait that fails marks the context lost, and then nothing is destroyed.
         for slot in &mut self.slots {
             if self.ctx.is_lost() {
                 break; // a wait already failed: nothing will be destroyed anyway
@@ -177,7 +193,7 @@ impl Fence {
             ctx.device()
                 .create_fence(&vk::FenceCreateInfo::default(), None)
         }
-        .call("vkCreateFence")?;
+        .on(ctx, "vkCreateFence")?;
         Ok(Fence {
             fence,
             ctx: Arc::clone(ctx),
@@ -200,15 +216,7 @@ impl Fence {
                 self.ctx.mark_stalled(self.fence);
                 Err(Error::Timeout(timeout))
             }
-            Err(result) => {
-                if result == vk::Result::ERROR_DEVICE_LOST {
-                    self.ctx.mark_lost();
-                }
-                Err(Error::Call {
-                    call: "vkWaitForFences",
-                    result,
-                })
-            }
+            Err(result) => Err(result).on(&self.ctx, "vkWaitForFences"),
         }
     }
 }
@@ -309,12 +317,14 @@ pub struct ColorTarget<'a> {
     pub clear: [f32; 4],
 }
 
-/// Records commands into one command buffer. Resources passed in must stay alive
-/// until the submission completes: their owners outlive the [`SubmissionRing`], whose
-/// drop waits for every pending submission.
+/// Records commands into one command buffer. What the commands use must live until
+/// the submission completes: it is handed to [`SubmissionRing::submit`] as [`InUse`]
+/// (or is owned by what owns the ring, declared before it).
 pub struct Recorder<'a> {
     device: &'a ash::Device,
     cmd: vk::CommandBuffer,
+    /// The device's maxComputeWorkGroupCount, which a dispatch must keep within.
+    max_workgroups: [u32; 3],
 }
 
 impl Recorder<'_> {
@@ -500,14 +510,26 @@ impl Recorder<'_> {
         };
     }
 
-    /// Runs the bound compute pipeline over `groups` workgroups (x, y, z).
-    pub fn dispatch(&self, groups: [u32; 3]) {
+    /// Runs the bound compute pipeline over `groups` workgroups (x, y, z); refused
+    /// beyond the device's maxComputeWorkGroupCount.
+    pub fn dispatch(&self, groups: [u32; 3]) -> Result<()> {
+        if groups
+            .iter()
+            .zip(self.max_workgroups)
+            .any(|(&g, max)| g > max)
+        {
+            return Err(Error::Unsupported(format!(
+                "a dispatch of {groups:?} workgroups (maxComputeWorkGroupCount is {:?})",
+                self.max_workgroups
+            )));
+        }
         // SAFETY: recording outside a rendering, with a compute pipeline bound and its
-        // descriptor set and push constants set.
+        // descriptor set and push constants set; the counts are within the limits.
         unsafe {
             self.device
                 .cmd_dispatch(self.cmd, groups[0], groups[1], groups[2])
         };
+        Ok(())
     }
 
     /// Draws `vertex_count` vertices that the vertex shader makes itself.
@@ -516,32 +538,57 @@ impl Recorder<'_> {
         unsafe { self.device.cmd_draw(self.cmd, vertex_count, 1, 0, 0) };
     }
 
-    /// Sets the push constants of `layout` to `bytes`.
-    pub fn push_constants(
-        &self,
-        layout: &PipelineLayout,
-        stages: vk::ShaderStageFlags,
-        bytes: &[u8],
-    ) {
-        // SAFETY: recording; `bytes` fits the layout's push-constant range.
+    /// Sets the push constants of `layout`, for the stages it gives them to, to
+    /// `constants`.
+    ///
+    /// # Panics
+    /// When `T` is larger than the layout's push-constant block: a struct and a layout
+    /// out of step, a bug of the caller's (the first frame that records it shows it).
+    pub fn push_constants<T: bytemuck::Pod>(&self, layout: &PipelineLayout, constants: &T) {
+        let bytes = bytemuck::bytes_of(constants);
+        assert!(
+            bytes.len() <= layout.push_constant_size() as usize && bytes.len() % 4 == 0,
+            "{} bytes of push constants for a block of {}",
+            bytes.len(),
+            layout.push_constant_size()
+        );
+        // SAFETY: recording; `bytes` fits the layout's push-constant range (checked
+        // above), offset 0, for exactly the range's stages.
         unsafe {
-            self.device
-                .cmd_push_constants(self.cmd, layout.handle(), stages, 0, bytes)
+            self.device.cmd_push_constants(
+                self.cmd,
+                layout.handle(),
+                layout.push_stages(),
+                0,
+                bytes,
+            )
         };
     }
 
-    /// Draws `index_count` 32-bit indices from `indices` over the vertices in `vertices`.
-    pub fn draw_indexed(&self, vertices: &GpuBuffer, indices: &GpuBuffer, index_count: u32) {
-        // SAFETY: recording inside a rendering with a pipeline bound; the buffers hold
-        // `index_count` in-range indices (checked when the mesh was built).
+    /// Draws the triangles of `geometry`.
+    pub fn draw_indexed(&self, geometry: &IndexedGeometry) {
+        // SAFETY: recording inside a rendering with a pipeline bound; the index buffer
+        // holds `index_count` indices, each naming a vertex of the vertex buffer
+        // (checked by `IndexedGeometry::new`).
         unsafe {
             self.device
-                .cmd_bind_vertex_buffers(self.cmd, 0, &[vertices.handle()], &[0]);
+                .cmd_bind_vertex_buffers(self.cmd, 0, &[geometry.vertices.handle()], &[0]);
+            self.device.cmd_bind_index_buffer(
+                self.cmd,
+                geometry.indices.handle(),
+                0,
+                vk::IndexType::UINT32,
+            );
             self.device
-                .cmd_bind_index_buffer(self.cmd, indices.handle(), 0, vk::IndexType::UINT32);
-            self.device
-                .cmd_draw_indexed(self.cmd, index_count, 1, 0, 0, 0);
+                .cmd_draw_indexed(self.cmd, geometry.index_count, 1, 0, 0, 0);
         }
+    }
+
+    /// Copies `geometry`'s vertices and indices from its staging buffers into its
+    /// device-local ones.
+    pub fn upload_geometry(&self, geometry: &IndexedGeometry) {
+        self.copy_buffer(&geometry.staged_vertices, &geometry.vertices);
+        self.copy_buffer(&geometry.staged_indices, &geometry.indices);
     }
 
     /// Copies the whole of `src` to the start of `dst`.

@@ -258,7 +258,7 @@ impl Context {
     pub fn wait_idle(&self) -> Result<()> {
         let _queue = self.queue();
         // SAFETY: the device is valid; holding the queue lock keeps submissions out.
-        unsafe { self.device.device_wait_idle() }.call("vkDeviceWaitIdle")
+        unsafe { self.device.device_wait_idle() }.on(self, "vkDeviceWaitIdle")
     }
 }
 

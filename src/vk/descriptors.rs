@@ -8,7 +8,7 @@ use super::VkResultExt;
 use super::buffer::GpuBuffer;
 use super::context::Context;
 use super::error::Result;
-use super::image::{GpuImage, ImageView};
+use super::image::GpuImage;
 use super::sampler::Sampler;
 
 /// A `VkDescriptorSetLayout`, destroyed on drop.
@@ -46,7 +46,7 @@ impl DescriptorSetLayout {
         let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
         // SAFETY: `info` points at `bindings`, alive for the call.
         let layout = unsafe { ctx.device().create_descriptor_set_layout(&info, None) }
-            .call("vkCreateDescriptorSetLayout")?;
+            .on(ctx, "vkCreateDescriptorSetLayout")?;
         Ok(DescriptorSetLayout {
             layout,
             ctx: Arc::clone(ctx),
@@ -96,7 +96,7 @@ impl DescriptorPool {
             .pool_sizes(&sizes);
         // SAFETY: `info` points at `sizes`, alive for the call.
         let pool = unsafe { ctx.device().create_descriptor_pool(&info, None) }
-            .call("vkCreateDescriptorPool")?;
+            .on(ctx, "vkCreateDescriptorPool")?;
         Ok(DescriptorPool {
             pool,
             ctx: Arc::clone(ctx),
@@ -116,7 +116,7 @@ impl DescriptorPool {
             .set_layouts(&layouts);
         // SAFETY: pool and layout are alive; the set is freed with the pool.
         let set = unsafe { self.ctx.device().allocate_descriptor_sets(&info) }
-            .call("vkAllocateDescriptorSets")?[0];
+            .on(&self.ctx, "vkAllocateDescriptorSets")?[0];
         let buffer_infos: Vec<[vk::DescriptorBufferInfo; 1]> = writes
             .iter()
             .map(|w| match w {
@@ -136,7 +136,7 @@ impl DescriptorPool {
                     .iter()
                     .map(|(image, sampler)| vk::DescriptorImageInfo {
                         sampler: sampler.handle(),
-                        image_view: image.handle(),
+                        image_view: image.view(),
                         image_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
                     })
                     .collect(),
@@ -182,39 +182,8 @@ pub enum Write<'a> {
         /// The binding.
         binding: u32,
         /// (image, sampler) per element.
-        images: Vec<(Sampled<'a>, &'a Sampler)>,
+        images: Vec<(&'a GpuImage, &'a Sampler)>,
     },
-}
-
-/// What a combined image sampler shows: an image's view of all of it, or a view of
-/// one layer.
-#[derive(Clone, Copy)]
-pub enum Sampled<'a> {
-    /// The whole image, as [`GpuImage`] views it.
-    Image(&'a GpuImage),
-    /// One layer.
-    Layer(&'a ImageView),
-}
-
-impl<'a> From<&'a GpuImage> for Sampled<'a> {
-    fn from(image: &'a GpuImage) -> Self {
-        Sampled::Image(image)
-    }
-}
-
-impl<'a> From<&'a ImageView> for Sampled<'a> {
-    fn from(view: &'a ImageView) -> Self {
-        Sampled::Layer(view)
-    }
-}
-
-impl Sampled<'_> {
-    fn handle(&self) -> vk::ImageView {
-        match self {
-            Sampled::Image(image) => image.view(),
-            Sampled::Layer(view) => view.handle(),
-        }
-    }
 }
 
 impl Drop for DescriptorPool {

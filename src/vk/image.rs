@@ -1,5 +1,5 @@
 //! Images with their memory and views: render targets, textures with mip chains, and
-//! layered depth images (shadow maps).
+//! depth images (the shadow-map atlas).
 
 use std::sync::Arc;
 
@@ -20,19 +20,14 @@ pub struct ImageDesc {
     pub extent: vk::Extent2D,
     /// Mip levels (1 for none).
     pub mip_levels: u32,
-    /// Array layers (1 for a plain 2D image).
-    pub layers: u32,
-    /// Whether the view of the whole image is a 2D array (as shaders declaring a
-    /// `sampler2DArray…` need, even for one layer) rather than a 2D view.
-    pub array_view: bool,
     /// Samples per pixel (1 unless multisampled).
     pub samples: u32,
     /// How the image will be used.
     pub usage: vk::ImageUsageFlags,
 }
 
-/// A 2D `VkImage` (possibly with mips and layers), its memory and a view of all of it
-/// (a 2D array view when it has several layers); freed on drop.
+/// A 2D `VkImage` (possibly with mips), its memory and a view of all of it; freed on
+/// drop.
 pub struct GpuImage {
     view: vk::ImageView,
     allocation: Option<Allocation>,
@@ -60,14 +55,14 @@ impl GpuImage {
                 depth: 1,
             })
             .mip_levels(desc.mip_levels)
-            .array_layers(desc.layers)
+            .array_layers(1)
             .samples(vk::SampleCountFlags::from_raw(desc.samples))
             .tiling(vk::ImageTiling::OPTIMAL)
             .usage(desc.usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
         // SAFETY: `info` is valid for this device; the image is destroyed in `Drop`.
-        let image = unsafe { device.create_image(&info, None) }.call("vkCreateImage")?;
+        let image = unsafe { device.create_image(&info, None) }.on(ctx, "vkCreateImage")?;
         // SAFETY: `image` was just created from this device.
         let requirements = unsafe { device.get_image_memory_requirements(image) };
         let allocation = ctx.allocate(&AllocationCreateDesc {
@@ -100,13 +95,8 @@ impl GpuImage {
         // From here on `result` owns image and memory: an early return frees both.
         result.allocation = Some(allocation);
         // SAFETY: the allocation satisfies the image's requirements and is unbound.
-        unsafe { device.bind_image_memory(image, memory, offset) }.call("vkBindImageMemory")?;
-        let view_type = if desc.array_view || desc.layers > 1 {
-            vk::ImageViewType::TYPE_2D_ARRAY
-        } else {
-            vk::ImageViewType::TYPE_2D
-        };
-        result.view = create_view(ctx, image, desc.format, view_type, result.full_range())?;
+        unsafe { device.bind_image_memory(image, memory, offset) }.on(ctx, "vkBindImageMemory")?;
+        result.view = create_view(ctx, image, desc.format, result.full_range())?;
         Ok(result)
     }
 
@@ -126,8 +116,6 @@ impl GpuImage {
                 format,
                 extent,
                 mip_levels: 1,
-                layers: 1,
-                array_view: false,
                 samples,
                 usage,
             },
@@ -139,38 +127,15 @@ impl GpuImage {
         self.range(0, self.desc.mip_levels)
     }
 
-    /// The mip levels `base..base + count` of every layer.
+    /// The mip levels `base..base + count`.
     pub fn range(&self, base: u32, count: u32) -> vk::ImageSubresourceRange {
         vk::ImageSubresourceRange {
             aspect_mask: self.aspect,
             base_mip_level: base,
             level_count: count,
             base_array_layer: 0,
-            layer_count: self.desc.layers,
-        }
-    }
-
-    /// A 2D view of level 0 of one layer, to render into (a shadow map's layer).
-    pub fn layer_view(&self, layer: u32) -> Result<ImageView> {
-        let range = vk::ImageSubresourceRange {
-            aspect_mask: self.aspect,
-            base_mip_level: 0,
-            level_count: 1,
-            base_array_layer: layer,
             layer_count: 1,
-        };
-        let view = create_view(
-            &self.ctx,
-            self.image,
-            self.desc.format,
-            vk::ImageViewType::TYPE_2D,
-            range,
-        )?;
-        Ok(ImageView {
-            view,
-            extent: self.desc.extent,
-            ctx: Arc::clone(&self.ctx),
-        })
+        }
     }
 
     /// Pixel format.
@@ -210,17 +175,16 @@ fn create_view(
     ctx: &Context,
     image: vk::Image,
     format: vk::Format,
-    view_type: vk::ImageViewType,
     range: vk::ImageSubresourceRange,
 ) -> Result<vk::ImageView> {
     let info = vk::ImageViewCreateInfo::default()
         .image(image)
-        .view_type(view_type)
+        .view_type(vk::ImageViewType::TYPE_2D)
         .format(format)
         .subresource_range(range);
     // SAFETY: the image is alive and bound to memory; the caller destroys the view
     // before the image.
-    unsafe { ctx.device().create_image_view(&info, None) }.call("vkCreateImageView")
+    unsafe { ctx.device().create_image_view(&info, None) }.on(ctx, "vkCreateImageView")
 }
 
 impl Drop for GpuImage {
@@ -237,34 +201,6 @@ impl Drop for GpuImage {
         }
         if let Some(allocation) = self.allocation.take() {
             self.ctx.free(allocation);
-        }
-    }
-}
-
-/// An extra view of part of a [`GpuImage`]; destroyed on drop, which must come before
-/// the image's.
-pub struct ImageView {
-    view: vk::ImageView,
-    extent: vk::Extent2D,
-    ctx: Arc<Context>,
-}
-
-impl ImageView {
-    pub(crate) fn handle(&self) -> vk::ImageView {
-        self.view
-    }
-
-    /// Width and height.
-    pub fn extent(&self) -> vk::Extent2D {
-        self.extent
-    }
-}
-
-impl Drop for ImageView {
-    fn drop(&mut self) {
-        // SAFETY: owned here; no pending submission uses it.
-        if let Some(device) = self.ctx.device_to_destroy_with() {
-            unsafe { device.destroy_image_view(self.view, None) };
         }
     }
 }

@@ -23,12 +23,12 @@ pub mod query;
 pub mod sampler;
 
 pub use adapter::{AdapterInfo, DeviceSelector};
-pub use buffer::GpuBuffer;
-pub use commands::{ColorTarget, ImageState, Recorder, SubmissionRing};
+pub use buffer::{GpuBuffer, IndexedGeometry};
+pub use commands::{ColorTarget, ImageState, InUse, Recorder, SubmissionRing};
 pub use context::Context;
 pub use debug::{ValidationLog, ValidationReport};
-pub use descriptors::{Binding, DescriptorPool, DescriptorSetLayout, Sampled, Write};
-pub use image::{GpuImage, ImageDesc, ImageView};
+pub use descriptors::{Binding, DescriptorPool, DescriptorSetLayout, Write};
+pub use image::{GpuImage, ImageDesc};
 pub use instance::{Instance, Validation};
 pub use pipeline::{
     ComputePipeline, GraphicsPipeline, GraphicsPipelineDesc, PipelineCache, PipelineLayout,
@@ -40,13 +40,94 @@ pub use sampler::{Sampler, SamplerDesc};
 use ash::vk;
 pub use error::{Error, INSTALL_HINT, Result};
 
-/// Attaches the name of the Vulkan call to a failed `vk::Result`.
+/// The one place a failed `vk::Result` becomes an [`Error`]: the name of the call is
+/// attached, and a device call that reports `ERROR_DEVICE_LOST` marks its context lost
+/// (from then on nothing made from it is destroyed, and the renderer says so).
 pub(crate) trait VkResultExt<T> {
+    /// A call made before there is a device (loader, instance, physical devices).
     fn call(self, call: &'static str) -> Result<T>;
+    /// A call on the device of `ctx`.
+    fn on(self, ctx: &context::Context, call: &'static str) -> Result<T>;
 }
 
 impl<T> VkResultExt<T> for std::result::Result<T, vk::Result> {
     fn call(self, call: &'static str) -> Result<T> {
         self.map_err(|result| Error::Call { call, result })
+    }
+
+    fn on(self, ctx: &context::Context, call: &'static str) -> Result<T> {
+        self.map_err(|result| {
+            if result == vk::Result::ERROR_DEVICE_LOST {
+                ctx.mark_lost();
+            }
+            Error::Call { call, result }
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::context::ContextOptions;
+    use super::*;
+
+    /// A context on the default device, under the validation layer when the suite
+    /// requires it (`SHADELAB_REQUIRE_VALIDATION=1`, as `make test` sets).
+    fn context() -> std::sync::Arc<Context> {
+        let validation = if std::env::var_os("SHADELAB_REQUIRE_VALIDATION").is_some() {
+            Validation::Required
+        } else {
+            Validation::Auto
+        };
+        Context::new(&ContextOptions {
+            device: DeviceSelector::default(),
+            validation,
+        })
+        .expect("a Vulkan device (lavapipe in CI)")
+    }
+
+    #[test]
+    fn a_lost_device_reported_by_any_device_call_marks_the_context_lost() {
+        let ctx = context();
+        let other: Result<()> =
+            Err(vk::Result::ERROR_OUT_OF_DEVICE_MEMORY).on(&ctx, "vkCreateImage");
+        assert!(!ctx.is_lost(), "{other:?} is not a lost device");
+
+        let lost: Result<()> = Err(vk::Result::ERROR_DEVICE_LOST).on(&ctx, "vkQueueSubmit2");
+        let message = lost.unwrap_err().to_string();
+        assert!(
+            message.starts_with("vkQueueSubmit2 failed: The logical device has been lost"),
+            "{message}"
+        );
+        assert!(ctx.is_lost());
+        // From here on nothing made from the context is destroyed.
+        assert!(ctx.device_to_destroy_with().is_none());
+        assert!(ctx.validation_log().report().is_clean());
+    }
+
+    #[test]
+    fn a_submission_keeps_what_it_uses_until_its_fence_is_waited_on() {
+        let ctx = context();
+        let mut ring = SubmissionRing::new(&ctx, 1, std::time::Duration::from_secs(30)).unwrap();
+        let usage = vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST;
+        let source =
+            std::sync::Arc::new(GpuBuffer::with_data(&ctx, "source", usage, &[7; 64]).unwrap());
+        let target =
+            std::sync::Arc::new(GpuBuffer::with_data(&ctx, "target", usage, &[0; 64]).unwrap());
+        let watch = std::sync::Arc::downgrade(&source);
+        let in_use: Vec<InUse> = vec![source.clone(), target.clone()];
+        ring.submit(0, in_use, |rec| {
+            rec.copy_buffer(&source, &target);
+            Ok(())
+        })
+        .unwrap();
+        // The owner lets go at once, as an early return would: the ring still holds it.
+        drop(source);
+        assert!(watch.upgrade().is_some(), "released while the copy may run");
+        ring.wait(0).unwrap();
+        assert!(
+            watch.upgrade().is_none(),
+            "kept after its submission completed"
+        );
+        assert!(ctx.validation_log().report().is_clean());
     }
 }

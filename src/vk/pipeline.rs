@@ -21,7 +21,7 @@ impl<'a> ShaderModule<'a> {
         let info = vk::ShaderModuleCreateInfo::default().code(spirv);
         // SAFETY: `spirv` is SPIR-V compiled by build.rs for Vulkan 1.3.
         let module = unsafe { ctx.device().create_shader_module(&info, None) }
-            .call("vkCreateShaderModule")?;
+            .on(ctx, "vkCreateShaderModule")?;
         Ok(ShaderModule { module, ctx })
     }
 }
@@ -37,6 +37,8 @@ impl Drop for ShaderModule<'_> {
 /// pipeline's shaders see.
 pub struct PipelineLayout {
     layout: vk::PipelineLayout,
+    push_constant_size: u32,
+    push_stages: vk::ShaderStageFlags,
     ctx: Arc<Context>,
 }
 
@@ -60,15 +62,27 @@ impl PipelineLayout {
             .push_constant_ranges(if push_constant_size > 0 { &ranges } else { &[] });
         // SAFETY: `info` points at locals alive for the call.
         let layout = unsafe { ctx.device().create_pipeline_layout(&info, None) }
-            .call("vkCreatePipelineLayout")?;
+            .on(ctx, "vkCreatePipelineLayout")?;
         Ok(PipelineLayout {
             layout,
+            push_constant_size,
+            push_stages,
             ctx: Arc::clone(ctx),
         })
     }
 
     pub(crate) fn handle(&self) -> vk::PipelineLayout {
         self.layout
+    }
+
+    /// Bytes of its push-constant block.
+    pub fn push_constant_size(&self) -> u32 {
+        self.push_constant_size
+    }
+
+    /// The stages that see its push constants.
+    pub fn push_stages(&self) -> vk::ShaderStageFlags {
+        self.push_stages
     }
 }
 
@@ -254,7 +268,7 @@ impl GraphicsPipeline {
                 .create_graphics_pipelines(cache.cache, &[info], None)
         }
         .map_err(|(_, result)| result)
-        .call("vkCreateGraphicsPipelines")?;
+        .on(ctx, "vkCreateGraphicsPipelines")?;
         Ok(GraphicsPipeline {
             pipeline: pipelines[0],
             feedback,
@@ -325,7 +339,7 @@ impl ComputePipeline {
                 .create_compute_pipelines(cache.cache, &[info], None)
         }
         .map_err(|(_, result)| result)
-        .call("vkCreateComputePipelines")?;
+        .on(ctx, "vkCreateComputePipelines")?;
         Ok(ComputePipeline {
             pipeline: pipelines[0],
             ctx: Arc::clone(ctx),
@@ -403,7 +417,7 @@ impl PipelineCache {
             vk::PipelineCacheCreateInfo::default().initial_data(if usable { data } else { &[] });
         // SAFETY: the initial data, when given, carries this device's header (checked).
         let cache = unsafe { ctx.device().create_pipeline_cache(&info, None) }
-            .call("vkCreatePipelineCache")?;
+            .on(ctx, "vkCreatePipelineCache")?;
         Ok(PipelineCache {
             cache,
             ctx: Arc::clone(ctx),
@@ -414,7 +428,7 @@ impl PipelineCache {
     pub fn data(&self) -> Result<Vec<u8>> {
         // SAFETY: the cache is alive; access is serialised by `&self` use in one thread.
         unsafe { self.ctx.device().get_pipeline_cache_data(self.cache) }
-            .call("vkGetPipelineCacheData")
+            .on(&self.ctx, "vkGetPipelineCacheData")
     }
 }
 

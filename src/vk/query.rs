@@ -68,7 +68,7 @@ impl QueryPool {
     ) -> Result<Self> {
         // SAFETY: a valid create info; the query type's feature was checked above.
         let pool =
-            unsafe { ctx.device().create_query_pool(info, None) }.call("vkCreateQueryPool")?;
+            unsafe { ctx.device().create_query_pool(info, None) }.on(ctx, "vkCreateQueryPool")?;
         Ok(QueryPool {
             pool,
             count,
@@ -98,7 +98,7 @@ impl QueryPool {
                 vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
             )
         }
-        .call("vkGetQueryPoolResults")?;
+        .on(&self.ctx, "vkGetQueryPoolResults")?;
         Ok(values)
     }
 

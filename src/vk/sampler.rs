@@ -23,8 +23,6 @@ pub struct SamplerDesc {
     pub address_v: vk::SamplerAddressMode,
     /// Maximum anisotropy, or `None` for none.
     pub anisotropy: Option<f32>,
-    /// The depth comparison of a shadow sampler, or `None` for plain sampling.
-    pub compare: Option<vk::CompareOp>,
 }
 
 /// A `VkSampler`, destroyed on drop.
@@ -52,12 +50,10 @@ impl Sampler {
             .max_lod(desc.max_lod)
             .anisotropy_enable(anisotropy.is_some())
             .max_anisotropy(anisotropy.unwrap_or(1.0))
-            .compare_enable(desc.compare.is_some())
-            .compare_op(desc.compare.unwrap_or(vk::CompareOp::ALWAYS))
             .border_color(vk::BorderColor::FLOAT_TRANSPARENT_BLACK);
         // SAFETY: a valid create info; anisotropy only when the feature is enabled.
         let sampler =
-            unsafe { ctx.device().create_sampler(&info, None) }.call("vkCreateSampler")?;
+            unsafe { ctx.device().create_sampler(&info, None) }.on(ctx, "vkCreateSampler")?;
         Ok(Sampler {
             sampler,
             ctx: Arc::clone(ctx),

@@ -183,7 +183,8 @@ pub fn sphere_hit(scene: &Scene, x: u32, y: u32) -> Option<(Vec3, f32)> {
     Some((p, p.dot(-dir)))
 }
 
-/// The classic lighting equation with Blinn-Phong specular, written from DESIGN.md
+/// The classic lighting equation with Blinn-Phong specular, written from the lecture
+/// (docs/lighting.md, docs/models/blinn-phong.md)
 /// independently of the shaders: L = ka·La + Σ att·Lj ⊙ (kd·max(n·s,0) + ks·max(n·h,0)^p),
 /// the specular term only where n·s > 0.
 pub fn blinn_phong(scene: &Scene, p: Vec3, n: Vec3) -> Vec3 {
