@@ -4,13 +4,14 @@
 mod common;
 
 use shadelab::scene::{Brdf, Shading};
-use shadelab::{PixelFormat, Renderer, RendererOptions, Validation};
+use shadelab::{PixelFormat, Renderer, RendererOptions};
 
+/// A renderer of the suite (under validation, required when the suite requires it)
+/// with its pipeline cache in `dir`.
 fn renderer(dir: &std::path::Path) -> Renderer {
     Renderer::new(&RendererOptions {
-        validation: Validation::Auto,
         pipeline_cache_dir: Some(dir.to_owned()),
-        ..RendererOptions::default()
+        ..common::test_options()
     })
     .unwrap()
 }
@@ -34,6 +35,7 @@ fn pipelines_are_built_lazily_and_cached_on_disk() {
         0,
         "no pipeline is built before a frame needs it"
     );
+    assert_eq!(first.pipeline_cache_primed_bytes(), 0, "no cache yet");
     first.render(&scene, PixelFormat::Srgb8).unwrap();
     first.render(&scene, PixelFormat::Srgb8).unwrap();
     assert_eq!(first.pipelines_built(), 1, "one variant, built once");
@@ -54,6 +56,11 @@ fn pipelines_are_built_lazily_and_cached_on_disk() {
 
     // The next renderer starts from the file; the driver decides what it reuses.
     let mut second = renderer(&dir);
+    assert_eq!(
+        second.pipeline_cache_primed_bytes(),
+        data.len(),
+        "the driver is given the whole file"
+    );
     second.render(&scene, PixelFormat::Srgb8).unwrap();
     assert_eq!(second.pipelines_built(), 1);
     eprintln!(
@@ -67,6 +74,11 @@ fn pipelines_are_built_lazily_and_cached_on_disk() {
     foreign[8] ^= 0xff;
     std::fs::write(&files[0], &foreign).unwrap();
     let mut third = renderer(&dir);
+    assert_eq!(
+        third.pipeline_cache_primed_bytes(),
+        0,
+        "another device's cache reaches the driver"
+    );
     third.render(&scene, PixelFormat::Srgb8).unwrap();
     assert_eq!(third.pipelines_from_cache(), 0);
     let log = third.validation_log();

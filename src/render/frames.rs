@@ -390,11 +390,7 @@ impl FrameRecording<'_> {
     fn record_shadow_maps(&self, rec: &Recorder<'_>) {
         let (shadows, scene, pipelines) = (self.shadows, self.gpu_scene, self.pipelines);
         // The previous frame's lighting may still be reading the maps.
-        rec.image_barrier(
-            shadows.atlas(),
-            ImageState::discarding(ImageState::SHADER_READ),
-            ImageState::DEPTH_ATTACHMENT,
-        );
+        rec.transition_discarding(shadows.atlas(), ImageState::DEPTH_ATTACHMENT);
         let casting = shadows
             .slots()
             .iter()
@@ -421,11 +417,7 @@ impl FrameRecording<'_> {
                 rec.end_rendering();
             }
         }
-        rec.image_barrier(
-            shadows.atlas(),
-            ImageState::DEPTH_ATTACHMENT,
-            ImageState::SHADER_READ,
-        );
+        rec.transition(shadows.atlas(), ImageState::SHADER_READ);
     }
 
     /// Records one frame: uploads (first frame only), shadow maps, the background, the

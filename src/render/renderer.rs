@@ -205,6 +205,12 @@ impl Renderer {
         self.pipelines_from_cache
     }
 
+    /// How many bytes of an earlier run's pipeline cache the driver was given: 0 when
+    /// there was none, or when it came from another device or driver.
+    pub fn pipeline_cache_primed_bytes(&self) -> usize {
+        self.pipeline_cache.primed_bytes()
+    }
+
     /// The samples per pixel a frame asking for `wanted` gets on this device.
     pub fn effective_msaa(&self, wanted: u32, format: PixelFormat) -> u32 {
         let supported = self

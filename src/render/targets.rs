@@ -40,17 +40,6 @@ pub struct RenderTargets {
     format: PixelFormat,
 }
 
-/// What a colour attachment's previous frame did last: drawn into (or resolved into)
-/// and perhaps copied out. The next frame discards it after both.
-const AFTER_FRAME: ImageState = ImageState {
-    layout: vk::ImageLayout::UNDEFINED,
-    stages: vk::PipelineStageFlags2::from_raw(
-        vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT.as_raw()
-            | vk::PipelineStageFlags2::COPY.as_raw(),
-    ),
-    access: vk::AccessFlags2::COLOR_ATTACHMENT_WRITE,
-};
-
 impl RenderTargets {
     /// Targets of `extent` with `samples` per pixel (1 for no MSAA).
     pub fn new(
@@ -124,15 +113,11 @@ impl RenderTargets {
     /// previous frame left once it is done with them, and begins rendering, cleared
     /// to `clear`.
     pub fn begin(&self, rec: &Recorder<'_>, clear: [f32; 4]) {
-        rec.image_barrier(&self.color, AFTER_FRAME, ImageState::COLOR_ATTACHMENT);
+        rec.transition_discarding(&self.color, ImageState::COLOR_ATTACHMENT);
         if let Some(resolve) = &self.resolve {
-            rec.image_barrier(resolve, AFTER_FRAME, ImageState::COLOR_ATTACHMENT);
+            rec.transition_discarding(resolve, ImageState::COLOR_ATTACHMENT);
         }
-        rec.image_barrier(
-            &self.depth,
-            ImageState::discarding(ImageState::DEPTH_ATTACHMENT),
-            ImageState::DEPTH_ATTACHMENT,
-        );
+        rec.transition_discarding(&self.depth, ImageState::DEPTH_ATTACHMENT);
         rec.begin_rendering(
             &ColorTarget {
                 image: &self.color,
@@ -152,11 +137,7 @@ impl RenderTargets {
     /// submission completes.
     pub fn copy(&self, rec: &Recorder<'_>, readback: &Readback) {
         let picture = self.resolve.as_ref().unwrap_or(&self.color);
-        rec.image_barrier(
-            picture,
-            ImageState::COLOR_ATTACHMENT,
-            ImageState::TRANSFER_SRC,
-        );
+        rec.transition(picture, ImageState::TRANSFER_SRC);
         rec.copy_image_to_buffer(picture, &readback.buffer, readback.row_length);
         rec.memory_barrier(
             (

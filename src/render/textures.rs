@@ -200,34 +200,13 @@ impl GpuTextures {
     /// leaves every image ready to be sampled.
     pub fn record_uploads(&self, rec: &Recorder<'_>) {
         for t in &self.textures {
-            let levels = t.image.mip_levels();
-            rec.image_barrier(&t.image, ImageState::UNDEFINED, ImageState::TRANSFER_DST);
+            rec.transition_discarding(&t.image, ImageState::TRANSFER_DST);
             rec.copy_buffer_to_image(&t.staging, &t.image, 0, &t.offsets);
-            if t.offsets.len() < levels as usize {
-                // Each level from the one before: the source level becomes a copy source.
-                for level in 1..levels {
-                    rec.image_barrier_range(
-                        &t.image,
-                        t.image.range(level - 1, 1),
-                        ImageState::TRANSFER_DST,
-                        ImageState::TRANSFER_SRC,
-                    );
-                    rec.blit_mip(&t.image, level);
-                }
-                rec.image_barrier_range(
-                    &t.image,
-                    t.image.range(0, levels - 1),
-                    ImageState::TRANSFER_SRC,
-                    ImageState::SHADER_READ,
-                );
-                rec.image_barrier_range(
-                    &t.image,
-                    t.image.range(levels - 1, 1),
-                    ImageState::TRANSFER_DST,
-                    ImageState::SHADER_READ,
-                );
+            if t.offsets.len() < t.image.mip_levels() as usize {
+                // The levels the file does not hold, each from the one before.
+                rec.generate_mips(&t.image, ImageState::SHADER_READ);
             } else {
-                rec.image_barrier(&t.image, ImageState::TRANSFER_DST, ImageState::SHADER_READ);
+                rec.transition(&t.image, ImageState::SHADER_READ);
             }
         }
     }

@@ -347,10 +347,11 @@ pub fn choose<'a>(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn adapter(
+    /// A device as `enumerate` would describe it, for tests.
+    pub(crate) fn adapter(
         index: usize,
         name: &str,
         kind: DeviceKind,

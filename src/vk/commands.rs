@@ -20,7 +20,7 @@ use super::buffer::{GpuBuffer, IndexedGeometry};
 use super::context::Context;
 use super::descriptors::DescriptorSet;
 use super::error::{Error, Result};
-use super::image::GpuImage;
+use super::image::{GpuImage, ImageState};
 use super::pipeline::{ComputePipeline, GraphicsPipeline, PipelineLayout};
 use super::query::QueryPool;
 
@@ -230,82 +230,6 @@ impl Drop for Fence {
     }
 }
 
-/// Where an image is in its life: layout, and the stages and accesses that touch it
-/// there. A barrier goes from one state to the next.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct ImageState {
-    /// The image layout.
-    pub layout: vk::ImageLayout,
-    /// The pipeline stages that use the image in this state.
-    pub stages: vk::PipelineStageFlags2,
-    /// The memory accesses those stages make.
-    pub access: vk::AccessFlags2,
-}
-
-impl ImageState {
-    /// Contents discarded after `previous` use: the layout becomes undefined once
-    /// the stages of that use are done (an image reused frame after frame).
-    pub const fn discarding(previous: ImageState) -> Self {
-        ImageState {
-            layout: vk::ImageLayout::UNDEFINED,
-            ..previous
-        }
-    }
-
-    /// Contents undefined: before first use.
-    pub const UNDEFINED: Self = ImageState {
-        layout: vk::ImageLayout::UNDEFINED,
-        stages: vk::PipelineStageFlags2::TOP_OF_PIPE,
-        access: vk::AccessFlags2::NONE,
-    };
-    /// Written as a colour attachment (also as a resolve target).
-    pub const COLOR_ATTACHMENT: Self = ImageState {
-        layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-        stages: vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
-        access: vk::AccessFlags2::from_raw(
-            vk::AccessFlags2::COLOR_ATTACHMENT_WRITE.as_raw()
-                | vk::AccessFlags2::COLOR_ATTACHMENT_READ.as_raw(),
-        ),
-    };
-    /// Tested and written as a depth attachment.
-    pub const DEPTH_ATTACHMENT: Self = ImageState {
-        layout: vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
-        stages: vk::PipelineStageFlags2::from_raw(
-            vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS.as_raw()
-                | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS.as_raw(),
-        ),
-        access: vk::AccessFlags2::from_raw(
-            vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ.as_raw()
-                | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw(),
-        ),
-    };
-    /// Read by a copy or a blit.
-    pub const TRANSFER_SRC: Self = ImageState {
-        layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-        stages: vk::PipelineStageFlags2::from_raw(
-            vk::PipelineStageFlags2::COPY.as_raw() | vk::PipelineStageFlags2::BLIT.as_raw(),
-        ),
-        access: vk::AccessFlags2::TRANSFER_READ,
-    };
-    /// Written by a copy or a blit.
-    pub const TRANSFER_DST: Self = ImageState {
-        layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
-        stages: vk::PipelineStageFlags2::from_raw(
-            vk::PipelineStageFlags2::COPY.as_raw() | vk::PipelineStageFlags2::BLIT.as_raw(),
-        ),
-        access: vk::AccessFlags2::TRANSFER_WRITE,
-    };
-    /// Sampled by vertex and fragment shaders (textures, shadow maps).
-    pub const SHADER_READ: Self = ImageState {
-        layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
-        stages: vk::PipelineStageFlags2::from_raw(
-            vk::PipelineStageFlags2::VERTEX_SHADER.as_raw()
-                | vk::PipelineStageFlags2::FRAGMENT_SHADER.as_raw(),
-        ),
-        access: vk::AccessFlags2::SHADER_SAMPLED_READ,
-    };
-}
-
 /// A colour attachment of one rendering pass: what to draw into, what to clear it to,
 /// and where to resolve it when it is multisampled.
 pub struct ColorTarget<'a> {
@@ -328,13 +252,24 @@ pub struct Recorder<'a> {
 }
 
 impl Recorder<'_> {
-    /// A synchronization2 barrier moving `image` from one state to another.
-    pub fn image_barrier(&self, image: &GpuImage, from: ImageState, to: ImageState) {
+    /// Moves `image` from the state the commands recorded so far leave it in (its
+    /// tracked state) to `to`, keeping its contents, with a synchronization2 barrier.
+    /// Recordings are submitted in the order they are recorded, so the tracked state
+    /// is the state the image is in when the barrier runs.
+    pub fn transition(&self, image: &GpuImage, to: ImageState) {
+        let from = image.replace_state(to);
+        self.image_barrier_range(image, image.full_range(), from, to);
+    }
+
+    /// [`Recorder::transition`], discarding the contents: what the commands before
+    /// left is waited for, not kept (an attachment drawn anew each frame).
+    pub fn transition_discarding(&self, image: &GpuImage, to: ImageState) {
+        let from = ImageState::discarding(image.replace_state(to));
         self.image_barrier_range(image, image.full_range(), from, to);
     }
 
     /// A synchronization2 barrier on part of `image` (some of its mip levels).
-    pub fn image_barrier_range(
+    fn image_barrier_range(
         &self,
         image: &GpuImage,
         range: vk::ImageSubresourceRange,
@@ -652,9 +587,40 @@ impl Recorder<'_> {
         };
     }
 
+    /// Makes every mip level of `image` past the first from the one before, by linear
+    /// blits, and leaves the whole image as `then` (its level 0 written, and the image
+    /// a copy destination: as `transition(image, ImageState::TRANSFER_DST)` and a copy
+    /// leave it). The format must support linear blits (the caller checks).
+    pub fn generate_mips(&self, image: &GpuImage, then: ImageState) {
+        let levels = image.mip_levels();
+        for level in 1..levels {
+            // The level before becomes the blit's source.
+            self.image_barrier_range(
+                image,
+                image.range(level - 1, 1),
+                ImageState::TRANSFER_DST,
+                ImageState::TRANSFER_SRC,
+            );
+            self.blit_mip(image, level);
+        }
+        self.image_barrier_range(
+            image,
+            image.range(0, levels - 1),
+            ImageState::TRANSFER_SRC,
+            then,
+        );
+        self.image_barrier_range(
+            image,
+            image.range(levels - 1, 1),
+            ImageState::TRANSFER_DST,
+            then,
+        );
+        image.replace_state(then);
+    }
+
     /// Blits mip level `level - 1` (in TRANSFER_SRC layout) down into `level` (in
     /// TRANSFER_DST layout) with linear filtering: the next level of a mip chain.
-    pub fn blit_mip(&self, image: &GpuImage, level: u32) {
+    fn blit_mip(&self, image: &GpuImage, level: u32) {
         let extent = image.extent();
         let size = |l: u32| vk::Offset3D {
             x: (extent.width >> l).max(1) as i32,

@@ -1,7 +1,7 @@
 //! Images with their memory and views: render targets, textures with mip chains, and
 //! depth images (the shadow-map atlas).
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use ash::vk;
 use gpu_allocator::MemoryLocation;
@@ -29,6 +29,9 @@ pub struct ImageDesc {
 /// A 2D `VkImage` (possibly with mips), its memory and a view of all of it; freed on
 /// drop.
 pub struct GpuImage {
+    /// The state the commands recorded so far leave it in (see
+    /// [`Recorder::transition`](super::Recorder::transition)).
+    state: Mutex<ImageState>,
     view: vk::ImageView,
     allocation: Option<Allocation>,
     image: vk::Image,
@@ -81,6 +84,7 @@ impl GpuImage {
             }
         };
         let mut result = GpuImage {
+            state: Mutex::new(ImageState::UNDEFINED),
             view: vk::ImageView::null(),
             allocation: None,
             image,
@@ -169,6 +173,23 @@ impl GpuImage {
     pub(crate) fn aspect(&self) -> vk::ImageAspectFlags {
         self.aspect
     }
+
+    /// The state recorded commands leave the image in.
+    pub fn state(&self) -> ImageState {
+        *self
+            .state
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
+    /// Sets the tracked state to `to` and returns the one before.
+    pub(crate) fn replace_state(&self, to: ImageState) -> ImageState {
+        let mut state = self
+            .state
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
+        std::mem::replace(&mut state, to)
+    }
 }
 
 fn create_view(
@@ -215,4 +236,80 @@ pub fn is_depth_format(format: vk::Format) -> bool {
             | vk::Format::D32_SFLOAT_S8_UINT
             | vk::Format::X8_D24_UNORM_PACK32
     )
+}
+
+/// Where an image is in its life: layout, and the stages and accesses that touch it
+/// there. A barrier goes from one state to the next.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ImageState {
+    /// The image layout.
+    pub layout: vk::ImageLayout,
+    /// The pipeline stages that use the image in this state.
+    pub stages: vk::PipelineStageFlags2,
+    /// The memory accesses those stages make.
+    pub access: vk::AccessFlags2,
+}
+
+impl ImageState {
+    /// Contents discarded after `previous` use: the layout becomes undefined once
+    /// the stages of that use are done (an image reused frame after frame).
+    pub const fn discarding(previous: ImageState) -> Self {
+        ImageState {
+            layout: vk::ImageLayout::UNDEFINED,
+            ..previous
+        }
+    }
+
+    /// Contents undefined: before first use.
+    pub const UNDEFINED: Self = ImageState {
+        layout: vk::ImageLayout::UNDEFINED,
+        stages: vk::PipelineStageFlags2::TOP_OF_PIPE,
+        access: vk::AccessFlags2::NONE,
+    };
+    /// Written as a colour attachment (also as a resolve target).
+    pub const COLOR_ATTACHMENT: Self = ImageState {
+        layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+        stages: vk::PipelineStageFlags2::COLOR_ATTACHMENT_OUTPUT,
+        access: vk::AccessFlags2::from_raw(
+            vk::AccessFlags2::COLOR_ATTACHMENT_WRITE.as_raw()
+                | vk::AccessFlags2::COLOR_ATTACHMENT_READ.as_raw(),
+        ),
+    };
+    /// Tested and written as a depth attachment.
+    pub const DEPTH_ATTACHMENT: Self = ImageState {
+        layout: vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL,
+        stages: vk::PipelineStageFlags2::from_raw(
+            vk::PipelineStageFlags2::EARLY_FRAGMENT_TESTS.as_raw()
+                | vk::PipelineStageFlags2::LATE_FRAGMENT_TESTS.as_raw(),
+        ),
+        access: vk::AccessFlags2::from_raw(
+            vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_READ.as_raw()
+                | vk::AccessFlags2::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw(),
+        ),
+    };
+    /// Read by a copy or a blit.
+    pub const TRANSFER_SRC: Self = ImageState {
+        layout: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+        stages: vk::PipelineStageFlags2::from_raw(
+            vk::PipelineStageFlags2::COPY.as_raw() | vk::PipelineStageFlags2::BLIT.as_raw(),
+        ),
+        access: vk::AccessFlags2::TRANSFER_READ,
+    };
+    /// Written by a copy or a blit.
+    pub const TRANSFER_DST: Self = ImageState {
+        layout: vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+        stages: vk::PipelineStageFlags2::from_raw(
+            vk::PipelineStageFlags2::COPY.as_raw() | vk::PipelineStageFlags2::BLIT.as_raw(),
+        ),
+        access: vk::AccessFlags2::TRANSFER_WRITE,
+    };
+    /// Sampled by vertex and fragment shaders (textures, shadow maps).
+    pub const SHADER_READ: Self = ImageState {
+        layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+        stages: vk::PipelineStageFlags2::from_raw(
+            vk::PipelineStageFlags2::VERTEX_SHADER.as_raw()
+                | vk::PipelineStageFlags2::FRAGMENT_SHADER.as_raw(),
+        ),
+        access: vk::AccessFlags2::SHADER_SAMPLED_READ,
+    };
 }

@@ -24,11 +24,11 @@ pub mod sampler;
 
 pub use adapter::{AdapterInfo, DeviceSelector};
 pub use buffer::{GpuBuffer, IndexedGeometry};
-pub use commands::{ColorTarget, ImageState, InUse, Recorder, SubmissionRing};
+pub use commands::{ColorTarget, InUse, Recorder, SubmissionRing};
 pub use context::Context;
 pub use debug::{ValidationLog, ValidationReport};
 pub use descriptors::{Binding, DescriptorPool, DescriptorSetLayout, Write};
-pub use image::{GpuImage, ImageDesc};
+pub use image::{GpuImage, ImageDesc, ImageState};
 pub use instance::{Instance, Validation};
 pub use pipeline::{
     ComputePipeline, GraphicsPipeline, GraphicsPipelineDesc, PipelineCache, PipelineLayout,
@@ -104,15 +104,26 @@ mod tests {
         assert!(ctx.validation_log().report().is_clean());
     }
 
+    /// A ring of one slot, and two host-visible buffers of 64 bytes to copy between.
+    fn ring_and_buffers(
+        ctx: &std::sync::Arc<Context>,
+    ) -> (
+        SubmissionRing,
+        std::sync::Arc<GpuBuffer>,
+        std::sync::Arc<GpuBuffer>,
+    ) {
+        let ring = SubmissionRing::new(ctx, 1, std::time::Duration::from_secs(30)).unwrap();
+        let usage = vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST;
+        let buffer = |name, byte| {
+            std::sync::Arc::new(GpuBuffer::with_data(ctx, name, usage, &[byte; 64]).unwrap())
+        };
+        (ring, buffer("source", 7), buffer("target", 0))
+    }
+
     #[test]
     fn a_submission_keeps_what_it_uses_until_its_fence_is_waited_on() {
         let ctx = context();
-        let mut ring = SubmissionRing::new(&ctx, 1, std::time::Duration::from_secs(30)).unwrap();
-        let usage = vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST;
-        let source =
-            std::sync::Arc::new(GpuBuffer::with_data(&ctx, "source", usage, &[7; 64]).unwrap());
-        let target =
-            std::sync::Arc::new(GpuBuffer::with_data(&ctx, "target", usage, &[0; 64]).unwrap());
+        let (mut ring, source, target) = ring_and_buffers(&ctx);
         let watch = std::sync::Arc::downgrade(&source);
         let in_use: Vec<InUse> = vec![source.clone(), target.clone()];
         ring.submit(0, in_use, |rec| {
@@ -129,5 +140,34 @@ mod tests {
             "kept after its submission completed"
         );
         assert!(ctx.validation_log().report().is_clean());
+    }
+
+    #[test]
+    fn synchronization_validation_is_on_when_the_suite_requires_validation() {
+        if std::env::var_os("SHADELAB_REQUIRE_VALIDATION").is_none() {
+            eprintln!("skipped: SHADELAB_REQUIRE_VALIDATION is not set (make test sets it)");
+            return;
+        }
+        // Two copies into one buffer with no barrier between them: a write-after-write
+        // hazard that only synchronization validation reports.
+        let ctx = context();
+        let (mut ring, source, target) = ring_and_buffers(&ctx);
+        let in_use: Vec<InUse> = vec![source.clone(), target.clone()];
+        ring.submit(0, in_use, |rec| {
+            rec.copy_buffer(&source, &target);
+            rec.copy_buffer(&source, &target);
+            Ok(())
+        })
+        .unwrap();
+        ring.wait(0).unwrap();
+        let report = ctx.validation_log().report();
+        assert!(
+            report
+                .messages
+                .iter()
+                .any(|m| m.contains("SYNC-HAZARD-WRITE-AFTER-WRITE")),
+            "the hazard went unreported: is synchronization validation on? {:?}",
+            report.messages
+        );
     }
 }

@@ -396,6 +396,8 @@ impl SpecializationConstants {
 /// runs by the renderer so a second start compiles nothing.
 pub struct PipelineCache {
     cache: vk::PipelineCache,
+    /// Bytes of earlier data the cache was primed with (0 when it started empty).
+    primed: usize,
     ctx: Arc<Context>,
 }
 
@@ -420,8 +422,15 @@ impl PipelineCache {
             .on(ctx, "vkCreatePipelineCache")?;
         Ok(PipelineCache {
             cache,
+            primed: if usable { data.len() } else { 0 },
             ctx: Arc::clone(ctx),
         })
+    }
+
+    /// How many bytes of earlier data the driver was given (0 when the cache started
+    /// empty: no data, or another device's).
+    pub fn primed_bytes(&self) -> usize {
+        self.primed
     }
 
     /// The cache's contents, to be written to disk.
@@ -450,5 +459,56 @@ impl Drop for PipelineCache {
         if let Some(device) = self.ctx.device_to_destroy_with() {
             unsafe { device.destroy_pipeline_cache(self.cache, None) };
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vk::adapter::DeviceKind;
+    use crate::vk::adapter::tests::adapter;
+
+    /// The header `device` would write: size, version one, vendor, device, cache UUID.
+    fn header(device: &crate::vk::AdapterInfo) -> Vec<u8> {
+        let mut data = Vec::new();
+        data.extend((CACHE_HEADER_LEN as u32).to_le_bytes());
+        data.extend((vk::PipelineCacheHeaderVersion::ONE.as_raw() as u32).to_le_bytes());
+        data.extend(device.vendor_id.to_le_bytes());
+        data.extend(device.device_id.to_le_bytes());
+        data.extend(device.pipeline_cache_uuid);
+        data.extend([0xab; 40]); // the driver's own data
+        data
+    }
+
+    #[test]
+    fn a_cache_is_used_only_on_the_device_and_driver_that_wrote_it() {
+        let mut device = adapter(0, "llvmpipe", DeviceKind::Cpu, None);
+        device.vendor_id = 0x10005;
+        device.device_id = 7;
+        device.pipeline_cache_uuid = [3; 16];
+        let data = header(&device);
+        assert!(cache_header_matches(&data, &device));
+
+        let mut other = device.clone();
+        other.device_id = 8;
+        assert!(!cache_header_matches(&data, &other), "another device");
+        let mut other = device.clone();
+        other.vendor_id = 0x1002;
+        assert!(!cache_header_matches(&data, &other), "another vendor");
+        let mut other = device.clone();
+        other.pipeline_cache_uuid[15] = 4;
+        assert!(!cache_header_matches(&data, &other), "another driver build");
+
+        let mut wrong_version = data.clone();
+        wrong_version[4] = 2;
+        assert!(!cache_header_matches(&wrong_version, &device));
+        let mut short_length = data.clone();
+        short_length[0] = 16;
+        assert!(!cache_header_matches(&short_length, &device));
+        assert!(!cache_header_matches(
+            &data[..CACHE_HEADER_LEN - 1],
+            &device
+        ));
+        assert!(!cache_header_matches(&[], &device));
     }
 }
