@@ -59,6 +59,53 @@ pub struct GpuEvaluator {
 }
 
 impl GpuEvaluator {
+    /// Refuses what the GPU cannot evaluate in one go: environment models, more pairs
+    /// or materials than a dispatch takes, buffers beyond the device's range. Returns
+    /// the pair count, the material count and the bytes of the values.
+    fn check_request(
+        &self,
+        materials: &[Material],
+        pairs: &[DirectionPair],
+    ) -> Result<(u32, u32, u64)> {
+        if let Some(m) = materials
+            .iter()
+            .find(|m| m.brdf.family() == Family::Environment)
+        {
+            return Err(Error::InvalidSetting(format!(
+                "{} reflects the environment, not a light: it has no lobe to evaluate",
+                m.brdf
+            )));
+        }
+        let pair_count = u32::try_from(pairs.len()).map_err(|_| {
+            Error::InvalidSetting(format!("{} direction pairs are too many", pairs.len()))
+        })?;
+        // Each buffer is seen whole by one descriptor, so it must fit the device's range.
+        let value_bytes = (materials.len() * pairs.len() * VALUE_BYTES) as u64;
+        let range = u64::from(self.ctx.adapter().limits.max_storage_buffer_range);
+        let largest = value_bytes.max((pairs.len() * PAIR_BYTES) as u64);
+        if largest > range {
+            return Err(Error::InvalidSetting(format!(
+                "{} materials at {} direction pairs need a buffer of {} MiB, more than the \
+                 {} MiB a storage buffer may have on {}: use fewer --rings, incidences or pairs",
+                materials.len(),
+                pairs.len(),
+                largest >> 20,
+                range >> 20,
+                self.ctx.adapter().name
+            )));
+        }
+        let material_count = u32::try_from(materials.len())
+            .ok()
+            .filter(|&n| n <= self.ctx.adapter().limits.max_compute_work_group_count[1])
+            .ok_or_else(|| {
+                Error::InvalidSetting(format!(
+                    "{} materials are too many for one dispatch",
+                    materials.len()
+                ))
+            })?;
+        Ok((pair_count, material_count, value_bytes))
+    }
+
     /// An evaluator on `ctx`'s device; each submission may take `timeout`.
     pub fn new(ctx: Arc<Context>, timeout: Duration) -> Result<Self> {
         let storage = |binding| Binding {
@@ -133,42 +180,7 @@ impl Evaluator for GpuEvaluator {
         if materials.is_empty() || pairs.is_empty() {
             return Ok(vec![Vec::new(); materials.len()]);
         }
-        if let Some(m) = materials
-            .iter()
-            .find(|m| m.brdf.family() == Family::Environment)
-        {
-            return Err(Error::InvalidSetting(format!(
-                "{} reflects the environment, not a light: it has no lobe to evaluate",
-                m.brdf
-            )));
-        }
-        let pair_count = u32::try_from(pairs.len()).map_err(|_| {
-            Error::InvalidSetting(format!("{} direction pairs are too many", pairs.len()))
-        })?;
-        // Each buffer is seen whole by one descriptor, so it must fit the device's range.
-        let value_bytes = (materials.len() * pairs.len() * VALUE_BYTES) as u64;
-        let range = u64::from(self.ctx.adapter().limits.max_storage_buffer_range);
-        let largest = value_bytes.max((pairs.len() * PAIR_BYTES) as u64);
-        if largest > range {
-            return Err(Error::InvalidSetting(format!(
-                "{} materials at {} direction pairs need a buffer of {} MiB, more than the \
-                 {} MiB a storage buffer may have on {}: use fewer --rings, incidences or pairs",
-                materials.len(),
-                pairs.len(),
-                largest >> 20,
-                range >> 20,
-                self.ctx.adapter().name
-            )));
-        }
-        let material_count = u32::try_from(materials.len())
-            .ok()
-            .filter(|&n| n <= self.ctx.adapter().limits.max_compute_work_group_count[1])
-            .ok_or_else(|| {
-                Error::InvalidSetting(format!(
-                    "{} materials are too many for one dispatch",
-                    materials.len()
-                ))
-            })?;
+        let (pair_count, material_count, value_bytes) = self.check_request(materials, pairs)?;
         // Reflection alone: no ambient light.
         let gpu_materials: Vec<GpuMaterial> = materials
             .iter()
@@ -271,21 +283,27 @@ impl Evaluator for GpuEvaluator {
         })?;
         ring.wait(0)?;
         let values: &[[f32; 4]] = bytemuck::cast_slice(value_buffer.mapped()?);
-        Ok(values
-            .chunks_exact(2 * pairs.len())
-            .map(|material| {
-                material
-                    .chunks_exact(2)
-                    .map(|lobes| Lobes {
-                        diffuse: glam::Vec4::from(lobes[0]).truncate(),
-                        specular: glam::Vec4::from(lobes[1]).truncate(),
-                    })
-                    .collect()
-            })
-            .collect())
+        Ok(lobes_of(values, pairs.len()))
     }
 
     fn name(&self) -> String {
         format!("the renderer's GLSL on {}", self.device_name())
     }
+}
+
+/// The values the shader wrote, a diffuse and a specular vec4 per (material, pair),
+/// as the lobes of each material at each of `pairs` direction pairs.
+fn lobes_of(values: &[[f32; 4]], pairs: usize) -> Vec<Vec<Lobes>> {
+    values
+        .chunks_exact(2 * pairs)
+        .map(|material| {
+            material
+                .chunks_exact(2)
+                .map(|lobes| Lobes {
+                    diffuse: glam::Vec4::from(lobes[0]).truncate(),
+                    specular: glam::Vec4::from(lobes[1]).truncate(),
+                })
+                .collect()
+        })
+        .collect()
 }

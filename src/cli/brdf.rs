@@ -6,7 +6,7 @@
 //! is `shadelab::brdf_analysis`.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use anyhow::{Context as _, Result, bail};
@@ -18,7 +18,7 @@ use shadelab::brdf_analysis::{
 use shadelab::vk::Context;
 use shadelab::vk::context::ContextOptions;
 
-use super::common::say;
+use super::common::{Backend, say};
 
 /// Check energy conservation and reciprocity of every reflection model numerically.
 /// Examples:
@@ -75,9 +75,8 @@ pub struct BrdfArgs {
 
     /// Evaluate with the renderer's GLSL on the Vulkan device (checked against the CPU
     /// reference), or with the CPU reference alone. Example: --backend cpu
-    #[arg(long, value_name = "BACKEND", default_value = "vulkan",
-        value_parser = clap::builder::PossibleValuesParser::new(["vulkan", "cpu"]))]
-    backend: String,
+    #[arg(long, value_name = "BACKEND", value_enum, default_value_t = Backend::Vulkan)]
+    backend: Backend,
 }
 
 fn parse_subject(text: &str) -> std::result::Result<Subject, String> {
@@ -121,16 +120,53 @@ struct PlottedLobe {
 }
 
 /// The evaluator `--backend` names.
-enum Backend {
+enum Evaluating {
     Gpu(CrossChecked<GpuEvaluator>),
     Cpu(CpuEvaluator),
 }
 
-impl Backend {
+impl BrdfArgs {
+    /// The sampling the flags ask for, checked.
+    fn settings(&self) -> Result<Settings> {
+        let settings = Settings {
+            incidences: if self.incidences.is_empty() {
+                Settings::default().incidences
+            } else {
+                self.incidences.clone()
+            },
+            rings: self.rings,
+            pairs: self.pairs,
+            ..Settings::default()
+        };
+        settings.check()?;
+        Ok(settings)
+    }
+}
+
+impl Evaluating {
+    /// The CPU reference, or the renderer's GLSL on the device `options` pick,
+    /// cross-checked against it.
+    fn new(backend: Backend, options: &RendererOptions) -> Result<Self> {
+        Ok(match backend {
+            Backend::Cpu => Evaluating::Cpu(CpuEvaluator),
+            Backend::Vulkan => {
+                let ctx = Context::new(&ContextOptions {
+                    device: options.device.clone(),
+                    validation: options.validation,
+                })?;
+                super::common::warn_if_software(ctx.adapter());
+                Evaluating::Gpu(CrossChecked::new(GpuEvaluator::new(
+                    Arc::clone(&ctx),
+                    options.timeout,
+                )?))
+            }
+        })
+    }
+
     fn evaluator(&mut self) -> &mut dyn Evaluator {
         match self {
-            Backend::Gpu(e) => e,
-            Backend::Cpu(e) => e,
+            Evaluating::Gpu(e) => e,
+            Evaluating::Cpu(e) => e,
         }
     }
 }
@@ -146,31 +182,8 @@ pub fn brdf(args: &BrdfArgs, options: &RendererOptions) -> Result<()> {
     }
     let table_wanted =
         !args.materials.is_empty() || (args.fit_blinn.is_none() && args.plot.is_none());
-    let settings = Settings {
-        incidences: if args.incidences.is_empty() {
-            Settings::default().incidences
-        } else {
-            args.incidences.clone()
-        },
-        rings: args.rings,
-        pairs: args.pairs,
-        ..Settings::default()
-    };
-    settings.check()?;
-
-    let mut backend = if args.backend == "cpu" {
-        Backend::Cpu(CpuEvaluator)
-    } else {
-        let ctx = Context::new(&ContextOptions {
-            device: options.device.clone(),
-            validation: options.validation,
-        })?;
-        super::common::warn_if_software(ctx.adapter());
-        Backend::Gpu(CrossChecked::new(GpuEvaluator::new(
-            Arc::clone(&ctx),
-            options.timeout,
-        )?))
-    };
+    let settings = args.settings()?;
+    let mut backend = Evaluating::new(args.backend, options)?;
 
     let mut out = String::new();
     let report = if table_wanted {
@@ -205,51 +218,13 @@ pub fn brdf(args: &BrdfArgs, options: &RendererOptions) -> Result<()> {
         None => None,
     };
 
-    let mut plotted = Vec::new();
-    if let Some(path) = &args.plot {
-        if !(0.0..90.0).contains(&args.plot_incidence) {
-            bail!(
-                "--plot-incidence must be in [0, 90) degrees, not {}",
-                args.plot_incidence
-            );
-        }
-        let subjects = if args.materials.is_empty() {
-            PLOT_SUBJECTS
-                .iter()
-                .map(|s| s.parse())
-                .collect::<shadelab::Result<Vec<_>>>()?
-        } else {
-            args.materials.clone()
-        };
-        let lobes = plot::lobes(backend.evaluator(), &subjects, args.plot_incidence)?;
-        plot::plot_svg(&lobes, args.plot_incidence, path)?;
-        writeln!(
-            out,
-            "\nThe lobes at θi = {}° are drawn in {}:",
-            args.plot_incidence,
-            path.display()
-        )
-        .ok();
-        for lobe in &lobes {
-            writeln!(
-                out,
-                "  {:<55} peak {:.4} at θo = {:.1}°",
-                lobe.label,
-                lobe.peak(),
-                lobe.peak_angle()
-            )
-            .ok();
-            plotted.push(PlottedLobe {
-                label: lobe.label.clone(),
-                incidence: args.plot_incidence,
-                peak: lobe.peak(),
-                peak_angle: lobe.peak_angle(),
-            });
-        }
-    }
+    let plotted = match &args.plot {
+        Some(path) => plot_lobes(args, path, &mut backend, &mut out)?,
+        None => Vec::new(),
+    };
 
     let agreement = match &backend {
-        Backend::Gpu(checked) => {
+        Evaluating::Gpu(checked) => {
             let a = checked.agreement();
             writeln!(
                 out,
@@ -261,7 +236,7 @@ pub fn brdf(args: &BrdfArgs, options: &RendererOptions) -> Result<()> {
             .ok();
             Some(a)
         }
-        Backend::Cpu(cpu) => {
+        Evaluating::Cpu(cpu) => {
             writeln!(out, "\nEvaluated by {}.", cpu.name()).ok();
             None
         }
@@ -279,7 +254,7 @@ pub fn brdf(args: &BrdfArgs, options: &RendererOptions) -> Result<()> {
         std::fs::write(path, text + "\n")
             .with_context(|| format!("cannot write {}", path.display()))?;
     }
-    if let Backend::Gpu(checked) = &backend {
+    if let Evaluating::Gpu(checked) = &backend {
         super::common::validation_verdict(&checked.inner().validation_log())?;
         let difference = checked.agreement().max_relative_difference;
         if difference > AGREEMENT_TOLERANCE {
@@ -290,6 +265,57 @@ pub fn brdf(args: &BrdfArgs, options: &RendererOptions) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// `--plot FILE`: the lobes of the materials (or the default plot's) at
+/// `--plot-incidence`, drawn to `path`, listed in `out`, and returned for the JSON.
+fn plot_lobes(
+    args: &BrdfArgs,
+    path: &Path,
+    backend: &mut Evaluating,
+    out: &mut String,
+) -> Result<Vec<PlottedLobe>> {
+    let mut plotted = Vec::new();
+    if !(0.0..90.0).contains(&args.plot_incidence) {
+        bail!(
+            "--plot-incidence must be in [0, 90) degrees, not {}",
+            args.plot_incidence
+        );
+    }
+    let subjects = if args.materials.is_empty() {
+        PLOT_SUBJECTS
+            .iter()
+            .map(|s| s.parse())
+            .collect::<shadelab::Result<Vec<_>>>()?
+    } else {
+        args.materials.clone()
+    };
+    let lobes = plot::lobes(backend.evaluator(), &subjects, args.plot_incidence)?;
+    plot::plot_svg(&lobes, args.plot_incidence, path)?;
+    writeln!(
+        out,
+        "\nThe lobes at θi = {}° are drawn in {}:",
+        args.plot_incidence,
+        path.display()
+    )
+    .ok();
+    for lobe in &lobes {
+        writeln!(
+            out,
+            "  {:<55} peak {:.4} at θo = {:.1}°",
+            lobe.label,
+            lobe.peak(),
+            lobe.peak_angle()
+        )
+        .ok();
+        plotted.push(PlottedLobe {
+            label: lobe.label.clone(),
+            incidence: args.plot_incidence,
+            peak: lobe.peak(),
+            peak_angle: lobe.peak_angle(),
+        });
+    }
+    Ok(plotted)
 }
 
 fn write_table(out: &mut String, report: &Report) {

@@ -21,6 +21,15 @@ macro_rules! say {
 }
 pub(crate) use say;
 
+/// Where `--backend` has the work done.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Backend {
+    /// On the GPU, through Vulkan.
+    Vulkan,
+    /// With the CPU reference, which needs no Vulkan at all.
+    Cpu,
+}
+
 /// The flags every command takes.
 #[derive(Debug, clap::Args)]
 pub struct GlobalArgs {

@@ -12,16 +12,7 @@ use shadelab::scene::{
 use shadelab::sequence::{EncoderPool, OrbitOptions, Shard};
 use shadelab::{PixelFormat, Renderer, RendererOptions, Scene};
 
-use super::common::{self, GlobalArgs, say, validation_verdict, warn_if_software};
-
-/// Where a frame is drawn.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Backend {
-    /// On the GPU, through Vulkan.
-    Vulkan,
-    /// With the CPU reference rasterizer, which needs no Vulkan at all.
-    Cpu,
-}
+use super::common::{self, Backend, GlobalArgs, say, validation_verdict, warn_if_software};
 
 /// `--brdf`: a model for every material, or the list of models.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -117,104 +117,8 @@ impl GpuScene {
             images,
             faceted_wireframe,
         } = inputs;
-        // Objects that share a mesh (the same `Arc`) and a need for facets share buffers.
-        let mut unique: Vec<(*const Mesh, bool)> = Vec::new();
-        let mut meshes = Vec::new();
-        let mut upload = |mesh: &Arc<Mesh>, faceted: bool| -> Result<usize> {
-            let key = (Arc::as_ptr(mesh), faceted);
-            if let Some(i) = unique.iter().position(|k| *k == key) {
-                return Ok(i);
-            }
-            let data = if faceted {
-                Cow::Owned(mesh.faceted())
-            } else {
-                Cow::Borrowed(mesh.as_ref())
-            };
-            meshes.push(IndexedGeometry::new(
-                ctx,
-                cast_slice(&data.vertices),
-                size_of::<Vertex>(),
-                &data.indices,
-            )?);
-            unique.push(key);
-            Ok(unique.len() - 1)
-        };
-        let mut draws = Vec::with_capacity(scene.objects.len());
-        let mut closed_meshes: Vec<(*const Mesh, bool)> = Vec::new();
-        for (object_index, object) in scene.objects.iter().enumerate() {
-            let material = &scene.materials[object.material];
-            // Flat shading reads the face normal from each triangle's first vertex.
-            let mesh = upload(&object.mesh, material.shading == Shading::Flat)?;
-            // Barycentric edges need each triangle's vertices to be its own.
-            let wireframe = if faceted_wireframe {
-                upload(&object.mesh, true)?
-            } else {
-                mesh
-            };
-            let centre = object.world_centre();
-            let determinant = glam::Mat3::from_mat4(object.transform).determinant();
-            // Whether the mesh is closed, worked out once per mesh the scene shares.
-            let closed = || {
-                let key = Arc::as_ptr(&object.mesh);
-                if let Some(&(_, closed)) = closed_meshes.iter().find(|(m, _)| *m == key) {
-                    return closed;
-                }
-                let closed = object.mesh.is_closed_outward();
-                closed_meshes.push((key, closed));
-                closed
-            };
-            draws.push(Draw {
-                variant: DrawVariant::new(material, determinant, closed),
-                constants: DrawConstants {
-                    object_index: object_index as u32,
-                    material_index: object.material as u32,
-                    shadow_light: 0,
-                },
-                mesh,
-                wireframe,
-                centre,
-            });
-        }
-        // Opaque draws first, grouped by variant for fewer pipeline switches and by
-        // material for fewer descriptor-set binds; then the transparent ones, which
-        // `draws_from` orders for each eye.
-        draws.sort_by_key(|d| (d.variant, d.constants.material_index));
-
-        let objects: Vec<GpuObject> = scene
-            .objects
-            .iter()
-            .map(|o| GpuObject::new(o.transform))
-            .collect();
-        let uniforms = (0..slots)
-            .map(|_| {
-                host_buffer(
-                    ctx,
-                    "frame uniforms",
-                    vk::BufferUsageFlags::UNIFORM_BUFFER,
-                    &[FrameUniforms::zeroed()],
-                )
-            })
-            .collect::<Result<Vec<_>>>()?;
-        let objects = host_buffer(
-            ctx,
-            "objects",
-            vk::BufferUsageFlags::STORAGE_BUFFER,
-            &objects,
-        )?;
-        // A uniform block per material: its set binds it with its maps.
-        let ambient_light = scene.ambient_light * scene.image.exposure;
-        let materials = scene
-            .materials
-            .iter()
-            .map(|m| {
-                host_buffer(
-                    ctx,
-                    "material",
-                    vk::BufferUsageFlags::UNIFORM_BUFFER,
-                    &[GpuMaterial::new(m, ambient_light)],
-                )
-            })
-            .collect::<Result<Vec<_>>>()?;
+        let (meshes, draws) = meshes_and_draws(ctx, scene, faceted_wireframe)?;
+        let (uniforms, objects, materials) = buffers(ctx, scene, slots)?;
 
         let sets = slots as u32;
         let material_sets = scene.materials.len() as u32;
@@ -347,6 +251,123 @@ impl GpuScene {
     pub fn record_wireframe(&self, rec: &Recorder<'_>, draw: &Draw) {
         rec.draw_indexed(&self.meshes[draw.wireframe]);
     }
+}
+
+/// The scene's meshes on the GPU, one per (mesh, faceted) the objects need — objects
+/// that share a mesh (the same `Arc`) and a need for facets share buffers — and a draw
+/// per object: opaque ones grouped by variant and material, then the transparent ones.
+fn meshes_and_draws(
+    ctx: &Arc<Context>,
+    scene: &Scene,
+    faceted_wireframe: bool,
+) -> Result<(Vec<IndexedGeometry>, Vec<Draw>)> {
+    let mut unique: Vec<(*const Mesh, bool)> = Vec::new();
+    let mut meshes = Vec::new();
+    let mut upload = |mesh: &Arc<Mesh>, faceted: bool| -> Result<usize> {
+        let key = (Arc::as_ptr(mesh), faceted);
+        if let Some(i) = unique.iter().position(|k| *k == key) {
+            return Ok(i);
+        }
+        let data = if faceted {
+            Cow::Owned(mesh.faceted())
+        } else {
+            Cow::Borrowed(mesh.as_ref())
+        };
+        meshes.push(IndexedGeometry::new(
+            ctx,
+            cast_slice(&data.vertices),
+            size_of::<Vertex>(),
+            &data.indices,
+        )?);
+        unique.push(key);
+        Ok(unique.len() - 1)
+    };
+    let mut draws = Vec::with_capacity(scene.objects.len());
+    let mut closed_meshes: Vec<(*const Mesh, bool)> = Vec::new();
+    for (object_index, object) in scene.objects.iter().enumerate() {
+        let material = &scene.materials[object.material];
+        // Flat shading reads the face normal from each triangle's first vertex.
+        let mesh = upload(&object.mesh, material.shading == Shading::Flat)?;
+        // Barycentric edges need each triangle's vertices to be its own.
+        let wireframe = if faceted_wireframe {
+            upload(&object.mesh, true)?
+        } else {
+            mesh
+        };
+        let centre = object.world_centre();
+        let determinant = glam::Mat3::from_mat4(object.transform).determinant();
+        // Whether the mesh is closed, worked out once per mesh the scene shares.
+        let closed = || {
+            let key = Arc::as_ptr(&object.mesh);
+            if let Some(&(_, closed)) = closed_meshes.iter().find(|(m, _)| *m == key) {
+                return closed;
+            }
+            let closed = object.mesh.is_closed_outward();
+            closed_meshes.push((key, closed));
+            closed
+        };
+        draws.push(Draw {
+            variant: DrawVariant::new(material, determinant, closed),
+            constants: DrawConstants {
+                object_index: object_index as u32,
+                material_index: object.material as u32,
+                shadow_light: 0,
+            },
+            mesh,
+            wireframe,
+            centre,
+        });
+    }
+    // Opaque draws first, grouped by variant for fewer pipeline switches and by
+    // material for fewer descriptor-set binds; then the transparent ones, which
+    // `draws_from` orders for each eye.
+    draws.sort_by_key(|d| (d.variant, d.constants.material_index));
+    Ok((meshes, draws))
+}
+
+/// The host-visible buffers: a frame-uniform buffer per slot, the objects' transforms,
+/// and a uniform block per material.
+fn buffers(
+    ctx: &Arc<Context>,
+    scene: &Scene,
+    slots: usize,
+) -> Result<(Vec<GpuBuffer>, GpuBuffer, Vec<GpuBuffer>)> {
+    let objects: Vec<GpuObject> = scene
+        .objects
+        .iter()
+        .map(|o| GpuObject::new(o.transform))
+        .collect();
+    let uniforms = (0..slots)
+        .map(|_| {
+            host_buffer(
+                ctx,
+                "frame uniforms",
+                vk::BufferUsageFlags::UNIFORM_BUFFER,
+                &[FrameUniforms::zeroed()],
+            )
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let objects = host_buffer(
+        ctx,
+        "objects",
+        vk::BufferUsageFlags::STORAGE_BUFFER,
+        &objects,
+    )?;
+    // A uniform block per material: its set binds it with its maps.
+    let ambient_light = scene.ambient_light * scene.image.exposure;
+    let materials = scene
+        .materials
+        .iter()
+        .map(|m| {
+            host_buffer(
+                ctx,
+                "material",
+                vk::BufferUsageFlags::UNIFORM_BUFFER,
+                &[GpuMaterial::new(m, ambient_light)],
+            )
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok((uniforms, objects, materials))
 }
 
 fn host_buffer<T: Pod>(

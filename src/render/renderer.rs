@@ -11,13 +11,13 @@ use ash::vk;
 use super::frames::{FrameOptions, FrameParts, FramePipelines, Frames};
 use super::gpu_scene::{FrameInputs, GpuScene, MATERIAL_BINDINGS, SCENE_BINDINGS};
 use super::gpu_types::{DrawConstants, FrameUniforms};
-use super::shadows::{SHADOW_FORMAT, ShadowMaps};
+use super::shadows::{SHADOW_FORMAT, ShadowLayout, ShadowMaps};
 use super::targets::{DEPTH_FORMAT, RenderTargets, color_format};
 use super::textures::GpuTextures;
 use super::variant::{DrawVariant, MeshVariant, SceneVariant, background_pass_id};
 use crate::error::{Error, OutputError, Result, SceneError};
 use crate::image::{Image, PixelFormat, write_atomically};
-use crate::scene::{Background, Scene, Vertex};
+use crate::scene::{Background, Light, Scene, Vertex};
 use crate::shader_interface as si;
 use crate::shaders;
 use crate::vk::context::ContextOptions;
@@ -250,28 +250,8 @@ impl Renderer {
         format: PixelFormat,
         options: FrameOptions,
     ) -> Result<Frames> {
-        if self.ctx.is_lost() {
-            return Err(crate::vk::Error::DeviceLost.into());
-        }
-        scene.check()?;
+        let samples = self.check_for_device(scene, format)?;
         let settings = &scene.image;
-        let max = self.ctx.adapter().limits.max_image_dimension_2d;
-        if settings.width > max || settings.height > max {
-            return Err(SceneError::ImageSize {
-                width: settings.width,
-                height: settings.height,
-                reason: format!("the device's maxImageDimension2D is {max}"),
-            }
-            .into());
-        }
-        let samples = self.effective_msaa(settings.msaa, format);
-        if samples != settings.msaa {
-            log::warn!(
-                "{}x MSAA is not supported here; rendering with {samples}x",
-                settings.msaa
-            );
-        }
-
         let camera = scene.resolved_camera();
         camera.check().map_err(SceneError::Invalid)?;
         let lights = scene.resolved_lights(&camera);
@@ -302,6 +282,69 @@ impl Renderer {
         };
         let targets = RenderTargets::new(&self.ctx, extent, format, samples)?;
 
+        let (pipelines, clear) = self.frame_pipelines(
+            scene,
+            (format, samples),
+            &options,
+            &lights,
+            &shadow_layout,
+            &gpu_scene,
+        )?;
+        let parts = FrameParts {
+            ctx: Arc::clone(&self.ctx),
+            ring: SubmissionRing::new(&self.ctx, slots, self.timeout)?,
+            gpu_scene,
+            shadows,
+            textures,
+            targets,
+            pipelines,
+            uniforms,
+            aspect: settings.aspect(),
+            clear,
+        };
+        Frames::new(parts, options)
+    }
+
+    /// Checks `scene` for this device (a lost device, the image's size) and returns
+    /// the samples per pixel it gets in `format`, saying so when fewer than asked.
+    fn check_for_device(&self, scene: &Scene, format: PixelFormat) -> Result<u32> {
+        if self.ctx.is_lost() {
+            return Err(crate::vk::Error::DeviceLost.into());
+        }
+        scene.check()?;
+        let settings = &scene.image;
+        let max = self.ctx.adapter().limits.max_image_dimension_2d;
+        if settings.width > max || settings.height > max {
+            return Err(SceneError::ImageSize {
+                width: settings.width,
+                height: settings.height,
+                reason: format!("the device's maxImageDimension2D is {max}"),
+            }
+            .into());
+        }
+        let samples = self.effective_msaa(settings.msaa, format);
+        if samples != settings.msaa {
+            log::warn!(
+                "{}x MSAA is not supported here; rendering with {samples}x",
+                settings.msaa
+            );
+        }
+        Ok(samples)
+    }
+
+    /// The pipelines a prepared scene's frames draw with (built now, or taken from
+    /// those built before), into `target` (format and samples), and the clear colour.
+    fn frame_pipelines(
+        &mut self,
+        scene: &Scene,
+        target: (PixelFormat, u32),
+        options: &FrameOptions,
+        lights: &[Light],
+        shadow_layout: &ShadowLayout,
+        gpu_scene: &GpuScene,
+    ) -> Result<(FramePipelines, glam::Vec3)> {
+        let (format, samples) = target;
+        let settings = &scene.image;
         // Debug views show their values over black; a colour is cleared to; a sky, an
         // environment map or a backdrop is drawn.
         let key = |pass| PipelineKey {
@@ -339,7 +382,7 @@ impl Renderer {
         let wireframe = pipeline(settings.wireframe && !options.floor, wireframe_key)?;
         let shadow = pipeline(casts_shadows, shadow_key)?;
         let scene_variant = SceneVariant::new(
-            &lights,
+            lights,
             |j| matches!(shadow_layout.slots.get(j), Some(Some(_))),
             &settings.background,
             settings.component,
@@ -363,26 +406,15 @@ impl Renderer {
                 entry.insert(self.pipeline(key(pass))?);
             }
         }
-        let parts = FrameParts {
-            ctx: Arc::clone(&self.ctx),
-            ring: SubmissionRing::new(&self.ctx, slots, self.timeout)?,
-            gpu_scene,
-            shadows,
-            textures,
-            targets,
-            pipelines: FramePipelines {
-                background,
-                wireframe,
-                shadow,
-                meshes,
-                layout: Arc::clone(&self.pipeline_layout),
-                _set_layouts: self.set_layouts.clone(),
-            },
-            uniforms,
-            aspect: settings.aspect(),
-            clear,
+        let pipelines = FramePipelines {
+            background,
+            wireframe,
+            shadow,
+            meshes,
+            layout: Arc::clone(&self.pipeline_layout),
+            _set_layouts: self.set_layouts.clone(),
         };
-        Frames::new(parts, options)
+        Ok((pipelines, clear))
     }
 
     /// Writes the pipeline cache to disk (as dropping the renderer also does).

@@ -257,16 +257,70 @@ pub(crate) struct Sources<'a> {
 /// Parses scene-file text. `path` names the file in errors; `sources` read the meshes
 /// and images it names.
 pub(crate) fn parse_scene(text: &str, path: &Path, sources: &Sources<'_>) -> Result<Scene> {
-    let file_error = |message: String| SceneError::File {
-        path: path.to_owned(),
-        message,
-    };
+    let file_error = |message: String| file_error(path, message);
     let file: SceneFile =
         toml::from_str(text).map_err(|e| file_error(e.to_string().trim_end().to_owned()))?;
 
+    let image = image_settings(file.image, file.sky, file.environment, path, sources)?;
+
+    let mut materials = Vec::with_capacity(file.material.len());
+    for (name, table) in file.material {
+        materials.push(table.into_material(name, sources).map_err(file_error)?);
+    }
+
+    let objects = objects(&file.mesh, &mut materials, path, sources)?;
+    let lights = file
+        .light
+        .map(|lights| lights.into_iter().map(light_from_table).collect());
+    let mut scene = Scene {
+        image,
+        camera: None,
+        ambient_light: Vec3::from(file.ambient.unwrap_or([0.0; 3])),
+        lights,
+        materials,
+        objects,
+    };
+    if let Some(c) = file.camera {
+        let position = Vec3::from(c.position);
+        let target = Vec3::from(c.target);
+        let (near, far) = scene.depth_range_from(position);
+        scene.camera = Some(Camera {
+            position,
+            target,
+            up: c.up.map(Vec3::from).unwrap_or(Vec3::Y),
+            fov_y_degrees: c.fov.unwrap_or(DEFAULT_FOV_Y_DEGREES),
+            near: c.near.unwrap_or(near),
+            far: c.far.unwrap_or(far),
+        });
+    }
+    scene.check().map_err(|e| match e {
+        SceneError::Invalid(message) => file_error(message),
+        other => other,
+    })?;
+    Ok(scene)
+}
+
+/// The error of a scene file at `path`.
+fn file_error(path: &Path, message: String) -> SceneError {
+    SceneError::File {
+        path: path.to_owned(),
+        message,
+    }
+}
+
+/// The `[image]` table, with the background a `[sky]` or an `[environment]` gives
+/// (one of the three at most).
+fn image_settings(
+    table: Option<ImageTable>,
+    sky: Option<SkyTable>,
+    environment: Option<EnvironmentTable>,
+    path: &Path,
+    sources: &Sources<'_>,
+) -> Result<ImageSettings> {
+    let file_error = |message: String| file_error(path, message);
     let defaults = ImageSettings::default();
     let mut image = ImageSettings::default();
-    if let Some(t) = file.image {
+    if let Some(t) = table {
         image.width = t.width.unwrap_or(defaults.width);
         image.height = t.height.unwrap_or(defaults.height);
         if let Some(c) = t.background {
@@ -284,7 +338,7 @@ pub(crate) fn parse_scene(text: &str, path: &Path, sources: &Sources<'_>) -> Res
         image.shadow_map_size = t.shadow_map_size.unwrap_or(defaults.shadow_map_size);
     }
     let explicit_background = image.background != defaults.background;
-    match (file.sky, file.environment) {
+    match (sky, environment) {
         (Some(_), Some(_)) => {
             return Err(file_error(
                 "give either a [sky] or an [environment], not both".into(),
@@ -312,14 +366,20 @@ pub(crate) fn parse_scene(text: &str, path: &Path, sources: &Sources<'_>) -> Res
         }
         (None, None) => {}
     }
+    Ok(image)
+}
 
-    let mut materials = Vec::with_capacity(file.material.len());
-    for (name, table) in file.material {
-        materials.push(table.into_material(name, sources).map_err(file_error)?);
-    }
-
-    let mut objects = Vec::with_capacity(file.mesh.len());
-    for (i, table) in file.mesh.iter().enumerate() {
+/// The objects of the `[[mesh]]` tables, in the scene's `materials` (to which the
+/// materials of an OBJ's library are added).
+fn objects(
+    tables: &[MeshTable],
+    materials: &mut Vec<Material>,
+    path: &Path,
+    sources: &Sources<'_>,
+) -> Result<Vec<SceneObject>> {
+    let file_error = |message: String| file_error(path, message);
+    let mut objects = Vec::with_capacity(tables.len());
+    for (i, table) in tables.iter().enumerate() {
         let source = match (&table.file, &table.shape) {
             (Some(file), None) => MeshRef::File(file),
             (None, Some(shape)) => MeshRef::Shape(shape),
@@ -367,7 +427,7 @@ pub(crate) fn parse_scene(text: &str, path: &Path, sources: &Sources<'_>) -> Res
                             materials.len() - 1
                         })
                 }
-                (None, None) => default_material_index(&mut materials),
+                (None, None) => default_material_index(materials),
             };
             objects.push(SceneObject {
                 name: part.name,
@@ -380,36 +440,7 @@ pub(crate) fn parse_scene(text: &str, path: &Path, sources: &Sources<'_>) -> Res
     if objects.is_empty() {
         return Err(file_error("the scene has no [[mesh]]".into()));
     }
-
-    let lights = file
-        .light
-        .map(|lights| lights.into_iter().map(light_from_table).collect());
-    let mut scene = Scene {
-        image,
-        camera: None,
-        ambient_light: Vec3::from(file.ambient.unwrap_or([0.0; 3])),
-        lights,
-        materials,
-        objects,
-    };
-    if let Some(c) = file.camera {
-        let position = Vec3::from(c.position);
-        let target = Vec3::from(c.target);
-        let (near, far) = scene.depth_range_from(position);
-        scene.camera = Some(Camera {
-            position,
-            target,
-            up: c.up.map(Vec3::from).unwrap_or(Vec3::Y),
-            fov_y_degrees: c.fov.unwrap_or(DEFAULT_FOV_Y_DEGREES),
-            near: c.near.unwrap_or(near),
-            far: c.far.unwrap_or(far),
-        });
-    }
-    scene.check().map_err(|e| match e {
-        SceneError::Invalid(message) => file_error(message),
-        other => other,
-    })?;
-    Ok(scene)
+    Ok(objects)
 }
 
 /// Scale, then rotation about X, Y and Z in turn, then translation.
