@@ -62,9 +62,11 @@ impl FromStr for Subject {
         let mut material = Material::new(name, brdf);
         for (key, value) in options {
             let value: ParamValue = value.parse().map_err(Error::InvalidSetting)?;
-            material.set(key, value).map_err(Error::InvalidSetting)?;
+            material
+                .set(key, value)
+                .map_err(|e| Error::InvalidSetting(e.0))?;
         }
-        material.check().map_err(Error::InvalidSetting)?;
+        material.check().map_err(|e| Error::InvalidSetting(e.0))?;
         Ok(Subject {
             label: text.trim().to_owned(),
             material,

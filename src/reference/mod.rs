@@ -38,7 +38,7 @@ pub fn render(scene: &Scene, format: PixelFormat) -> Result<Image> {
         log::warn!("the CPU reference draws no wireframe");
     }
     let camera = scene.resolved_camera();
-    camera.check().map_err(SceneError::Invalid)?;
+    camera.check().map_err(SceneError::from)?;
     let lights = scene.resolved_lights(&camera);
     let settings = &scene.image;
     let (grid_x, grid_y) = sample_grid(settings.msaa);

@@ -253,7 +253,7 @@ impl Renderer {
         let samples = self.check_for_device(scene, format)?;
         let settings = &scene.image;
         let camera = scene.resolved_camera();
-        camera.check().map_err(SceneError::Invalid)?;
+        camera.check().map_err(SceneError::from)?;
         let lights = scene.resolved_lights(&camera);
         let bounds = scene.bounds_or_unit_box();
         let slots = options.frames_in_flight.max(1);

@@ -2,6 +2,7 @@
 
 use glam::{Mat4, Vec3};
 
+use super::error::InvalidValue;
 use super::mesh::Aabb;
 
 /// A pinhole camera looking from `position` at `target`.
@@ -84,7 +85,7 @@ impl Camera {
     }
 
     /// The reason this camera cannot render, if any.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), InvalidValue> {
         let finite = [self.position, self.target, self.up]
             .iter()
             .all(|v| v.is_finite())
@@ -97,13 +98,15 @@ impl Camera {
             return Err(format!(
                 "camera fov must be in (0, 180) degrees, not {}",
                 self.fov_y_degrees
-            ));
+            )
+            .into());
         }
         if !(self.near > 0.0 && self.far > self.near) {
             return Err(format!(
                 "camera needs 0 < near < far, not near = {}, far = {}",
                 self.near, self.far
-            ));
+            )
+            .into());
         }
         let forward = self.target - self.position;
         if forward.length_squared() == 0.0 {

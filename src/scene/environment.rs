@@ -6,6 +6,7 @@ use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
 
+use super::error::InvalidValue;
 use super::texture::{MipLevel, Texture, Wrap};
 
 /// The environment: one colour in every direction, a sky gradient, or an image.
@@ -100,7 +101,7 @@ impl Background {
     }
 
     /// The reason this background cannot be rendered, if any.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), InvalidValue> {
         let colours: &[Vec3] = match self {
             Background::Color(c) => &[*c],
             Background::Sky(s) => &[s.zenith, s.horizon, s.ground],

@@ -6,6 +6,25 @@ use std::path::PathBuf;
 
 use super::MeshError;
 
+/// A value a scene, a camera, a light, a material or a shape may not have, said in
+/// words: what it is and what it must be (`camera fov must be in (0, 180) degrees,
+/// not 190`). What the `check` functions return; the layer above says where it was.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct InvalidValue(pub String);
+
+impl From<String> for InvalidValue {
+    fn from(message: String) -> Self {
+        InvalidValue(message)
+    }
+}
+
+impl From<&str> for InvalidValue {
+    fn from(message: &str) -> Self {
+        InvalidValue(message.to_owned())
+    }
+}
+
 /// Every error of the scene layer.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
@@ -85,6 +104,12 @@ pub enum SceneError {
     /// A setting outside its range, or a spec that does not parse (`--mesh`).
     #[error("{0}")]
     InvalidSetting(String),
+}
+
+impl From<InvalidValue> for SceneError {
+    fn from(value: InvalidValue) -> Self {
+        SceneError::Invalid(value.0)
+    }
 }
 
 impl SceneError {

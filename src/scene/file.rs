@@ -10,6 +10,7 @@ use serde::Deserialize;
 
 use super::camera::{Camera, DEFAULT_FOV_Y_DEGREES};
 use super::environment::{Background, EnvironmentMap, Sky};
+use super::error::InvalidValue;
 use super::error::{Result, SceneError};
 use super::light::{Attenuation, Light, LightKind};
 use super::material::{Brdf, Material, ParamValue};
@@ -150,7 +151,7 @@ impl MaterialTable {
         self,
         name: String,
         sources: &Sources<'_>,
-    ) -> std::result::Result<Material, String> {
+    ) -> std::result::Result<Material, InvalidValue> {
         let brdf = match &self.brdf {
             Some(b) => b.parse().map_err(|e| format!("material `{name}`: {e}"))?,
             None => Brdf::BlinnPhong,
@@ -198,9 +199,9 @@ impl MaterialTable {
         }
         if let Some(anisotropy) = self.anisotropy {
             if !(1.0..=16.0).contains(&anisotropy) {
-                return Err(named(format!(
-                    "anisotropy must be in 1..=16, not {anisotropy}"
-                )));
+                return Err(
+                    named(format!("anisotropy must be in 1..=16, not {anisotropy}")).into(),
+                );
             }
             sampling.anisotropy = anisotropy;
         }
@@ -265,7 +266,11 @@ pub(crate) fn parse_scene(text: &str, path: &Path, sources: &Sources<'_>) -> Res
 
     let mut materials = Vec::with_capacity(file.material.len());
     for (name, table) in file.material {
-        materials.push(table.into_material(name, sources).map_err(file_error)?);
+        materials.push(
+            table
+                .into_material(name, sources)
+                .map_err(|e| file_error(e.0))?,
+        );
     }
 
     let objects = objects(&file.mesh, &mut materials, path, sources)?;

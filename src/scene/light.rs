@@ -5,6 +5,7 @@ use glam::Vec3;
 use glam::Mat4;
 
 use super::camera::Camera;
+use super::error::InvalidValue;
 use super::mesh::Aabb;
 
 /// Where a light is.
@@ -159,7 +160,7 @@ impl Light {
     }
 
     /// The reason this light cannot be rendered, if any.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), InvalidValue> {
         let Attenuation { k0, k1, k2 } = self.attenuation;
         let values = [k0, k1, k2, self.intensity];
         if !self.color.is_finite() || values.iter().any(|v| !v.is_finite()) {
@@ -177,7 +178,8 @@ impl Light {
         if k0 < 0.0 || k1 < 0.0 || k2 < 0.0 || k0 + k1 + k2 <= 0.0 {
             return Err(format!(
                 "attenuation k0, k1, k2 must be >= 0 and not all zero, not [{k0}, {k1}, {k2}]"
-            ));
+            )
+            .into());
         }
         let aimed = |d: Vec3| d.is_finite() && d.length_squared() > 0.0;
         match self.kind {
@@ -199,13 +201,15 @@ impl Light {
                             .into(),
                     )
                 } else if !(cutoff_degrees > 0.0 && cutoff_degrees <= 90.0) {
-                    Err(format!(
-                        "spot cutoff must be in (0, 90] degrees, not {cutoff_degrees}"
-                    ))
+                    Err(
+                        format!("spot cutoff must be in (0, 90] degrees, not {cutoff_degrees}")
+                            .into(),
+                    )
                 } else if !(exponent.is_finite() && exponent >= 0.0) {
-                    Err(format!(
-                        "spot exponent must be a finite number >= 0, not {exponent}"
-                    ))
+                    Err(
+                        format!("spot exponent must be a finite number >= 0, not {exponent}")
+                            .into(),
+                    )
                 } else {
                     Ok(())
                 }

@@ -6,6 +6,7 @@ use std::str::FromStr;
 
 use glam::Vec3;
 
+use super::error::InvalidValue;
 use super::texture::TextureMap;
 use crate::shader_interface as si;
 
@@ -406,7 +407,7 @@ impl Material {
     }
 
     /// Sets parameter `key`, which must be one of the model's.
-    pub fn set(&mut self, key: &str, value: ParamValue) -> Result<(), String> {
+    pub fn set(&mut self, key: &str, value: ParamValue) -> Result<(), InvalidValue> {
         let param = Param::ALL
             .into_iter()
             .find(|p| p.key() == key)
@@ -418,7 +419,8 @@ impl Material {
                 self.name,
                 self.brdf,
                 keys.join(", ")
-            ));
+            )
+            .into());
         }
         if param.is_color() {
             let color = match value {
@@ -432,10 +434,7 @@ impl Material {
             } = color;
         } else {
             let ParamValue::Scalar(x) = value else {
-                return Err(format!(
-                    "material `{}`: `{key}` must be a number",
-                    self.name
-                ));
+                return Err(format!("material `{}`: `{key}` must be a number", self.name).into());
             };
             *match param {
                 Param::Shininess => &mut self.shininess,
@@ -452,8 +451,8 @@ impl Material {
     }
 
     /// The reason this material cannot be rendered, if any.
-    pub fn check(&self) -> Result<(), String> {
-        let fail = |what: String| Err(format!("material `{}`: {what}", self.name));
+    pub fn check(&self) -> Result<(), InvalidValue> {
+        let fail = |what: String| Err(InvalidValue(format!("material `{}`: {what}", self.name)));
         for (key, c) in [
             ("ambient", self.ambient),
             ("diffuse", self.diffuse),

@@ -55,7 +55,7 @@ use glam::{Mat4, Vec3};
 
 pub use camera::Camera;
 pub use environment::{Background, EnvironmentMap, Sky};
-pub use error::SceneError;
+pub use error::{InvalidValue, SceneError};
 use file::{MeshPart, MeshRef, Sources};
 pub use light::{Attenuation, Light, LightKind, MAX_LIGHTS};
 pub use material::{Brdf, Family, Material, Param, ParamValue, Shading, TextureBlend};
@@ -253,9 +253,9 @@ impl Scene {
             MeshRef::File(file) => mesh_parts(&base.join(file)),
             MeshRef::Shape(spec) => Ok(vec![MeshPart {
                 name: spec.to_string(),
-                mesh: shape_mesh(spec).map_err(|message| SceneError::File {
+                mesh: shape_mesh(spec).map_err(|e| SceneError::File {
                     path: path.to_owned(),
-                    message,
+                    message: e.0,
                 })?,
                 material: None,
             }]),
@@ -286,7 +286,7 @@ impl Scene {
     /// a camera.
     pub fn with_mesh_file(self, spec: &str) -> Result<Scene> {
         if Shape::parse(spec)
-            .map_err(SceneError::InvalidSetting)?
+            .map_err(|e| SceneError::InvalidSetting(e.0))?
             .is_some()
         {
             return Ok(self.with_mesh(spec, load_mesh(spec)?));
@@ -410,12 +410,12 @@ impl Scene {
                 "exposure must be a finite number > 0, not {exposure}"
             ));
         }
-        background.check().or_else(invalid)?;
+        background.check().or_else(|e| invalid(e.0))?;
         if !self.ambient_light.is_finite() || self.ambient_light.min_element() < 0.0 {
             return invalid("ambient must be finite and not negative".into());
         }
         if let Some(camera) = &self.camera {
-            camera.check().or_else(invalid)?;
+            camera.check().or_else(|e| invalid(e.0))?;
         }
         if let Some(lights) = &self.lights {
             if lights.len() > MAX_LIGHTS {
@@ -431,7 +431,7 @@ impl Scene {
             }
         }
         for material in &self.materials {
-            material.check().or_else(invalid)?;
+            material.check().or_else(|e| invalid(e.0))?;
         }
         if self.objects.is_empty() {
             return invalid("the scene has no objects".into());
@@ -464,7 +464,7 @@ pub fn load_mesh(spec: &str) -> Result<Mesh> {
     match Shape::parse(spec) {
         Ok(Some(shape)) => Ok(shape.mesh()),
         Ok(None) => obj::load_obj(&PathBuf::from(spec)),
-        Err(message) => Err(SceneError::InvalidSetting(message)),
+        Err(e) => Err(SceneError::InvalidSetting(e.0)),
     }
 }
 
@@ -482,12 +482,13 @@ fn mesh_parts(file: &Path) -> Result<Vec<MeshPart>> {
         .collect())
 }
 
-fn shape_mesh(spec: &str) -> std::result::Result<Mesh, String> {
+fn shape_mesh(spec: &str) -> std::result::Result<Mesh, InvalidValue> {
     match Shape::parse(spec)? {
         Some(shape) => Ok(shape.mesh()),
         None => Err(format!(
             "unknown shape `{spec}`; shapes are: {}",
             shapes::SHAPE_NAMES.join(", ")
-        )),
+        )
+        .into()),
     }
 }

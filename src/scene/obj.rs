@@ -8,6 +8,7 @@ use std::sync::Arc;
 
 use glam::Vec3;
 
+use super::error::InvalidValue;
 use super::error::{Result, SceneError};
 use super::material::{Brdf, Material, TextureBlend};
 use super::mesh::{Mesh, MeshError, Vertex};
@@ -155,7 +156,7 @@ fn convert_material(
     m.diffuse_map = map(&mtl.diffuse_texture)?;
     m.specular_map = map(&mtl.specular_texture)?;
     m.blend = TextureBlend::Albedo;
-    m.check().map_err(SceneError::Invalid)?;
+    m.check()?;
     Ok(m)
 }
 
@@ -171,7 +172,7 @@ fn parse_parts(
     };
     let text =
         std::str::from_utf8(bytes).map_err(|e| obj_error(format!("not UTF-8 text ({e})")))?;
-    check_positions(text).map_err(obj_error)?;
+    check_positions(text).map_err(|e| obj_error(e.0))?;
 
     let options = tobj::LoadOptions {
         triangulate: true,
@@ -259,7 +260,7 @@ fn model_mesh(m: &tobj::Mesh) -> std::result::Result<Mesh, MeshError> {
 }
 
 /// Finds `v` lines with non-finite coordinates, which tobj accepts ("nan", "inf").
-fn check_positions(text: &str) -> Result<(), String> {
+fn check_positions(text: &str) -> Result<(), InvalidValue> {
     for (number, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
         if words.next() != Some("v") {
@@ -270,7 +271,8 @@ fn check_positions(text: &str) -> Result<(), String> {
                 "line {}: `{}`: vertex coordinates must be finite numbers",
                 number + 1,
                 line.trim()
-            ));
+            )
+            .into());
         }
     }
     Ok(())

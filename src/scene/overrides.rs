@@ -107,7 +107,7 @@ impl Overrides {
             for (key, value) in &self.params {
                 material
                     .set(key, *value)
-                    .map_err(SceneError::InvalidSetting)?;
+                    .map_err(|e| SceneError::InvalidSetting(e.0))?;
             }
             if let Some(texture) = &texture {
                 material.diffuse_map = Some(TextureMap {

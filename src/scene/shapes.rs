@@ -5,6 +5,7 @@ use std::f32::consts::PI;
 
 use glam::Vec3;
 
+use super::error::InvalidValue;
 use super::mesh::{Mesh, Vertex};
 
 /// A parsed shape description.
@@ -70,7 +71,7 @@ pub const SHAPE_NAMES: &[&str] = &["sphere", "plane", "cube", "icosphere", "toru
 impl Shape {
     /// Parses `NAME[:KEY=VALUE,...]`. `Ok(None)` when NAME is no shape (then the text is
     /// a file name); an error when it is a shape with bad parameters.
-    pub fn parse(spec: &str) -> Result<Option<Shape>, String> {
+    pub fn parse(spec: &str) -> Result<Option<Shape>, InvalidValue> {
         let (name, params) = spec.split_once(':').unwrap_or((spec, ""));
         if !SHAPE_NAMES.contains(&name) {
             return Ok(None);
@@ -139,7 +140,7 @@ struct Params<'a> {
 }
 
 impl<'a> Params<'a> {
-    fn parse(spec: &'a str, list: &'a str) -> Result<Self, String> {
+    fn parse(spec: &'a str, list: &'a str) -> Result<Self, InvalidValue> {
         let mut values = Vec::new();
         for pair in list.split(',').filter(|p| !p.is_empty()) {
             let (key, value) = pair
@@ -157,7 +158,7 @@ impl<'a> Params<'a> {
         Ok(Params { spec, values })
     }
 
-    fn number(&mut self, key: &str, default: f64, min: f64, max: f64) -> Result<f64, String> {
+    fn number(&mut self, key: &str, default: f64, min: f64, max: f64) -> Result<f64, InvalidValue> {
         let value = match self.values.iter().position(|(k, _)| *k == key) {
             Some(i) => self.values.remove(i).1,
             None => default,
@@ -168,11 +169,12 @@ impl<'a> Params<'a> {
             Err(format!(
                 "shape `{}`: `{key}` must be in {min}..={max}, not {value}",
                 self.spec
-            ))
+            )
+            .into())
         }
     }
 
-    fn count(&mut self, key: &str, default: u32, min: u32, max: u32) -> Result<u32, String> {
+    fn count(&mut self, key: &str, default: u32, min: u32, max: u32) -> Result<u32, InvalidValue> {
         let value = self.number(key, f64::from(default), f64::from(min), f64::from(max))?;
         if value.fract() == 0.0 {
             Ok(value as u32)
@@ -180,14 +182,17 @@ impl<'a> Params<'a> {
             Err(format!(
                 "shape `{}`: `{key}` must be a whole number, not {value}",
                 self.spec
-            ))
+            )
+            .into())
         }
     }
 
     /// Refuses keys no shape parameter took.
-    fn finish(self) -> Result<(), String> {
+    fn finish(self) -> Result<(), InvalidValue> {
         match self.values.first() {
-            Some((key, _)) => Err(format!("shape `{}`: unknown parameter `{key}`", self.spec)),
+            Some((key, _)) => {
+                Err(format!("shape `{}`: unknown parameter `{key}`", self.spec).into())
+            }
             None => Ok(()),
         }
     }
@@ -497,6 +502,7 @@ mod tests {
         assert!(
             Shape::parse("sphere:radius=2")
                 .unwrap_err()
+                .0
                 .contains("radius")
         );
         assert!(Shape::parse("sphere:stacks=x").is_err());
