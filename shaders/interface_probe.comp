@@ -1,4 +1,4 @@
-// The shader-interface probe of tests/shader_interface.rs: one invocation copies every
+// The shader-interface probe of src/render/interface_tests.rs: one invocation copies every
 // field of the renderer's shader-visible data, as scene.glsl declares it, word by word
 // into a storage buffer, so the test can check that each field reads what the Rust side
 // (src/render/gpu_types.rs) put there. A field moved on one side only then reads another
@@ -16,7 +16,7 @@
 
 #include "scene.glsl"
 
-// Kept in step with tests/shader_interface.rs.
+// Kept in step with src/render/interface_tests.rs.
 #define PROBE_BINDING 15
 #define PROBE_OBJECTS 3
 

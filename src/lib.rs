@@ -11,7 +11,8 @@
 //! # Ok::<(), shadelab::Error>(())
 //! ```
 //!
-//! The layers, from the bottom: [`vk`] wraps raw Vulkan in RAII types; [`scene`] holds
+//! The layers, from the bottom: `vk` (private to the crate: its users meet Vulkan
+//! through the renderer) wraps raw Vulkan in RAII types; [`scene`] holds
 //! what is drawn; [`image`] is the picture on the CPU and its files; [`error`] gathers
 //! their errors; [`render`] turns a scene into an [`Image`], and [`reference`] draws
 //! the same on the CPU to check it; [`sequence`], [`bench`] and [`brdf_analysis`] are
@@ -31,13 +32,19 @@ pub mod sequence;
 pub mod shader_interface;
 pub mod shaders;
 pub mod spec;
-pub mod vk;
+mod vk;
 
 pub use error::{Error, Result};
 pub use image::{Image, PixelFormat, Pixels};
 pub use render::{FrameOptions, Frames, Renderer, RendererOptions};
 pub use scene::Scene;
-pub use vk::{AdapterInfo, DeviceSelector, Validation};
+pub use vk::adapter::{AdapterFeatures, AdapterLimits, DeviceKind};
+pub use vk::{AdapterInfo, DeviceSelector, Validation, ValidationLog, ValidationReport};
+
+/// Whether the Khronos validation layer is installed (what `--validation` needs).
+pub fn validation_layer_available() -> bool {
+    vk::Instance::new(Validation::Auto).is_ok_and(|i| i.validation_enabled())
+}
 
 /// The Vulkan devices of this machine, and the one a selector picks.
 #[derive(Debug)]

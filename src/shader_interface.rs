@@ -5,7 +5,7 @@
 //! hands every entry of [`GLSL_DEFINES`] to shaderc as a macro definition, so the
 //! shaders read `MAX_LIGHTS`, `BINDING_FRAME`, `MODEL_PHONG` or `SPEC_LIGHT_KINDS`
 //! from here and nowhere else. The Rust enums take their discriminants from these
-//! constants, and a test (`tests/shader_interface.rs`) reads every field of every
+//! constants, and a test (`src/render/interface_tests.rs`) reads every field of every
 //! shader-visible struct back through a compute shader, so a field moved on one side
 //! only fails.
 

@@ -358,17 +358,10 @@ fn what_cannot_be_measured_is_refused() {
 #[test]
 fn a_list_longer_than_one_dispatch_is_evaluated_whole_under_validation() {
     use shadelab::brdf_analysis::{CpuEvaluator, Evaluator, GpuEvaluator, directions};
-    use shadelab::vk::Context;
-    use shadelab::vk::context::ContextOptions;
 
     let options = common::test_options();
-    let ctx = Context::new(&ContextOptions {
-        device: options.device.clone(),
-        validation: options.validation,
-    })
-    .unwrap();
-    let log = ctx.validation_log();
-    let mut gpu = GpuEvaluator::new(ctx, options.timeout).unwrap();
+    let mut gpu = GpuEvaluator::open(&options).unwrap();
+    let log = gpu.validation_log();
     // 1000 pairs in dispatches of 128: eight of them, the last one partial; two
     // models, so two runs of materials.
     gpu.limit_pairs_per_dispatch(100);

@@ -22,6 +22,7 @@ use crate::error::{Error, Result};
 use crate::reference::brdf::Lobes;
 use crate::render::gpu_types::GpuMaterial;
 use crate::scene::{Brdf, Family, Material};
+use crate::vk::context::ContextOptions;
 use crate::vk::{
     Binding, ComputePipeline, Context, DescriptorPool, DescriptorSetLayout, GpuBuffer, InUse,
     PipelineCache, PipelineLayout, SubmissionRing, ValidationLog, Write,
@@ -106,8 +107,18 @@ impl GpuEvaluator {
         Ok((pair_count, material_count, value_bytes))
     }
 
+    /// An evaluator on a device of its own: the one `options` pick, under their
+    /// validation, each submission allowed their timeout.
+    pub fn open(options: &crate::RendererOptions) -> Result<Self> {
+        let ctx = Context::new(&ContextOptions {
+            device: options.device.clone(),
+            validation: options.validation,
+        })?;
+        Self::new(ctx, options.timeout)
+    }
+
     /// An evaluator on `ctx`'s device; each submission may take `timeout`.
-    pub fn new(ctx: Arc<Context>, timeout: Duration) -> Result<Self> {
+    pub(crate) fn new(ctx: Arc<Context>, timeout: Duration) -> Result<Self> {
         let storage = |binding| Binding {
             binding,
             kind: vk::DescriptorType::STORAGE_BUFFER,
@@ -153,6 +164,11 @@ impl GpuEvaluator {
     /// The device, as its driver names it.
     pub fn device_name(&self) -> &str {
         &self.ctx.adapter().name
+    }
+
+    /// The device it evaluates on.
+    pub fn adapter(&self) -> &crate::AdapterInfo {
+        self.ctx.adapter()
     }
 
     fn pipeline(&mut self, brdf: Brdf) -> Result<&ComputePipeline> {

@@ -7,7 +7,6 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 use anyhow::{Context as _, Result, bail};
 use shadelab::RendererOptions;
@@ -15,8 +14,6 @@ use shadelab::brdf_analysis::{
     self, Agreement, BlinnFit, Claim, CpuEvaluator, CrossChecked, Evaluator, GpuEvaluator, Report,
     Settings, Subject, plot,
 };
-use shadelab::vk::Context;
-use shadelab::vk::context::ContextOptions;
 
 use super::common::{Backend, say};
 
@@ -150,15 +147,9 @@ impl Evaluating {
         Ok(match backend {
             Backend::Cpu => Evaluating::Cpu(CpuEvaluator),
             Backend::Vulkan => {
-                let ctx = Context::new(&ContextOptions {
-                    device: options.device.clone(),
-                    validation: options.validation,
-                })?;
-                super::common::warn_if_software(ctx.adapter());
-                Evaluating::Gpu(CrossChecked::new(GpuEvaluator::new(
-                    Arc::clone(&ctx),
-                    options.timeout,
-                )?))
+                let gpu = GpuEvaluator::open(options)?;
+                super::common::warn_if_software(gpu.adapter());
+                Evaluating::Gpu(CrossChecked::new(gpu))
             }
         })
     }

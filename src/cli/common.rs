@@ -179,7 +179,7 @@ pub fn progress_bar(len: u64) -> indicatif::ProgressBar {
 
 /// Fails when the validation layer reported anything on the device `log` watches
 /// (with `--validation`).
-pub fn validation_verdict(log: &shadelab::vk::ValidationLog) -> Result<()> {
+pub fn validation_verdict(log: &shadelab::ValidationLog) -> Result<()> {
     let report = log.report();
     if !report.is_clean() {
         bail!(

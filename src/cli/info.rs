@@ -2,7 +2,6 @@
 
 use anyhow::Result;
 use shadelab::DeviceSelector;
-use shadelab::vk::adapter::format_uuid;
 
 use super::common::{say, warn_if_software};
 
@@ -27,7 +26,7 @@ pub fn info(selector: &DeviceSelector) -> Result<()> {
         say!("    type:    {}", a.kind);
         say!("    driver:  {} ({})", a.driver_name, a.driver_info);
         say!("    API:     Vulkan {}", a.api_version_string());
-        say!("    UUID:    {}", format_uuid(&a.uuid));
+        say!("    UUID:    {}", a.uuid_string());
         say!("    PCI id:  {:04x}:{:04x}", a.vendor_id, a.device_id);
         if let Some(reason) = &a.unsuitable {
             say!("    cannot be used: {reason}");

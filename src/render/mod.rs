@@ -19,5 +19,8 @@ pub mod targets;
 pub mod textures;
 pub mod variant;
 
+#[cfg(test)]
+mod interface_tests;
+
 pub use frames::{FrameOptions, FrameResult, Frames, PassTimes, PipelineCounts};
 pub use renderer::{Renderer, RendererOptions, WireframeMethod, default_cache_dir};

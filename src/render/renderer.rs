@@ -533,11 +533,11 @@ impl Renderer {
             &self.pipeline_cache,
         )?;
         self.pipelines_built += 1;
-        self.pipelines_from_cache += usize::from(pipeline.from_cache());
+        self.pipelines_from_cache += usize::from(pipeline.came_from_cache());
         log::debug!(
             "built in {:?}{}",
             pipeline.creation_time().unwrap_or_default(),
-            if pipeline.from_cache() {
+            if pipeline.came_from_cache() {
                 " from the cache"
             } else {
                 ""

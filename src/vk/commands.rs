@@ -87,11 +87,6 @@ impl SubmissionRing {
         self.slots.len()
     }
 
-    /// Always false: a ring has at least one slot.
-    pub fn is_empty(&self) -> bool {
-        self.slots.is_empty()
-    }
-
     /// Waits until `slot`'s submission has completed (at once when it has none), and
     /// releases what it used.
     pub fn wait(&mut self, slot: usize) -> Result<()> {

@@ -66,13 +66,13 @@ impl<T> VkResultExt<T> for std::result::Result<T, vk::Result> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::context::ContextOptions;
     use super::*;
 
     /// A context on the default device, under the validation layer when the suite
     /// requires it (`SHADELAB_REQUIRE_VALIDATION=1`, as `make test` sets).
-    fn context() -> std::sync::Arc<Context> {
+    pub(crate) fn context() -> std::sync::Arc<Context> {
         let validation = if std::env::var_os("SHADELAB_REQUIRE_VALIDATION").is_some() {
             Validation::Required
         } else {

@@ -281,7 +281,7 @@ impl GraphicsPipeline {
     }
 
     /// True when the driver reports it took the pipeline from the pipeline cache.
-    pub fn from_cache(&self) -> bool {
+    pub fn came_from_cache(&self) -> bool {
         let flags = self.feedback.flags;
         flags.contains(vk::PipelineCreationFeedbackFlags::VALID)
             && flags.contains(vk::PipelineCreationFeedbackFlags::APPLICATION_PIPELINE_CACHE_HIT)

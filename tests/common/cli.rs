@@ -6,8 +6,6 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-use shadelab::Validation;
-
 /// True when VK_LAYER_KHRONOS_validation is installed, or required (as CI requires it
 /// with SHADELAB_REQUIRE_VALIDATION=1): then every command runs with `--validation`,
 /// which fails it on any message, and on a missing layer.
@@ -15,7 +13,7 @@ pub fn validation_available() -> bool {
     static AVAILABLE: OnceLock<bool> = OnceLock::new();
     *AVAILABLE.get_or_init(|| {
         std::env::var("SHADELAB_REQUIRE_VALIDATION").is_ok_and(|v| v == "1")
-            || shadelab::vk::Instance::new(Validation::Auto).is_ok_and(|i| i.validation_enabled())
+            || shadelab::validation_layer_available()
     })
 }
 

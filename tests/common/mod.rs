@@ -7,12 +7,12 @@ use std::path::PathBuf;
 use std::sync::{Arc, Once};
 
 use glam::Vec3;
+use shadelab::ValidationLog;
 use shadelab::image::Pixels;
 use shadelab::scene::{
     Attenuation, Background, Brdf, Camera, Component, ImageSettings, Light, LightKind, Material,
     SceneObject, Shape,
 };
-use shadelab::vk::ValidationLog;
 use shadelab::{Image, PixelFormat, Renderer, RendererOptions, Scene, Validation};
 
 /// A renderer for one test. Validation is on whenever the layer is installed (and

@@ -10,27 +10,24 @@
 //! SPIR-V (offsets and strides) and compares it with the Rust structs' sizes and with
 //! the field lists below: it needs no device.
 
-mod common;
-
 use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
 
-use ash::vk;
-use glam::{Mat3, Mat4, Vec3};
-use gpu_allocator::MemoryLocation;
-use shadelab::render::gpu_types::{DrawConstants, FrameUniforms, GpuLight, GpuMaterial, GpuObject};
-use shadelab::render::shadows::{ShadowLayout, ShadowSlot};
-use shadelab::scene::{
+use crate::render::gpu_types::{DrawConstants, FrameUniforms, GpuLight, GpuMaterial, GpuObject};
+use crate::render::shadows::{ShadowLayout, ShadowSlot};
+use crate::scene::{
     Attenuation, Background, Brdf, Camera, ColorSpace, EnvironmentMap, ImageSettings, Light,
     LightKind, MAX_LIGHTS, Material, Sky, Texture,
 };
-use shadelab::shader_interface as si;
-use shadelab::vk::context::ContextOptions;
-use shadelab::vk::{
+use crate::shader_interface as si;
+use crate::vk::{
     Binding, ComputePipeline, Context, DescriptorPool, DescriptorSetLayout, GpuBuffer, InUse,
     PipelineCache, PipelineLayout, SubmissionRing, Write,
 };
-use shadelab::{Scene, shaders};
+use crate::{Scene, shaders};
+use ash::vk;
+use glam::{Mat3, Mat4, Vec3};
+use gpu_allocator::MemoryLocation;
 
 /// `PROBE_BINDING` and `PROBE_OBJECTS` of interface_probe.comp, and the one material
 /// the probe reads (the draw's uniform block).
@@ -647,17 +644,12 @@ fn show(word: u32) -> String {
 
 #[test]
 fn every_field_of_every_shader_visible_struct_reads_back_through_the_glsl() {
-    let options = common::test_options();
-    let ctx = Context::new(&ContextOptions {
-        device: options.device.clone(),
-        validation: options.validation,
-    })
-    .unwrap_or_else(|e| panic!("cannot open a Vulkan device: {e}"));
+    let ctx = crate::vk::tests::context();
     if !ctx.validation_enabled() {
         eprintln!("note: VK_LAYER_KHRONOS_validation is not installed; the probe runs without it");
     }
     let log = ctx.validation_log();
-    let mut probe = Probe::new(ctx, options.timeout);
+    let mut probe = Probe::new(ctx, std::time::Duration::from_secs(60));
 
     let mut failures = Vec::new();
     for case in cases() {
