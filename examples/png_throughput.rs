@@ -208,13 +208,13 @@ fn real(
     // The first frame uploads the scene: not counted.
     prepared.submit(&camera)?;
     prepared.finish()?;
-    let pool = match output {
+    let mut pool = match output {
         Output::Png(level, workers) => Some(EncoderPool::with_png_compression(workers, level)),
         _ => None,
     };
     let started = Instant::now();
-    let retire = |k: u64, image: Option<Image>| -> shadelab::Result<()> {
-        match (&pool, image) {
+    let mut retire = |k: u64, image: Option<Image>| -> shadelab::Result<()> {
+        match (&mut pool, image) {
             (Some(pool), Some(image)) => pool.save(dir.join(format!("{k}.png")), image),
             _ => Ok(()),
         }
@@ -296,7 +296,7 @@ fn synthetic(
             })
         })
         .collect();
-    let pool = match output {
+    let mut pool = match output {
         Output::Png(level, workers) => Some(EncoderPool::with_png_compression(workers, level)),
         _ => None,
     };
@@ -321,7 +321,7 @@ fn synthetic(
             Pixels::Srgb8(pixels.to_vec()),
         )
         .expect("same size");
-        if let Some(pool) = &pool {
+        if let Some(pool) = &mut pool {
             pool.save(dir.join(format!("{k}.png")), copy)
                 .expect("saves");
         }

@@ -323,35 +323,22 @@ impl Image {
     }
 }
 
-/// Runs `write` on a temporary file beside `path`, then renames it to `path`. On any
-/// error the temporary file is removed and `path` is left as it was. `write` fails
-/// with any error an [`OutputError`] converts into.
+/// Writes `text` to `path` through [`write_atomically`].
+pub fn write_text<E: From<OutputError>>(path: &Path, text: &str) -> Result<(), E> {
+    write_atomically(path, |out| {
+        out.write_all(text.as_bytes())
+            .map_err(|e| E::from(OutputError::io(path, e)))
+    })
+}
+
+/// Runs `write` on a temporary file beside `path`, then renames it to `path`; on any
+/// error (or a signal, see [`crate::atomic`]) the temporary file is removed and `path`
+/// is left as it was. `write` fails with any error an [`OutputError`] converts into.
 pub fn write_atomically<E: From<OutputError>>(
     path: &Path,
     write: impl FnOnce(&mut BufWriter<File>) -> Result<(), E>,
 ) -> Result<(), E> {
-    let io = |e| E::from(OutputError::io(path, e));
-    let file_name = path
-        .file_name()
-        .ok_or_else(|| io(std::io::Error::other("not a file name")))?;
-    let mut temp_name = std::ffi::OsString::from(".");
-    temp_name.push(file_name);
-    temp_name.push(format!(".{}.tmp", std::process::id()));
-    let temp: PathBuf = path.with_file_name(temp_name);
-
-    let result = (|| {
-        let file = File::create(&temp).map_err(io)?;
-        let mut out = BufWriter::new(file);
-        write(&mut out)?;
-        let file = out.into_inner().map_err(|e| io(e.into_error()))?;
-        file.sync_all().map_err(io)?;
-        std::fs::rename(&temp, path).map_err(io)
-    })();
-    if result.is_err() {
-        // Nothing else can be done about a temporary file that cannot be removed.
-        let _ = std::fs::remove_file(&temp);
-    }
-    result
+    crate::atomic::write_file(path, |e| E::from(OutputError::io(path, e)), write)
 }
 
 #[cfg(test)]

@@ -20,6 +20,7 @@
 
 #![warn(missing_docs)]
 
+pub mod atomic;
 pub mod bench;
 pub mod brdf_analysis;
 pub mod color;

@@ -51,6 +51,8 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Interrupted, the command leaves no half-written file behind (exit 128 + signal).
+    let signals = shadelab::atomic::clean_up_on_signals();
     let level = match cli.global.verbose {
         0 => "warn",
         1 => "info",
@@ -68,6 +70,9 @@ fn main() -> ExitCode {
             writeln!(out, "{level}: {}", record.args())
         })
         .init();
+    if let Err(e) = signals {
+        log::warn!("an interrupted run may leave temporary files behind: {e}");
+    }
     let global = &cli.global;
     let result = match &cli.command {
         Command::Info => cli::info::info(&global.selector()),

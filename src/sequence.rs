@@ -123,23 +123,38 @@ impl EncoderPool {
         if cores > 2 { cores - 1 } else { cores }
     }
 
-    /// Queues `image` to be saved as `path`; waits while the queue is full. An error
-    /// means a worker has stopped: [`EncoderPool::finish`] says why.
-    pub fn save(&self, path: PathBuf, image: Image) -> Result<()> {
-        let queue = self.queue.as_ref().expect("the queue is open until finish");
-        queue
-            .send((path, image))
-            .map_err(|_| Error::InvalidSetting("an image encoder stopped".into()))
+    /// Queues `image` to be saved as `path`; waits while the queue is full. When a
+    /// worker has stopped, its error (which file, and why: a full disk) is returned
+    /// and the pool is finished.
+    pub fn save(&mut self, path: PathBuf, image: Image) -> Result<()> {
+        let sent = match &self.queue {
+            Some(queue) => queue.send((path, image)).is_ok(),
+            None => false,
+        };
+        if sent {
+            return Ok(());
+        }
+        match self.join_workers() {
+            Err(e) => Err(e),
+            Ok(()) => Err(Error::Internal(
+                "the image encoders stopped without an error",
+            )),
+        }
     }
 
     /// Waits for every queued image to be saved; the first error of any worker.
     pub fn finish(mut self) -> Result<()> {
+        self.join_workers()
+    }
+
+    /// Closes the queue and waits for the workers: the first error of any.
+    fn join_workers(&mut self) -> Result<()> {
         self.queue = None;
         let mut first = Ok(());
         for worker in self.workers.drain(..) {
             let outcome = worker
                 .join()
-                .unwrap_or_else(|_| Err(Error::InvalidSetting("an image encoder panicked".into())));
+                .unwrap_or(Err(Error::Internal("an image encoder panicked")));
             if first.is_ok() {
                 first = outcome;
             }
@@ -212,7 +227,7 @@ pub fn render_orbit(
         },
     )?;
     let numbers: Vec<u32> = options.shard.frames(options.frames).collect();
-    let encoders = EncoderPool::with_png_compression(options.encoders, options.png_compression);
+    let mut encoders = EncoderPool::with_png_compression(options.encoders, options.png_compression);
     let started = Instant::now();
     let mut written = 0;
     let mut save = |done: FrameResult| -> Result<()> {
@@ -283,7 +298,7 @@ mod tests {
             })
             .collect();
         for (workers, png) in [(1, PngCompression::SEQUENCE), (3, PngCompression::Best)] {
-            let pool = EncoderPool::with_png_compression(workers, png);
+            let mut pool = EncoderPool::with_png_compression(workers, png);
             for (k, image) in images.iter().enumerate() {
                 pool.save(dir.join(format!("{png}-{k}.png")), image.clone())
                     .unwrap();

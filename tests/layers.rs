@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 /// lower rank only. (`lib.rs` itself, the crate root, re-exports from all of them.)
 const LAYERS: &[(&str, u32)] = &[
     // Leaves: no `crate::` paths at all.
+    ("atomic", 0),
     ("color", 0),
     ("shader_interface", 0),
     ("shaders", 0),

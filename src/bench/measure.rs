@@ -110,7 +110,7 @@ pub fn run_scene(
     let output_dir = (built.output == Output::Png)
         .then(scratch_dir)
         .transpose()?;
-    let encoders = output_dir
+    let mut encoders = output_dir
         .as_ref()
         .map(|_| EncoderPool::new(EncoderPool::default_workers()));
     let mut samples = Vec::new();
@@ -126,7 +126,7 @@ pub fn run_scene(
         });
         last_retired = now;
         counts = done.counts.or(counts);
-        if let (Some(pool), Some(dir), Some(image)) = (&encoders, &output_dir, done.image) {
+        if let (Some(pool), Some(dir), Some(image)) = (&mut encoders, &output_dir, done.image) {
             pool.save(dir.join(format!("{}.png", done.index)), image)?;
         }
         Ok(())

@@ -23,8 +23,9 @@ pub fn plot_svg(report: &Report, path: &Path) -> Result<()> {
         path: path.to_owned(),
         message: e,
     };
+    let mut svg = String::new();
     {
-        let root = SVGBackend::new(path, (WIDTH, height)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (WIDTH, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
         let (top, rest) = root.split_vertically(bars);
         frame_times(report, &top).map_err(|e| fail(e.to_string()))?;
@@ -36,7 +37,7 @@ pub fn plot_svg(report: &Report, path: &Path) -> Result<()> {
         }
         root.present().map_err(|e| fail(e.to_string()))?;
     }
-    Ok(())
+    crate::image::write_text(path, &svg)
 }
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;

@@ -99,9 +99,13 @@ pub fn plot_svg(lobes: &[Lobe], incidence: f64, path: &Path) -> Result<()> {
         path: path.to_owned(),
         message: e,
     };
-    let root = SVGBackend::new(path, SIZE).into_drawing_area();
-    draw(lobes, incidence, &root).map_err(|e| fail(e.to_string()))?;
-    Ok(root.present().map_err(|e| fail(e.to_string()))?)
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        draw(lobes, incidence, &root).map_err(|e| fail(e.to_string()))?;
+        root.present().map_err(|e| fail(e.to_string()))?;
+    }
+    crate::image::write_text(path, &svg)
 }
 
 type DrawResult = std::result::Result<(), Box<dyn std::error::Error>>;

@@ -192,10 +192,10 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
 
     say!("{}", report.table());
     if let Some(path) = &args.json {
-        write(path, &report.to_json())?;
+        super::common::write_text(path, &report.to_json())?;
     }
     if let Some(path) = &args.csv {
-        write(path, &report.to_csv())?;
+        super::common::write_text(path, &report.to_csv())?;
     }
     if let Some(path) = &args.plot {
         shadelab::bench::plot::plot_svg(&report, path)?;
@@ -215,10 +215,6 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
         );
     }
     Ok(())
-}
-
-fn write(path: &PathBuf, text: &str) -> Result<()> {
-    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
 }
 
 fn list_scenes() {

@@ -242,8 +242,7 @@ pub fn brdf(args: &BrdfArgs, options: &RendererOptions) -> Result<()> {
             agreement,
         };
         let text = serde_json::to_string_pretty(&output).context("cannot encode the JSON")?;
-        std::fs::write(path, text + "\n")
-            .with_context(|| format!("cannot write {}", path.display()))?;
+        super::common::write_text(path, &(text + "\n"))?;
     }
     if let Evaluating::Gpu(checked) = &backend {
         super::common::validation_verdict(&checked.inner().validation_log())?;

@@ -114,44 +114,54 @@ pub fn gallery(args: &GalleryArgs, options: RendererOptions) -> Result<()> {
         .iter()
         .filter(|f| args.only.is_empty() || args.only.contains(&f.id))
         .collect();
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))?;
-
+    if let Some(parent) = args.out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("cannot create {}", parent.display()))?;
+    }
     let mut renderer = Renderer::new(&options)?;
     super::common::warn_if_software(renderer.adapter());
     let count: usize = figures.iter().map(|f| f.images.len()).sum();
-    let bar = super::common::progress_bar(count as u64);
-    let mut rendered: Vec<Vec<Rendered>> = Vec::new();
-    for figure in &figures {
-        let mut pictures = Vec::new();
-        for (k, picture) in figure.images.iter().enumerate() {
-            bar.set_message(format!("{} {}", figure.id, k + 1));
-            let file = format!("{}-{}.png", figure.id, k + 1);
-            let image =
-                render_picture(&mut renderer, &root, picture, args.size).with_context(|| {
-                    format!(
-                        "figure `{}`, picture {}: `{}`",
-                        figure.id,
-                        k + 1,
-                        picture.args
-                    )
-                })?;
-            image.save(args.out.join(&file))?;
-            pictures.push(Rendered {
-                file,
-                width: image.width(),
-                height: image.height(),
-            });
-            bar.inc(1);
+    // Built aside and put in place whole: a failed or interrupted gallery leaves the
+    // folder as it was.
+    let io_error = |e: std::io::Error| {
+        anyhow::Error::from(e).context(format!("cannot write the gallery {}", args.out.display()))
+    };
+    shadelab::atomic::write_dir(&args.out, io_error, |dir| {
+        let bar = super::common::progress_bar(count as u64);
+        let mut rendered: Vec<Vec<Rendered>> = Vec::new();
+        for figure in &figures {
+            let mut pictures = Vec::new();
+            for (k, picture) in figure.images.iter().enumerate() {
+                bar.set_message(format!("{} {}", figure.id, k + 1));
+                let file = format!("{}-{}.png", figure.id, k + 1);
+                let image = render_picture(&mut renderer, &root, picture, args.size).with_context(
+                    || {
+                        format!(
+                            "figure `{}`, picture {}: `{}`",
+                            figure.id,
+                            k + 1,
+                            picture.args
+                        )
+                    },
+                )?;
+                image.save(dir.join(&file))?;
+                pictures.push(Rendered {
+                    file,
+                    width: image.width(),
+                    height: image.height(),
+                });
+                bar.inc(1);
+            }
+            rendered.push(pictures);
         }
-        rendered.push(pictures);
-    }
-    bar.finish_and_clear();
-    super::common::validation_verdict(&renderer.validation_log())?;
-
+        bar.finish_and_clear();
+        super::common::validation_verdict(&renderer.validation_log())?;
+        super::common::write_text(
+            &dir.join("index.html"),
+            &page(&manifest, &figures, &rendered),
+        )
+    })?;
     let index = args.out.join("index.html");
-    std::fs::write(&index, page(&manifest, &figures, &rendered))
-        .with_context(|| format!("cannot write {}", index.display()))?;
     say!(
         "wrote {} pictures of {} figures and {} on {}",
         count,

@@ -1,0 +1,172 @@
+//! Every output is whole or absent, even when the run is interrupted: the `shadelab`
+//! binary end to end (src/atomic.rs is the one path every file goes through).
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::cli::{files_in, scratch, shadelab, stderr};
+
+/// Temporaries of ours (`.NAME.PID.shadelab-tmp`) left in `dir`.
+fn temporaries(dir: &Path) -> Vec<String> {
+    files_in(dir)
+        .into_iter()
+        .filter(|n| n.ends_with(".shadelab-tmp"))
+        .collect()
+}
+
+/// Starts a long `render --frames` into `dir` (EXR frames, whose encoding takes most
+/// of each frame's time, so the signal most often comes while one is being written),
+/// sends it `signal` once it has written its first frame, and returns its exit code.
+fn interrupt_a_sequence(dir: &Path, signal: &str) -> Option<i32> {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .current_dir(dir)
+        .args([
+            "render", "--frames", "5000", "--size", "640x480", "--mesh", "sphere", "--out", "f.exr",
+        ])
+        .env_remove("SHADELAB_DEVICE")
+        .env(
+            "XDG_CACHE_HOME",
+            std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-cache"),
+        )
+        .env(
+            "SHADELAB_VALIDATION",
+            if common::cli::validation_available() {
+                "1"
+            } else {
+                "0"
+            },
+        )
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("the shadelab binary runs");
+    let started = Instant::now();
+    while !dir.join("f-0000.exr").exists() {
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "no frame was written in a minute"
+        );
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("the render ended before it was interrupted: {status}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let killed = Command::new("kill")
+        .args([format!("-{signal}"), child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(killed.success());
+    child.wait().unwrap().code()
+}
+
+#[test]
+fn an_interrupted_sequence_leaves_whole_frames_and_no_temporary() {
+    for (signal, code) in [("INT", 130), ("TERM", 143), ("HUP", 129)] {
+        let dir = scratch(&format!("interrupted-{signal}"));
+        assert_eq!(
+            interrupt_a_sequence(&dir, signal),
+            Some(code),
+            "SIG{signal}: the exit code is 128 + the signal's number"
+        );
+        assert_eq!(temporaries(&dir), Vec::<String>::new(), "SIG{signal}");
+        let frames = files_in(&dir);
+        assert!(!frames.is_empty() && frames.len() < 5000, "{frames:?}");
+        for name in frames {
+            let bytes = std::fs::read(dir.join(&name)).unwrap();
+            assert!(
+                image::load_from_memory(&bytes).is_ok(),
+                "SIG{signal}: {name} is not a whole image"
+            );
+        }
+    }
+}
+
+/// A small picture of the default scene, on the CPU, written as `out` in `dir`.
+fn render_small(dir: &Path, out: &str) {
+    let args = [
+        "render",
+        "--backend",
+        "cpu",
+        "--size",
+        "16x12",
+        "--out",
+        out,
+    ];
+    let output = shadelab(dir, &args);
+    assert!(output.status.success(), "{}", stderr(&output));
+}
+
+#[test]
+fn a_temporary_left_by_a_killed_run_is_removed_by_the_next() {
+    let dir = scratch("stale-temporary");
+    // No process has pid 4194304 (above Linux's pid_max): it was killed long ago.
+    std::fs::write(dir.join(".x.png.4194304.shadelab-tmp"), b"partial").unwrap();
+    render_small(&dir, "x.png");
+    assert_eq!(files_in(&dir), ["x.png"]);
+}
+
+#[test]
+fn the_longest_legal_output_name_can_be_written() {
+    let dir = scratch("long-name");
+    let name = format!("{}.png", "a".repeat(251)); // 255 bytes
+    render_small(&dir, &name);
+    assert_eq!(files_in(&dir), [name]);
+}
+
+#[test]
+fn a_failing_frame_of_a_sequence_names_its_file_and_why() {
+    let dir = scratch("frame-cannot-be-written");
+    // Frame 2's name is taken by a folder: that frame cannot be put in place.
+    std::fs::create_dir(dir.join("f-0002.png")).unwrap();
+    let out = shadelab(
+        &dir,
+        &[
+            "render", "--frames", "6", "--size", "32x24", "--mesh", "sphere", "--out", "f.png",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let message = stderr(&out);
+    assert!(message.contains("f-0002.png"), "{message}");
+    assert!(!message.contains("encoder stopped"), "{message}");
+    assert_eq!(temporaries(&dir), Vec::<String>::new());
+}
+
+#[test]
+fn a_failed_gallery_leaves_the_folder_as_it_was() {
+    let root = scratch("gallery-root");
+    std::fs::create_dir_all(root.join("assets/gallery")).unwrap();
+    std::fs::write(
+        root.join("assets/gallery/gallery.toml"),
+        r#"title = "t"
+intro = "i"
+[[figure]]
+id = "f"
+title = "f"
+text = "two pictures, the second refused"
+[[figure.images]]
+caption = "a sphere"
+args = "--mesh sphere:stacks=8,slices=8"
+[[figure.images]]
+caption = "no such shape"
+args = "--mesh sphere:stacks=1"
+"#,
+    )
+    .unwrap();
+    let work = scratch("gallery-out");
+    std::fs::create_dir(work.join("gallery")).unwrap();
+    std::fs::write(work.join("gallery/earlier.html"), b"an earlier gallery").unwrap();
+    let root_arg = root.to_string_lossy().into_owned();
+    let out = shadelab(
+        &work,
+        &[
+            "gallery", "--root", &root_arg, "--size", "16x12", "--out", "gallery",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stderr(&out).contains("stacks"), "{}", stderr(&out));
+    assert_eq!(files_in(&work.join("gallery")), ["earlier.html"]);
+    assert_eq!(files_in(&work), ["gallery"], "no temporary folder is left");
+}
