@@ -25,6 +25,10 @@ pub enum Error {
     #[error(transparent)]
     Output(#[from] OutputError),
 
+    /// A request would take more memory than there is.
+    #[error(transparent)]
+    Memory(#[from] crate::memory::MemoryError),
+
     /// A `NAME:KEY=VALUE` spec does not parse.
     #[error(transparent)]
     Spec(#[from] SpecError),

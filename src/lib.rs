@@ -26,6 +26,7 @@ pub mod brdf_analysis;
 pub mod color;
 pub mod error;
 pub mod image;
+pub mod memory;
 pub mod reference;
 pub mod render;
 pub mod scene;

@@ -74,6 +74,7 @@ fn main() -> ExitCode {
         log::warn!("an interrupted run may leave temporary files behind: {e}");
     }
     let global = &cli.global;
+    shadelab::memory::set_limit(global.max_memory);
     let result = match &cli.command {
         Command::Info => cli::info::info(&global.selector()),
         Command::Render(args) => cli::render::render(global, args),

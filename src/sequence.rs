@@ -215,6 +215,13 @@ pub fn render_orbit(
     mut progress: impl FnMut(u32),
 ) -> Result<OrbitStats> {
     let format = PixelFormat::for_path(&options.out)?;
+    let shard = options.shard;
+    if shard.index >= options.frames {
+        return Err(Error::InvalidSetting(format!(
+            "--shard {}/{} selects no frame of {}: K must be below the number of frames",
+            shard.index, shard.count, options.frames
+        )));
+    }
     let camera = scene.resolved_camera();
     let mut frames = renderer.prepare(
         scene,
@@ -226,19 +233,21 @@ pub fn render_orbit(
             floor: false,
         },
     )?;
-    let numbers: Vec<u32> = options.shard.frames(options.frames).collect();
+    // The k-th frame submitted is number index + k·count (nothing listed up front: a
+    // sequence of 4 billion frames takes no memory before its first).
+    let number_of = |k: u64| (u64::from(shard.index) + k * u64::from(shard.count)) as u32;
     let mut encoders = EncoderPool::with_png_compression(options.encoders, options.png_compression);
     let started = Instant::now();
     let mut written = 0;
     let mut save = |done: FrameResult| -> Result<()> {
-        let number = numbers[done.index as usize];
+        let number = number_of(done.index);
         let image = done.image.expect("orbits read every frame back");
         encoders.save(frame_path(&options.out, number, options.frames), image)?;
         written += 1;
         progress(number);
         Ok(())
     };
-    for &number in &numbers {
+    for number in shard.frames(options.frames) {
         let view = camera.orbit(number as f32 / options.frames as f32);
         if let Some(done) = frames.submit(&view)? {
             save(done)?;

@@ -20,11 +20,11 @@ fn temporaries(dir: &Path) -> Vec<String> {
 /// Starts a long `render --frames` into `dir` (EXR frames, whose encoding takes most
 /// of each frame's time, so the signal most often comes while one is being written),
 /// sends it `signal` once it has written its first frame, and returns its exit code.
-fn interrupt_a_sequence(dir: &Path, signal: &str) -> Option<i32> {
+fn interrupt_a_sequence(dir: &Path, signal: &str, frames: &str) -> Option<i32> {
     let mut child = Command::new(env!("CARGO_BIN_EXE_shadelab"))
         .current_dir(dir)
         .args([
-            "render", "--frames", "5000", "--size", "640x480", "--mesh", "sphere", "--out", "f.exr",
+            "render", "--frames", frames, "--size", "640x480", "--mesh", "sphere", "--out", "f.exr",
         ])
         .env_remove("SHADELAB_DEVICE")
         .env(
@@ -44,7 +44,9 @@ fn interrupt_a_sequence(dir: &Path, signal: &str) -> Option<i32> {
         .spawn()
         .expect("the shadelab binary runs");
     let started = Instant::now();
-    while !dir.join("f-0000.exr").exists() {
+    let count: u32 = frames.parse().unwrap();
+    let first = shadelab::sequence::frame_path(Path::new("f.exr"), 0, count);
+    while !dir.join(&first).exists() {
         assert!(
             started.elapsed() < Duration::from_secs(60),
             "no frame was written in a minute"
@@ -67,7 +69,7 @@ fn an_interrupted_sequence_leaves_whole_frames_and_no_temporary() {
     for (signal, code) in [("INT", 130), ("TERM", 143), ("HUP", 129)] {
         let dir = scratch(&format!("interrupted-{signal}"));
         assert_eq!(
-            interrupt_a_sequence(&dir, signal),
+            interrupt_a_sequence(&dir, signal, "5000"),
             Some(code),
             "SIG{signal}: the exit code is 128 + the signal's number"
         );
@@ -169,4 +171,16 @@ args = "--mesh sphere:stacks=1"
     assert!(stderr(&out).contains("stacks"), "{}", stderr(&out));
     assert_eq!(files_in(&work.join("gallery")), ["earlier.html"]);
     assert_eq!(files_in(&work), ["gallery"], "no temporary folder is left");
+}
+
+#[test]
+fn a_sequence_of_four_billion_frames_starts_at_once() {
+    // Its frame numbers are not listed before the first frame (17 GB, once).
+    let dir = scratch("four-billion-frames");
+    assert_eq!(interrupt_a_sequence(&dir, "INT", "4294967295"), Some(130));
+    assert!(
+        dir.join("f-0000000000.exr").exists(),
+        "{:?}",
+        files_in(&dir)
+    );
 }

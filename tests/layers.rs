@@ -12,6 +12,7 @@ const LAYERS: &[(&str, u32)] = &[
     // Leaves: no `crate::` paths at all.
     ("atomic", 0),
     ("color", 0),
+    ("memory", 0),
     ("shader_interface", 0),
     ("shaders", 0),
     ("spec", 0),

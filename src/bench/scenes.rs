@@ -431,6 +431,15 @@ pub fn build(spec: &SceneSpec, inputs: &SceneInputs) -> Result<BuiltScene> {
         "vertex" => {
             let triangles = parse_count(spec.option("triangles").unwrap_or("1000000"))
                 .map_err(|e| Error::InvalidSetting(format!("{spec}: {e}")))?;
+            let stacks = sphere_stacks(triangles);
+            if !(MIN_STACKS..=MAX_STACKS).contains(&stacks) {
+                // Measured as asked or not at all: a clamped count would be mislabelled.
+                return Err(Error::InvalidSetting(format!(
+                    "{spec}: the sphere of this scene has {} to {} triangles, not {triangles}",
+                    4 * MIN_STACKS * MIN_STACKS,
+                    4 * MAX_STACKS * MAX_STACKS
+                )));
+            }
             let mut scene = sphere_of(triangles, brdf()?, shading(Shading::Gouraud)?);
             let (w, h) = match spec.option("viewport") {
                 Some(v) => {
@@ -623,9 +632,19 @@ fn object(name: &str, mesh: crate::scene::Mesh, transform: Mat4, material: usize
     }
 }
 
+/// The stacks of the `vertex` scene's sphere: 2 to 4096 (its shape's limit).
+const MIN_STACKS: u64 = 2;
+const MAX_STACKS: u64 = 4096;
+
+/// The stacks of a UV sphere of about `triangles` triangles (2·stacks·slices, with
+/// slices = 2·stacks), before any limit.
+fn sphere_stacks(triangles: u64) -> u64 {
+    (triangles as f64 / 4.0).sqrt().round() as u64
+}
+
 /// A UV sphere of about `triangles` triangles: 2·stacks·slices with slices = 2·stacks.
 fn sphere_of(triangles: u64, brdf: Brdf, shading: Shading) -> Scene {
-    let stacks = ((triangles as f64 / 4.0).sqrt().round() as u32).clamp(2, 4096);
+    let stacks = sphere_stacks(triangles).clamp(MIN_STACKS, MAX_STACKS) as u32;
     let mesh = Shape::Sphere {
         stacks,
         slices: 2 * stacks,

@@ -163,6 +163,12 @@ impl Settings {
                     .into(),
             ));
         }
+        // Each pair: its two directions, and per material two lobes each way and their
+        // values on the GPU (a generous 256 bytes).
+        crate::memory::reserve(
+            || format!("{} direction pairs", self.pairs),
+            (self.pairs as u64).saturating_mul(256),
+        )?;
         Ok(())
     }
 }

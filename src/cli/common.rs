@@ -48,6 +48,12 @@ pub struct GlobalArgs {
     #[arg(long, global = true, env = "SHADELAB_VALIDATION", value_parser = clap::builder::BoolishValueParser::new())]
     pub validation: bool,
 
+    /// The most memory one request (an image, a shape, the direction pairs) may take,
+    /// instead of what the machine has available; a bigger request is refused before
+    /// anything is allocated. Example: --max-memory 8G
+    #[arg(long, global = true, value_name = "SIZE", value_parser = shadelab::memory::parse_bytes)]
+    pub max_memory: Option<u64>,
+
     /// More log output: -v for info, -vv for debug. Example: -v
     #[arg(short, long, global = true, action = clap::ArgAction::Count)]
     pub verbose: u8,

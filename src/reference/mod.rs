@@ -42,6 +42,18 @@ pub fn render(scene: &Scene, format: PixelFormat) -> Result<Image> {
     let lights = scene.resolved_lights(&camera);
     let settings = &scene.image;
     let (grid_x, grid_y) = sample_grid(settings.msaa);
+    // A colour (three floats) and a depth per sample, and the picture it resolves to.
+    let samples = u64::from(settings.width * grid_x) * u64::from(settings.height * grid_y);
+    let pixels = u64::from(settings.width) * u64::from(settings.height);
+    crate::memory::reserve(
+        || {
+            format!(
+                "a {}x{} picture at {} samples per pixel on the CPU",
+                settings.width, settings.height, settings.msaa
+            )
+        },
+        samples * 16 + pixels * 16,
+    )?;
     let mut target = Target::new(settings.width * grid_x, settings.height * grid_y);
     let view_proj = camera.projection(settings.aspect()) * camera.view();
     let bounds = scene.bounds_or_unit_box();

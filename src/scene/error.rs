@@ -101,6 +101,10 @@ pub enum SceneError {
         error: Box<SceneError>,
     },
 
+    /// A shape or image that would take more memory than there is.
+    #[error(transparent)]
+    Memory(#[from] crate::memory::MemoryError),
+
     /// A setting outside its range, or a spec that does not parse (`--mesh`).
     #[error("{0}")]
     InvalidSetting(String),

@@ -253,9 +253,12 @@ impl Scene {
             MeshRef::File(file) => mesh_parts(&base.join(file)),
             MeshRef::Shape(spec) => Ok(vec![MeshPart {
                 name: spec.to_string(),
-                mesh: shape_mesh(spec).map_err(|e| SceneError::File {
-                    path: path.to_owned(),
-                    message: e.0,
+                mesh: shape_mesh(spec).map_err(|e| match e {
+                    SceneError::InvalidSetting(message) => SceneError::File {
+                        path: path.to_owned(),
+                        message,
+                    },
+                    other => other,
                 })?,
                 material: None,
             }]),
@@ -462,7 +465,7 @@ impl Scene {
 /// (`sphere:stacks=32`) or an OBJ file (all its objects merged, without materials).
 pub fn load_mesh(spec: &str) -> Result<Mesh> {
     match Shape::parse(spec) {
-        Ok(Some(shape)) => Ok(shape.mesh()),
+        Ok(Some(shape)) => Ok(shape.build(spec)?),
         Ok(None) => obj::load_obj(&PathBuf::from(spec)),
         Err(e) => Err(SceneError::InvalidSetting(e.0)),
     }
@@ -482,13 +485,12 @@ fn mesh_parts(file: &Path) -> Result<Vec<MeshPart>> {
         .collect())
 }
 
-fn shape_mesh(spec: &str) -> std::result::Result<Mesh, InvalidValue> {
-    match Shape::parse(spec)? {
-        Some(shape) => Ok(shape.mesh()),
-        None => Err(format!(
+fn shape_mesh(spec: &str) -> Result<Mesh> {
+    match Shape::parse(spec).map_err(|e| SceneError::InvalidSetting(e.0))? {
+        Some(shape) => Ok(shape.build(spec)?),
+        None => Err(SceneError::InvalidSetting(format!(
             "unknown shape `{spec}`; shapes are: {}",
             shapes::SHAPE_NAMES.join(", ")
-        )
-        .into()),
+        ))),
     }
 }

@@ -110,6 +110,45 @@ impl Shape {
         Ok(Some(shape))
     }
 
+    /// About how many bytes its mesh takes on the CPU, with room for the GPU's copy
+    /// and a faceted one (what a render of it may hold at once).
+    pub fn bytes(&self) -> u64 {
+        let (vertices, triangles): (u64, u64) = match *self {
+            Shape::Sphere { stacks, slices } => (
+                u64::from(stacks + 1) * u64::from(slices + 1),
+                2 * u64::from(stacks) * u64::from(slices),
+            ),
+            Shape::Plane { segments, .. } => {
+                let s = u64::from(segments);
+                ((s + 1) * (s + 1), 2 * s * s)
+            }
+            Shape::Cube { .. } => (24, 12),
+            Shape::Icosphere { subdivisions } => {
+                let faces = 20 * 4u64.pow(subdivisions);
+                (faces / 2 + 2 + faces, faces)
+            }
+            Shape::Torus { rings, sides, .. } => (
+                u64::from(rings + 1) * u64::from(sides + 1),
+                2 * u64::from(rings) * u64::from(sides),
+            ),
+            Shape::Cylinder { segments, .. } => {
+                let s = u64::from(segments);
+                (6 * (s + 1), 4 * s)
+            }
+        };
+        let mesh = vertices * std::mem::size_of::<super::Vertex>() as u64 + triangles * 12;
+        // The mesh, its staging and device copies, and a faceted copy of each triangle's
+        // own three vertices.
+        3 * mesh + triangles * 3 * std::mem::size_of::<super::Vertex>() as u64
+    }
+
+    /// [`Shape::mesh`], refused up front when it would take more memory than there
+    /// is (`spec` names it in the message).
+    pub fn build(&self, spec: &str) -> Result<Mesh, crate::memory::MemoryError> {
+        crate::memory::reserve(|| format!("the shape `{spec}`"), self.bytes())?;
+        Ok(self.mesh())
+    }
+
     /// Builds the mesh, with exact normals and tangents along increasing u.
     pub fn mesh(&self) -> Mesh {
         match *self {

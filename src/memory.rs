@@ -1,0 +1,131 @@
+//! How much memory one request may take, checked before it is taken: a size the user
+//! controls (an image, a shape, a number of direction pairs) is estimated in bytes
+//! and refused, with what it would take, when that is more than the machine has
+//! available (MemAvailable) or than the limit set with [`set_limit`] (`--max-memory`).
+//! Refusing up front is what keeps a typo from aborting the process mid-allocation.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The limit set by [`set_limit`], in bytes (0: none, the machine's memory decides).
+static LIMIT: AtomicU64 = AtomicU64::new(0);
+
+/// A request refused for the memory it would take.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "{what} would take about {}, more than {}; ask for less, or raise the limit with --max-memory",
+    human(*needed),
+    limit_words(*limit, *set)
+)]
+pub struct MemoryError {
+    /// What was asked for, in the user's words.
+    pub what: String,
+    /// The bytes it would take (an estimate).
+    pub needed: u64,
+    /// The bytes it may take.
+    pub limit: u64,
+    /// Whether the limit is `--max-memory`'s (else the machine's available memory).
+    pub set: bool,
+}
+
+fn limit_words(limit: u64, set: bool) -> String {
+    if set {
+        format!("the {} that --max-memory allows", human(limit))
+    } else {
+        format!("the {} this machine has available", human(limit))
+    }
+}
+
+/// Sets the most bytes one request may take (`None`: what the machine has available).
+pub fn set_limit(bytes: Option<u64>) {
+    LIMIT.store(bytes.unwrap_or(0), Ordering::Relaxed);
+}
+
+/// The most bytes one request may take, and whether it was set (else it is the
+/// machine's available memory; `None` where the system does not say).
+pub fn limit() -> Option<(u64, bool)> {
+    match LIMIT.load(Ordering::Relaxed) {
+        0 => available().map(|b| (b, false)),
+        set => Some((set, true)),
+    }
+}
+
+/// The memory the system says it can give without swapping (Linux's MemAvailable).
+pub fn available() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib.saturating_mul(1024))
+}
+
+/// Refuses `needed` bytes for `what` when they are more than [`limit`].
+pub fn reserve(what: impl FnOnce() -> String, needed: u64) -> Result<(), MemoryError> {
+    match limit() {
+        Some((limit, set)) if needed > limit => Err(MemoryError {
+            what: what(),
+            needed,
+            limit,
+            set,
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// `bytes` for people: `512 B`, `3.2 MB`, `25.8 GB`, `18.4 EB`.
+pub fn human(bytes: u64) -> String {
+    const UNITS: [&str; 6] = ["kB", "MB", "GB", "TB", "PB", "EB"];
+    if bytes < 1000 {
+        return format!("{bytes} B");
+    }
+    let mut value = bytes as f64 / 1000.0;
+    let mut unit = 0;
+    while value >= 1000.0 && unit + 1 < UNITS.len() {
+        value /= 1000.0;
+        unit += 1;
+    }
+    format!("{value:.1} {}", UNITS[unit])
+}
+
+/// `--max-memory`'s `N`, `NkB`/`NK`, `NM`, `NG`, `NT` (powers of 1000; a trailing `B`
+/// is optional): the bytes.
+pub fn parse_bytes(text: &str) -> Result<u64, String> {
+    let bad = || format!("`{text}` is not a size such as 512M or 8G");
+    let t = text.trim();
+    let t = t.strip_suffix(['B', 'b']).unwrap_or(t);
+    let (number, scale) = match t.chars().last() {
+        Some('k' | 'K') => (&t[..t.len() - 1], 1e3),
+        Some('m' | 'M') => (&t[..t.len() - 1], 1e6),
+        Some('g' | 'G') => (&t[..t.len() - 1], 1e9),
+        Some('t' | 'T') => (&t[..t.len() - 1], 1e12),
+        _ => (t, 1.0),
+    };
+    let value: f64 = number.trim().parse().map_err(|_| bad())?;
+    let bytes = value * scale;
+    if !(bytes.is_finite() && bytes >= 1.0 && bytes < u64::MAX as f64) {
+        return Err(bad());
+    }
+    Ok(bytes as u64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_read_and_print_as_people_write_them() {
+        assert_eq!(parse_bytes("512M"), Ok(512_000_000));
+        assert_eq!(parse_bytes("8G"), Ok(8_000_000_000));
+        assert_eq!(parse_bytes("1.5 GB"), Ok(1_500_000_000));
+        assert_eq!(parse_bytes("4096"), Ok(4096));
+        assert!(parse_bytes("-1G").is_err());
+        assert!(parse_bytes("lots").is_err());
+        assert_eq!(human(999), "999 B");
+        assert_eq!(human(25_769_803_776), "25.8 GB");
+        assert_eq!(human(u64::MAX), "18.4 EB");
+    }
+
+    #[test]
+    fn the_machine_says_how_much_it_has() {
+        let bytes = available().expect("Linux says MemAvailable");
+        assert!(bytes > 1 << 20, "{bytes}");
+    }
+}

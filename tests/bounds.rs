@@ -1,0 +1,123 @@
+//! Sizes the user controls are checked before memory is taken: each case that used to
+//! abort the process (`memory allocation of … failed`, `capacity overflow`) or was
+//! silently clamped, driven through the binary, is refused with one message that says
+//! what it would take, or is measured as asked.
+
+mod common;
+
+use common::cli::{assert_refused, scratch};
+
+#[test]
+fn requests_bigger_than_the_memory_are_refused_before_allocating() {
+    let dir = scratch("memory-bounds");
+    // Brdf: 10^11 pairs would take 25.6 TB; u64::MAX pairs overflow any product.
+    for pairs in ["100000000000", "18446744073709551615"] {
+        assert_refused(
+            &dir,
+            &["brdf", "--backend", "cpu", "--pairs", pairs],
+            &[],
+            &[],
+            &["direction pairs would take about", "--max-memory"],
+        );
+    }
+    // The CPU reference's samples: 16384² pixels at 8 samples, about 38 GB.
+    assert_refused(
+        &dir,
+        &[
+            "render",
+            "--backend",
+            "cpu",
+            "--size",
+            "16384x16384",
+            "--msaa",
+            "8",
+            "--max-memory",
+            "8G",
+            "--out",
+            "big.png",
+        ],
+        &[],
+        &[],
+        &[
+            "16384x16384 picture at 8 samples",
+            "would take about",
+            "8.0 GB that --max-memory allows",
+        ],
+    );
+    // The largest documented shape: 8192 × 8192 quads of a torus.
+    assert_refused(
+        &dir,
+        &[
+            "render",
+            "--backend",
+            "cpu",
+            "--mesh",
+            "torus:rings=8192,sides=8192",
+            "--max-memory",
+            "2G",
+            "--out",
+            "torus.png",
+        ],
+        &[],
+        &[],
+        &["the shape `torus:rings=8192,sides=8192` would take about"],
+    );
+}
+
+#[test]
+fn a_size_within_the_limit_still_renders() {
+    let dir = scratch("memory-within");
+    let out = common::cli::shadelab(
+        &dir,
+        &[
+            "render",
+            "--backend",
+            "cpu",
+            "--size",
+            "32x24",
+            "--max-memory",
+            "64M",
+            "--out",
+            "small.png",
+        ],
+    );
+    assert!(out.status.success(), "{}", common::cli::stderr(&out));
+}
+
+#[test]
+fn counts_out_of_a_scenes_range_are_refused_not_clamped() {
+    let dir = scratch("bench-clamp");
+    for triangles in ["1e9", "4"] {
+        let scene = format!("vertex:triangles={triangles}");
+        assert_refused(
+            &dir,
+            &[
+                "bench",
+                "-b",
+                &scene,
+                "--frames",
+                "1",
+                "--warmup",
+                "1",
+                "--no-floor",
+            ],
+            &[],
+            &[],
+            &["has 16 to 67108864 triangles", triangles],
+        );
+    }
+}
+
+#[test]
+fn a_shard_that_selects_no_frame_is_refused() {
+    let dir = scratch("empty-shard");
+    assert_refused(
+        &dir,
+        &[
+            "render", "--frames", "2", "--shard", "3/4", "--size", "16x12", "--out", "x.png",
+        ],
+        &[],
+        &[],
+        &["--shard 3/4 selects no frame of 2"],
+    );
+}
