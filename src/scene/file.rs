@@ -6,12 +6,12 @@ use std::path::Path;
 use std::sync::Arc;
 
 use glam::{EulerRot, Mat4, Quat, Vec3};
-use serde::Deserialize;
+use serde::de::{self, IgnoredAny, SeqAccess};
+use serde::{Deserialize, Deserializer};
 
 use super::camera::{Camera, DEFAULT_FOV_Y_DEGREES};
 use super::environment::{Background, EnvironmentMap, Sky};
-use super::error::InvalidValue;
-use super::error::{Result, SceneError};
+use super::error::{InvalidValue, Result, SceneError};
 use super::light::{Attenuation, Light, LightKind};
 use super::material::{Brdf, Material, ParamValue};
 use super::mesh::Mesh;
@@ -19,10 +19,55 @@ use super::normals::Normals;
 use super::texture::{ColorSpace, Sampling, Texture, TextureMap};
 use super::{ImageSettings, Scene, SceneObject};
 
+/// Exactly three numbers, as `[x, y, z]` and `[r, g, b]` are written: fewer or more
+/// is refused (serde's arrays read the first three and would ignore the rest).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Triple([f32; 3]);
+
+impl<'de> Deserialize<'de> for Triple {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> std::result::Result<Self, D::Error> {
+        struct Three;
+        impl<'de> de::Visitor<'de> for Three {
+            type Value = Triple;
+
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("an array of exactly three numbers")
+            }
+
+            fn visit_seq<A: SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> std::result::Result<Triple, A::Error> {
+                let mut values = [0.0; 3];
+                for (i, value) in values.iter_mut().enumerate() {
+                    *value = seq
+                        .next_element()?
+                        .ok_or_else(|| de::Error::invalid_length(i, &self))?;
+                }
+                let mut count = 3;
+                while seq.next_element::<IgnoredAny>()?.is_some() {
+                    count += 1;
+                }
+                if count > 3 {
+                    return Err(de::Error::invalid_length(count, &self));
+                }
+                Ok(Triple(values))
+            }
+        }
+        deserializer.deserialize_seq(Three)
+    }
+}
+
+impl From<Triple> for Vec3 {
+    fn from(t: Triple) -> Vec3 {
+        Vec3::from(t.0)
+    }
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SceneFile {
-    ambient: Option<[f32; 3]>,
+    ambient: Option<Triple>,
     image: Option<ImageTable>,
     sky: Option<SkyTable>,
     environment: Option<EnvironmentTable>,
@@ -39,7 +84,7 @@ struct SceneFile {
 struct ImageTable {
     width: Option<u32>,
     height: Option<u32>,
-    background: Option<[f32; 3]>,
+    background: Option<Triple>,
     backdrop: Option<String>,
     msaa: Option<u32>,
     exposure: Option<f32>,
@@ -51,9 +96,9 @@ struct ImageTable {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SkyTable {
-    zenith: Option<[f32; 3]>,
-    horizon: Option<[f32; 3]>,
-    ground: Option<[f32; 3]>,
+    zenith: Option<Triple>,
+    horizon: Option<Triple>,
+    ground: Option<Triple>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -66,9 +111,9 @@ struct EnvironmentTable {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct CameraTable {
-    position: [f32; 3],
-    target: [f32; 3],
-    up: Option<[f32; 3]>,
+    position: Triple,
+    target: Triple,
+    up: Option<Triple>,
     fov: Option<f32>,
     near: Option<f32>,
     far: Option<f32>,
@@ -78,26 +123,26 @@ struct CameraTable {
 #[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
 enum LightTable {
     Point {
-        position: [f32; 3],
-        color: Option<[f32; 3]>,
+        position: Triple,
+        color: Option<Triple>,
         intensity: Option<f32>,
-        attenuation: Option<[f32; 3]>,
+        attenuation: Option<Triple>,
     },
     // No attenuation: a light at infinity has no distance to attenuate with.
     Directional {
-        direction: [f32; 3],
-        color: Option<[f32; 3]>,
+        direction: Triple,
+        color: Option<Triple>,
         intensity: Option<f32>,
         shadows: Option<bool>,
     },
     Spot {
-        position: [f32; 3],
-        direction: [f32; 3],
+        position: Triple,
+        direction: Triple,
         cutoff: f32,
         exponent: Option<f32>,
-        color: Option<[f32; 3]>,
+        color: Option<Triple>,
         intensity: Option<f32>,
-        attenuation: Option<[f32; 3]>,
+        attenuation: Option<Triple>,
         shadows: Option<bool>,
     },
 }
@@ -134,7 +179,7 @@ struct MaterialTable {
 #[serde(untagged)]
 enum Value {
     Number(f32),
-    Color([f32; 3]),
+    Color(Triple),
 }
 
 impl From<Value> for ParamValue {
@@ -227,8 +272,8 @@ struct MeshTable {
     shape: Option<String>,
     normals: Option<String>,
     material: Option<String>,
-    translate: Option<[f32; 3]>,
-    rotate: Option<[f32; 3]>,
+    translate: Option<Triple>,
+    rotate: Option<Triple>,
     scale: Option<Scale>,
 }
 
@@ -236,7 +281,7 @@ struct MeshTable {
 #[serde(untagged)]
 enum Scale {
     Uniform(f32),
-    PerAxis([f32; 3]),
+    PerAxis(Triple),
 }
 
 /// One mesh a `[[mesh]]` table brings: a whole shape, or one object (or material
@@ -280,7 +325,7 @@ pub(crate) fn parse_scene(text: &str, path: &Path, sources: &Sources<'_>) -> Res
     let mut scene = Scene {
         image,
         camera: None,
-        ambient_light: Vec3::from(file.ambient.unwrap_or([0.0; 3])),
+        ambient_light: Vec3::from(file.ambient.map_or([0.0; 3], |t| t.0)),
         lights,
         materials,
         objects,
@@ -455,11 +500,11 @@ fn transform(table: &MeshTable) -> Mat4 {
         Some(Scale::Uniform(s)) => Vec3::splat(s),
         Some(Scale::PerAxis(s)) => Vec3::from(s),
     };
-    let [rx, ry, rz] = table.rotate.unwrap_or([0.0; 3]).map(f32::to_radians);
+    let [rx, ry, rz] = table.rotate.map_or([0.0; 3], |t| t.0).map(f32::to_radians);
     Mat4::from_scale_rotation_translation(
         scale,
         Quat::from_euler(EulerRot::ZYX, rz, ry, rx),
-        Vec3::from(table.translate.unwrap_or([0.0; 3])),
+        Vec3::from(table.translate.map_or([0.0; 3], |t| t.0)),
     )
 }
 
@@ -527,7 +572,7 @@ fn light_from_table(table: LightTable) -> Light {
             shadows,
         ),
     };
-    let [k0, k1, k2] = attenuation.unwrap_or([1.0, 0.0, 0.0]);
+    let [k0, k1, k2] = attenuation.map_or([1.0, 0.0, 0.0], |t| t.0);
     Light {
         kind,
         color: color.map(Vec3::from).unwrap_or(Vec3::ONE),

@@ -468,14 +468,18 @@ impl Material {
             ("roughness", self.roughness, 0.0, 1.0),
             ("metallic", self.metallic, 0.0, 1.0),
             ("f0", self.f0, 0.0, 1.0),
-            ("alpha_x", self.alpha_x, 0.0, 1.0),
-            ("alpha_y", self.alpha_y, 0.0, 1.0),
             ("ior", self.ior, 1.0, 4.0),
             ("opacity", self.opacity, 0.0, 1.0),
         ];
         for (key, value, min, max) in ranges {
             if !(value.is_finite() && (min..=max).contains(&value)) {
                 return fail(format!("`{key}` must be in [{min}, {max}], not {value}"));
+            }
+        }
+        // The anisotropic models divide by α: zero is outside their range (0, 1].
+        for (key, value) in [("alpha_x", self.alpha_x), ("alpha_y", self.alpha_y)] {
+            if !(value > 0.0 && value <= 1.0) {
+                return fail(format!("`{key}` must be in (0, 1], not {value}"));
             }
         }
         Ok(())
