@@ -5,27 +5,26 @@ mod common;
 
 use common::cli::{assert_refused, scratch};
 
-/// A scene file of `text` (with a mesh, unless it has one) in `dir`, and the
-/// arguments that render it on the CPU.
-fn scene(dir: &std::path::Path, text: &str) -> Vec<String> {
+/// Renders a scene file of `text` (with a mesh, unless it has one) in `dir` on the
+/// CPU, which must be refused with a message naming the file and holding `expected`.
+fn refused(dir: &std::path::Path, text: &str, expected: &[&str]) {
     let mut text = text.to_owned();
     if !text.contains("[[mesh]]") {
         text.push_str("\n[[mesh]]\nshape = \"sphere:stacks=4,slices=8\"\n");
     }
     std::fs::write(dir.join("s.toml"), text).unwrap();
-    [
+    let args = [
         "render",
         "--backend",
         "cpu",
         "--scene",
         "s.toml",
-        "--size",
-        "16x12",
         "--out",
         "x.png",
-    ]
-    .map(String::from)
-    .to_vec()
+    ];
+    let mut fragments = vec!["s.toml"];
+    fragments.extend_from_slice(expected);
+    assert_refused(dir, &args, &[], &["s.toml"], &fragments);
 }
 
 #[test]
@@ -48,15 +47,7 @@ fn every_fixed_size_array_is_exactly_its_size() {
         ),
     ];
     for (text, expected) in &cases {
-        let args = scene(&dir, text);
-        let args: Vec<&str> = args.iter().map(String::as_str).collect();
-        assert_refused(
-            &dir,
-            &args,
-            &[],
-            &["s.toml"],
-            &["s.toml", expected, "exactly three numbers"],
-        );
+        refused(&dir, text, &[expected, "exactly three numbers"]);
     }
 }
 
@@ -67,14 +58,55 @@ fn documented_ranges_hold_at_their_open_ends() {
         let text = format!(
             "[material.m]\nbrdf = \"aniso-ggx\"\n{key} = 0\n\n[[mesh]]\nshape = \"sphere\"\nmaterial = \"m\"\n"
         );
-        let args = scene(&dir, &text);
-        let args: Vec<&str> = args.iter().map(String::as_str).collect();
-        assert_refused(
-            &dir,
-            &args,
-            &[],
-            &["s.toml"],
-            &["s.toml", &format!("`{key}` must be in (0, 1], not 0")],
-        );
+        refused(&dir, &text, &[&format!("`{key}` must be in (0, 1], not 0")]);
     }
+}
+
+/// Renders `m.obj` of the test's folder on the CPU.
+const RENDER_M_OBJ: [&str; 9] = [
+    "render",
+    "--backend",
+    "cpu",
+    "--mesh",
+    "m.obj",
+    "--size",
+    "16x12",
+    "--out",
+    "x.png",
+];
+
+#[test]
+fn obj_statements_that_draw_nothing_are_refused() {
+    let dir = scratch("strict-obj");
+    let triangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    let cases = [
+        (
+            format!("{triangle}f 1 2\n"),
+            "line 4: `f 1 2`: a face needs at least three vertices",
+        ),
+        (
+            format!("{triangle}f 1\n"),
+            "line 4: `f 1`: a face needs at least three vertices",
+        ),
+        (
+            format!("{triangle}l 1 2\np 3\n"),
+            "line 4: `l 1 2`: the file has points and lines but no face",
+        ),
+    ];
+    for (text, expected) in &cases {
+        std::fs::write(dir.join("m.obj"), text).unwrap();
+        assert_refused(&dir, &RENDER_M_OBJ, &[], &["m.obj"], &["m.obj", expected]);
+    }
+}
+
+#[test]
+fn an_obj_that_starts_with_a_byte_order_mark_is_read() {
+    let dir = scratch("obj-bom");
+    std::fs::write(
+        dir.join("m.obj"),
+        "\u{feff}v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    let out = common::cli::shadelab(&dir, &RENDER_M_OBJ);
+    assert!(out.status.success(), "{}", common::cli::stderr(&out));
 }

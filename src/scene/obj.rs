@@ -172,7 +172,9 @@ fn parse_parts(
     };
     let text =
         std::str::from_utf8(bytes).map_err(|e| obj_error(format!("not UTF-8 text ({e})")))?;
-    check_positions(text).map_err(|e| obj_error(e.0))?;
+    // A byte-order mark is no part of the first statement.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    check_statements(text).map_err(|e| obj_error(e.0))?;
 
     let options = tobj::LoadOptions {
         triangulate: true,
@@ -260,22 +262,41 @@ fn model_mesh(m: &tobj::Mesh) -> std::result::Result<Mesh, MeshError> {
 }
 
 /// Finds `v` lines with non-finite coordinates, which tobj accepts ("nan", "inf").
-fn check_positions(text: &str) -> Result<(), InvalidValue> {
+/// What tobj would let pass or drop without a word: vertex coordinates that are not
+/// finite, faces of fewer than three vertices, and a file of points and lines alone
+/// (shadelab draws faces).
+fn check_statements(text: &str) -> Result<(), InvalidValue> {
+    let at = |number: usize, line: &str, what: &str| {
+        let line: String = line.trim().chars().take(80).collect();
+        InvalidValue(format!("line {}: `{line}`: {what}", number + 1))
+    };
+    let (mut faces, mut others) = (0usize, None);
     for (number, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
-        if words.next() != Some("v") {
-            continue;
-        }
-        if words.any(|w| w.parse::<f32>().is_ok_and(|x| !x.is_finite())) {
-            return Err(format!(
-                "line {}: `{}`: vertex coordinates must be finite numbers",
-                number + 1,
-                line.trim()
-            )
-            .into());
+        match words.next() {
+            Some("v") if words.any(|w| w.parse::<f32>().is_ok_and(|x| !x.is_finite())) => {
+                return Err(at(
+                    number,
+                    line,
+                    "vertex coordinates must be finite numbers",
+                ));
+            }
+            Some("f") if words.count() < 3 => {
+                return Err(at(number, line, "a face needs at least three vertices"));
+            }
+            Some("f") => faces += 1,
+            Some("p" | "l") if others.is_none() => others = Some((number, line)),
+            _ => {}
         }
     }
-    Ok(())
+    match others {
+        Some((number, line)) if faces == 0 => Err(at(
+            number,
+            line,
+            "the file has points and lines but no face (f), and shadelab draws faces",
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// tobj's errors name no line; for the common ones, find the line that caused it.
