@@ -110,3 +110,92 @@ fn an_obj_that_starts_with_a_byte_order_mark_is_read() {
     let out = common::cli::shadelab(&dir, &RENDER_M_OBJ);
     assert!(out.status.success(), "{}", common::cli::stderr(&out));
 }
+
+#[test]
+fn a_normal_that_is_not_a_number_is_refused_like_a_position() {
+    let dir = scratch("obj-nan-normal");
+    std::fs::write(
+        dir.join("m.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn nan 0 1\nf 1//1 2//1 3//1\n",
+    )
+    .unwrap();
+    assert_refused(
+        &dir,
+        &RENDER_M_OBJ,
+        &[],
+        &["m.obj"],
+        &["line 4: `vn nan 0 1`: normal coordinates must be finite numbers"],
+    );
+}
+
+#[test]
+fn a_huge_line_is_echoed_cut_to_a_readable_length() {
+    let dir = scratch("strict-echo");
+    let big: Vec<String> = (0..100_000).map(|i| i.to_string()).collect();
+    std::fs::write(
+        dir.join("s.toml"),
+        format!(
+            "ambient = [{}]\n[[mesh]]\nshape = \"sphere\"\n",
+            big.join(", ")
+        ),
+    )
+    .unwrap();
+    let out = common::cli::shadelab(&dir, &["render", "--scene", "s.toml", "--out", "x.png"]);
+    let message = common::cli::stderr(&out);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(message.len() < 1000, "{} bytes echoed", message.len());
+    assert!(message.contains("characters)"), "{message}");
+}
+
+/// A command clap refuses (exit 2): its one message holds `expected`, and nothing is
+/// written.
+fn refused_by_the_flags(args: &[&str], expected: &str) {
+    let dir = scratch("strict-flags");
+    let out = common::cli::shadelab(&dir, args);
+    let message = common::cli::stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {message}");
+    assert!(
+        message.contains(expected),
+        "{args:?}: `{message}` lacks `{expected}`"
+    );
+    assert!(
+        common::cli::files_in(&dir).is_empty(),
+        "{args:?} wrote files"
+    );
+}
+
+#[test]
+fn flags_say_what_is_wrong_with_their_values() {
+    // A negative number is the flag's value, and its own check speaks.
+    refused_by_the_flags(&["render", "--size", "-5x5"], "`-5x5` is not WIDTHxHEIGHT");
+    refused_by_the_flags(
+        &["render", "--frames", "4", "--shard", "-1/4"],
+        "`-1/4` is not K/M",
+    );
+    refused_by_the_flags(
+        &["bench", "--plot", "p.png"],
+        "the plot is SVG; name it FILE.svg",
+    );
+    refused_by_the_flags(&["brdf", "--plot", "lobes.png"], "the plot is SVG");
+}
+
+#[test]
+fn an_output_inside_a_file_says_so() {
+    let dir = scratch("out-in-a-file");
+    std::fs::write(dir.join("f"), b"a file").unwrap();
+    assert_refused(
+        &dir,
+        &[
+            "render",
+            "--backend",
+            "cpu",
+            "--size",
+            "16x12",
+            "--out",
+            "f/x.png",
+        ],
+        &[],
+        &["f"],
+        &["f/x.png: f is a file, not a folder"],
+    );
+}

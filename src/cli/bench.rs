@@ -39,11 +39,16 @@ pub struct BenchArgs {
     list_scenes: bool,
 
     /// Image size [default: 800x600; a --scene file: its own]. Example: -s 1920x1080
-    #[arg(short, long, value_name = "WIDTHxHEIGHT", value_parser = super::common::parse_size)]
+    #[arg(short, long, value_name = "WIDTHxHEIGHT", allow_hyphen_values = true, value_parser = super::common::parse_size)]
     size: Option<(u32, u32)>,
 
     /// Seconds each scene is measured (a scene's own `:duration=` wins). Example: --duration 5
-    #[arg(long, value_name = "SECONDS", default_value_t = 2.0)]
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 2.0,
+        allow_hyphen_values = true
+    )]
     duration: f64,
 
     /// Measure this many frames per scene instead of a duration. Example: --frames 200
@@ -98,7 +103,7 @@ pub struct BenchArgs {
     csv: Option<PathBuf>,
 
     /// Draw frame times per scene, and the sweeps, as SVG. Example: --plot bench.svg
-    #[arg(long, value_name = "FILE.svg")]
+    #[arg(long, value_name = "FILE.svg", value_parser = super::common::svg_path)]
     plot: Option<PathBuf>,
 
     /// Print b's figures over a's for the scenes two JSON reports share, and measure
@@ -107,7 +112,12 @@ pub struct BenchArgs {
     compare: Vec<PathBuf>,
 
     /// Seconds the GPU may take for one frame before it counts as hung. Example: --timeout 120
-    #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 60.0,
+        allow_hyphen_values = true
+    )]
     timeout: f64,
 }
 

@@ -59,7 +59,7 @@ pub struct BrdfArgs {
 
     /// Draw the lobes of the --material list (or of Phong p = 8, Blinn-Phong p = 32,
     /// Cook-Torrance and Lambert) in polar form as SVG. Example: --plot lobes.svg
-    #[arg(long, value_name = "FILE.svg")]
+    #[arg(long, value_name = "FILE.svg", value_parser = super::common::svg_path)]
     plot: Option<PathBuf>,
 
     /// The light's incidence in the plot, degrees. Example: --plot-incidence 60

@@ -1,7 +1,7 @@
 //! What the commands share: the global flags and the renderer they ask for, flag
 //! parsers, the terminal's progress bar, and the verdicts printed at the end.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::str::FromStr;
 use std::time::Duration;
 
@@ -133,6 +133,15 @@ pub fn msaa() -> impl TypedValueParser<Value = u32> {
     PossibleValuesParser::new(["1", "2", "4", "8"]).try_map(|s| s.parse::<u32>())
 }
 
+/// `--plot FILE.svg`: a path whose extension says SVG, which is what is written.
+pub fn svg_path(text: &str) -> Result<PathBuf, String> {
+    let path = PathBuf::from(text);
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("svg") => Ok(path),
+        _ => Err(format!("`{text}`: the plot is SVG; name it FILE.svg")),
+    }
+}
+
 /// `WIDTHxHEIGHT`, e.g. `800x600`.
 pub fn parse_size(text: &str) -> Result<(u32, u32), String> {
     let bad = || format!("`{text}` is not WIDTHxHEIGHT, e.g. 800x600");
@@ -166,6 +175,13 @@ pub fn check_output_dir(out: &Path) -> Result<()> {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
+    if dir.exists() && !dir.is_dir() {
+        bail!(
+            "{}: {} is a file, not a folder",
+            out.display(),
+            dir.display()
+        );
+    }
     if !dir.is_dir() {
         bail!(
             "{}: the folder {} does not exist",

@@ -32,7 +32,7 @@ pub struct GalleryArgs {
 
     /// Render every picture at this size instead of its own (small for a quick look).
     /// Example: --size 160x120
-    #[arg(long, value_name = "WIDTHxHEIGHT", value_parser = super::common::parse_size)]
+    #[arg(long, value_name = "WIDTHxHEIGHT", allow_hyphen_values = true, value_parser = super::common::parse_size)]
     size: Option<(u32, u32)>,
 
     /// Only the figures with these ids (repeatable). Example: --only cut-off

@@ -62,7 +62,7 @@ pub struct RenderArgs {
     pub(super) out: PathBuf,
 
     /// Image size, overriding the scene's. Example: --size 800x600
-    #[arg(long, value_name = "WIDTHxHEIGHT", value_parser = common::parse_size)]
+    #[arg(long, value_name = "WIDTHxHEIGHT", allow_hyphen_values = true, value_parser = common::parse_size)]
     pub(super) size: Option<(u32, u32)>,
 
     /// Samples per pixel, capped at what the device supports (the default scene asks
@@ -135,18 +135,28 @@ pub struct RenderArgs {
     pub(super) no_pipeline_cache: bool,
 
     /// Seconds the GPU may take for the frame before it counts as hung. Example: --timeout 120
-    #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 60.0,
+        allow_hyphen_values = true
+    )]
     pub(super) timeout: f64,
 
     /// Render a camera orbit of N frames (one turn round the scene's target) to
     /// numbered files named after --out: frame.png gives frame-0000.png, frame-0001.png, …
     /// Example: --frames 120
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..), allow_hyphen_values = true)]
     pub(super) frames: Option<u32>,
 
     /// With --frames, render only frames K, K+M, K+2M, … (0 <= K < M), so M jobs of a
     /// batch scheduler share one sequence. Example: --shard 0/4
-    #[arg(long, value_name = "K/M", requires = "frames")]
+    #[arg(
+        long,
+        value_name = "K/M",
+        requires = "frames",
+        allow_hyphen_values = true
+    )]
     pub(super) shard: Option<Shard>,
 
     /// How hard PNG output is compressed: fast, default or best. Lossless at every

@@ -305,7 +305,7 @@ pub(crate) struct Sources<'a> {
 pub(crate) fn parse_scene(text: &str, path: &Path, sources: &Sources<'_>) -> Result<Scene> {
     let file_error = |message: String| file_error(path, message);
     let file: SceneFile =
-        toml::from_str(text).map_err(|e| file_error(e.to_string().trim_end().to_owned()))?;
+        toml::from_str(text).map_err(|e| file_error(readable(e.to_string().trim_end())))?;
 
     let image = image_settings(file.image, file.sky, file.environment, path, sources)?;
 
@@ -348,6 +348,23 @@ pub(crate) fn parse_scene(text: &str, path: &Path, sources: &Sources<'_>) -> Res
         other => other,
     })?;
     Ok(scene)
+}
+
+/// `message` with every line cut to a readable length: the parser echoes the line it
+/// stopped at, which may be megabytes long.
+fn readable(message: &str) -> String {
+    const KEEP: usize = 120;
+    message
+        .lines()
+        .map(|line| match line.char_indices().nth(KEEP) {
+            Some((cut, _)) => {
+                let count = line.chars().count();
+                format!("{}… ({count} characters)", &line[..cut])
+            }
+            None => line.to_owned(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// The error of a scene file at `path`.

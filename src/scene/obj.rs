@@ -281,6 +281,14 @@ fn check_statements(text: &str) -> Result<(), InvalidValue> {
                     "vertex coordinates must be finite numbers",
                 ));
             }
+            // tobj would put +Y in place of a normal that is not a number.
+            Some("vn") if words.any(|w| w.parse::<f32>().is_ok_and(|x| !x.is_finite())) => {
+                return Err(at(
+                    number,
+                    line,
+                    "normal coordinates must be finite numbers",
+                ));
+            }
             Some("f") if words.count() < 3 => {
                 return Err(at(number, line, "a face needs at least three vertices"));
             }
