@@ -199,3 +199,34 @@ fn an_output_inside_a_file_says_so() {
         &["f/x.png: f is a file, not a folder"],
     );
 }
+
+#[test]
+fn only_regular_files_are_read() {
+    let dir = scratch("not-regular-files");
+    let made = std::process::Command::new("mkfifo")
+        .arg(dir.join("pipe"))
+        .status()
+        .expect("mkfifo runs");
+    assert!(made.success());
+    for input in ["pipe", "/dev/zero", "/dev/urandom"] {
+        for flag in ["--scene", "--mesh", "--texture"] {
+            assert_refused(
+                &dir,
+                &[
+                    "render",
+                    "--backend",
+                    "cpu",
+                    flag,
+                    input,
+                    "--size",
+                    "16x12",
+                    "--out",
+                    "x.png",
+                ],
+                &[],
+                &["pipe"],
+                &["not a regular file"],
+            );
+        }
+    }
+}

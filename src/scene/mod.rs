@@ -36,6 +36,7 @@ pub mod camera;
 pub mod environment;
 pub mod error;
 mod file;
+pub mod input;
 pub mod light;
 pub mod material;
 pub mod mesh;
@@ -240,7 +241,10 @@ impl Scene {
     /// Reads a scene file; mesh and image files are found relative to it.
     pub fn load(path: impl AsRef<Path>) -> Result<Scene> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError::io(path, e))?;
+        let bytes = input::read_file(path, input::MAX_SCENE_FILE_BYTES)
+            .map_err(|e| SceneError::io(path, e))?;
+        let text = String::from_utf8(bytes)
+            .map_err(|_| SceneError::io(path, std::io::Error::other("not UTF-8 text")))?;
         Scene::from_toml(&text, path)
     }
 

@@ -38,7 +38,8 @@ pub struct ObjPart {
 
 /// Loads the OBJ file at `path` as one mesh, without its materials.
 pub fn load_obj(path: &Path) -> Result<Mesh> {
-    let bytes = std::fs::read(path).map_err(|e| SceneError::io(path, e))?;
+    let bytes = super::input::read_file(path, super::input::MAX_MESH_FILE_BYTES)
+        .map_err(|e| SceneError::io(path, e))?;
     parse_obj(&bytes, path)
 }
 
@@ -57,7 +58,8 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
 /// textures (paths relative to the file that names them). A missing library or
 /// texture is an error that names it.
 pub fn load_obj_model(path: &Path) -> Result<ObjModel> {
-    let bytes = std::fs::read(path).map_err(|e| SceneError::io(path, e))?;
+    let bytes = super::input::read_file(path, super::input::MAX_MESH_FILE_BYTES)
+        .map_err(|e| SceneError::io(path, e))?;
     let dir = path.parent().unwrap_or(Path::new("."));
     // tobj reports a failed library as OpenFileFailed alone: keep the real error.
     let failure: RefCell<Option<SceneError>> = RefCell::new(None);
@@ -65,7 +67,7 @@ pub fn load_obj_model(path: &Path) -> Result<ObjModel> {
     let parts = parse_parts(&bytes, path, &|library| {
         let file = dir.join(library);
         libraries.borrow_mut().push(file.clone());
-        let result = std::fs::read(&file)
+        let result = super::input::read_file(&file, super::input::MAX_MESH_FILE_BYTES)
             .map_err(|e| SceneError::Obj {
                 path: path.to_owned(),
                 message: format!("cannot read its material library {}: {e}", file.display()),

@@ -67,6 +67,8 @@ impl Texture {
             path: path.to_owned(),
             message,
         };
+        super::input::check_regular_file(path, super::input::MAX_IMAGE_FILE_BYTES)
+            .map_err(|e| SceneError::io(path, e))?;
         let reader = image::ImageReader::open(path)
             .map_err(|e| SceneError::io(path, e))?
             .with_guessed_format()
