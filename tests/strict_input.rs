@@ -230,3 +230,38 @@ fn only_regular_files_are_read() {
         }
     }
 }
+
+#[test]
+fn texels_a_half_float_cannot_hold_are_refused() {
+    for (name, bad) in [
+        ("nan", f32::NAN),
+        ("infinite", f32::INFINITY),
+        ("negative", -1.0),
+        ("too-bright", 1e6),
+    ] {
+        let dir = scratch(&format!("bad-texels-{name}"));
+        let file = format!("{name}.exr");
+        let texels = vec![0.5, 0.5, 0.5, 1.0, bad, 0.5, 0.5, 1.0];
+        image::Rgba32FImage::from_raw(2, 1, texels)
+            .unwrap()
+            .save(dir.join(&file))
+            .unwrap();
+        assert_refused(
+            &dir,
+            &[
+                "render",
+                "--backend",
+                "cpu",
+                "--environment",
+                &file,
+                "--size",
+                "16x12",
+                "--out",
+                "x.png",
+            ],
+            &[],
+            &[&file],
+            &[&file, "1 texel(s) are not finite numbers from 0 to 65504"],
+        );
+    }
+}

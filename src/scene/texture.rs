@@ -12,6 +12,8 @@ use crate::color;
 pub const MAX_TEXTURE_SIZE: u32 = 16384;
 /// The most memory one decoded texture may take.
 pub const MAX_TEXTURE_BYTES: u64 = 1 << 30;
+/// The largest finite half float: the most a float texture's texel may hold.
+pub const MAX_HALF: f32 = 65504.0;
 
 /// How the numbers of an 8-bit texture relate to light.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -100,8 +102,23 @@ impl Texture {
         let name = path.display().to_string();
         // Float images hold linear radiance whatever the caller expects of 8-bit ones.
         let (texels, color_space) = if is_float(&decoded) {
-            let rgba = decoded.into_rgba32f();
-            let halves = rgba.into_raw().into_iter().map(round_to_half).collect();
+            let rgba = decoded.into_rgba32f().into_raw();
+            // What the GPU keeps as half floats must be one: not NaN, not infinite, not
+            // negative (no radiance is), not beyond half's largest finite value.
+            let bad = rgba
+                .chunks_exact(4)
+                .filter(|t| t.iter().any(|&v| !(0.0..=MAX_HALF).contains(&v)))
+                .count();
+            if bad > 0 {
+                return Err(SceneError::Texture {
+                    path: path.to_owned(),
+                    message: format!(
+                        "{bad} texel(s) are not finite numbers from 0 to {MAX_HALF} (the \
+                         largest half float, as the GPU stores them)"
+                    ),
+                });
+            }
+            let halves = rgba.into_iter().map(round_to_half).collect();
             (Texels::RgbaF16(halves), ColorSpace::Linear)
         } else {
             (Texels::Rgba8(decoded.into_rgba8().into_raw()), color_space)
