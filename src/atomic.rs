@@ -1,15 +1,17 @@
 //! The one way shadelab writes a file or a folder: under a temporary name beside it,
 //! renamed into place once complete, so an output is either whole or absent.
 //!
-//! - A temporary is named `.NAME.PID.shadelab-tmp` (the name shortened and hashed
+//! - A temporary is named `.NAME.PID@HOST.shadelab-tmp` (the name shortened and hashed
 //!   where that would pass the file system's 255 bytes), so it can be told from
 //!   anything of the user's.
 //! - On an error it is removed. On SIGINT, SIGTERM or SIGHUP (once
 //!   [`clean_up_on_signals`] is installed, as the `shadelab` binary does) every
 //!   temporary still being written is removed and the process exits with 128 + the
 //!   signal's number (130, 143, 129).
-//! - One that a SIGKILL or a power cut left behind (its process is gone) is removed
-//!   the first time this process writes into the same folder.
+//! - One that a SIGKILL or a power cut left behind (its process, on this host, is
+//!   gone) is removed the first time this process writes into the same folder; a
+//!   temporary of another host (shards of one sequence writing into a shared folder)
+//!   is never touched, since its process cannot be seen from here.
 
 use std::collections::HashSet;
 use std::ffi::OsString;
@@ -38,7 +40,7 @@ fn lock<T>(mutex: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
 pub fn temporary_path(path: &Path) -> PathBuf {
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
     let name = name.unwrap_or_default();
-    let tail = format!(".{}{SUFFIX}", std::process::id());
+    let tail = format!(".{}@{}{SUFFIX}", std::process::id(), host());
     let mut temp = format!(".{name}{tail}");
     if temp.len() > NAME_MAX {
         // Long names keep their start and a hash of the whole, so the next run still
@@ -173,7 +175,8 @@ fn sweep(dir: Option<&Path>) {
         return;
     };
     for entry in entries.flatten() {
-        if let Some(pid) = owner(&entry.file_name())
+        if let Some((pid, host)) = owner(&entry.file_name())
+            && host == self::host()
             && !process_is_alive(pid)
         {
             log::info!(
@@ -185,11 +188,26 @@ fn sweep(dir: Option<&Path>) {
     }
 }
 
-/// The process a temporary's name says wrote it, if it is one of ours.
-fn owner(name: &OsString) -> Option<u32> {
+/// This host's name as temporaries carry it: letters, digits and `-`, at most 32.
+fn host() -> String {
+    let name = std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .or_else(|_| std::fs::read_to_string("/etc/hostname"))
+        .unwrap_or_default();
+    let name: String = name
+        .trim()
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric() || *c == '-')
+        .take(32)
+        .collect();
+    if name.is_empty() { "host".into() } else { name }
+}
+
+/// The process and host a temporary's name says wrote it, if it is one of ours.
+fn owner(name: &OsString) -> Option<(u32, String)> {
     let name = name.to_str()?;
     let rest = name.strip_prefix('.')?.strip_suffix(SUFFIX)?;
-    rest.rsplit_once('.')?.1.parse().ok()
+    let (rest, host) = rest.rsplit_once('@')?;
+    Some((rest.rsplit_once('.')?.1.parse().ok()?, host.to_owned()))
 }
 
 /// Whether a process `pid` runs (on a system without /proc, every one is assumed to).
@@ -285,7 +303,7 @@ mod tests {
         assert!(temp.file_name().unwrap().len() <= NAME_MAX);
         assert_eq!(
             owner(&temp.file_name().unwrap().to_owned()),
-            Some(std::process::id())
+            Some((std::process::id(), host()))
         );
         write_file(&path, |e| e, |out| std::io::Write::write_all(out, b"x")).unwrap();
         assert_eq!(names(&dir), [name]);
@@ -295,8 +313,10 @@ mod tests {
     fn a_temporary_left_by_a_dead_process_is_removed_by_the_next_write_there() {
         let dir = scratch("stale");
         // No process has pid 4194304 (above Linux's pid_max).
-        let stale = dir.join(format!(".out.png.4194304{SUFFIX}"));
+        let stale = dir.join(format!(".out.png.4194304@{}{SUFFIX}", host()));
+        let other_host = dir.join(format!(".out.png.4194304@elsewhere{SUFFIX}"));
         let users = dir.join(".notes.4194304.tmp");
+        std::fs::write(&other_host, b"another host's, being written").unwrap();
         std::fs::write(&stale, b"partial").unwrap();
         std::fs::write(&users, b"the user's").unwrap();
         write_file(
@@ -305,7 +325,14 @@ mod tests {
             |out| std::io::Write::write_all(out, b"x"),
         )
         .unwrap();
-        assert_eq!(names(&dir), [".notes.4194304.tmp", "other.png"]);
+        assert_eq!(
+            names(&dir),
+            [
+                ".notes.4194304.tmp".to_owned(),
+                format!(".out.png.4194304@elsewhere{SUFFIX}"),
+                "other.png".to_owned()
+            ]
+        );
     }
 
     #[test]

@@ -104,8 +104,13 @@ fn render_small(dir: &Path, out: &str) {
 #[test]
 fn a_temporary_left_by_a_killed_run_is_removed_by_the_next() {
     let dir = scratch("stale-temporary");
-    // No process has pid 4194304 (above Linux's pid_max): it was killed long ago.
-    std::fs::write(dir.join(".x.png.4194304.shadelab-tmp"), b"partial").unwrap();
+    // The name this run would give x.png's temporary, but of pid 4194304 (above
+    // Linux's pid_max): a run on this host, killed long ago.
+    let ours = shadelab::atomic::temporary_path(&dir.join("x.png"));
+    let ours = ours.file_name().unwrap().to_string_lossy().into_owned();
+    let stale = ours.replace(&format!(".{}@", std::process::id()), ".4194304@");
+    assert_ne!(stale, ours);
+    std::fs::write(dir.join(stale), b"partial").unwrap();
     render_small(&dir, "x.png");
     assert_eq!(files_in(&dir), ["x.png"]);
 }
