@@ -269,13 +269,33 @@ impl Image {
     pub fn save_with(&self, path: impl AsRef<Path>, png: PngCompression) -> Result<()> {
         let path = path.as_ref();
         let format = PixelFormat::for_path(path)?;
+        write_atomically(path, |file| {
+            let mut out = WriteFailure::watch(file);
+            self.encode(&mut out, format, png)
+                .map_err(|e| match out.failure {
+                    // The encoders wrap a failed write in their own words ("decoding"
+                    // while encoding, for OpenEXR): the disk's own reason is the cause.
+                    Some((kind, message)) => {
+                        OutputError::io(path, std::io::Error::new(kind, message))
+                    }
+                    None => OutputError::Encode {
+                        path: path.to_owned(),
+                        message: e.to_string(),
+                    },
+                })
+        })
+    }
+
+    /// Encodes the image in `format` into `out`.
+    fn encode(
+        &self,
+        out: &mut (impl Write + std::io::Seek),
+        format: PixelFormat,
+        png: PngCompression,
+    ) -> image::ImageResult<()> {
         let (w, h) = (self.width, self.height);
-        let encode_error = |e: image::ImageError| OutputError::Encode {
-            path: path.to_owned(),
-            message: e.to_string(),
-        };
-        write_atomically(path, |out| match format {
-            PixelFormat::Srgb8 => self.write_png(out, png).map_err(encode_error),
+        match format {
+            PixelFormat::Srgb8 => self.write_png(out, png),
             PixelFormat::LinearF32 => {
                 let floats: Cow<'_, [f32]> = match &self.pixels {
                     Pixels::LinearF32(p) => Cow::Borrowed(p),
@@ -283,16 +303,14 @@ impl Image {
                         Cow::Owned(self.rows().flat_map(|(x, y)| self.linear(x, y)).collect())
                     }
                 };
-                OpenExrEncoder::new(out)
-                    .write_image(
-                        bytemuck::cast_slice(&floats),
-                        w,
-                        h,
-                        ExtendedColorType::Rgba32F,
-                    )
-                    .map_err(encode_error)
+                OpenExrEncoder::new(out).write_image(
+                    bytemuck::cast_slice(&floats),
+                    w,
+                    h,
+                    ExtendedColorType::Rgba32F,
+                )
             }
-        })
+        }
     }
 
     /// Encodes the image as an 8-bit sRGB PNG into `out` (sRGB-encoding linear pixels
@@ -320,6 +338,49 @@ impl Image {
     /// Every (x, y), row by row from the top.
     fn rows(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
         (0..self.height).flat_map(move |y| (0..self.width).map(move |x| (x, y)))
+    }
+}
+
+/// A writer that remembers the first error of the one it wraps (a full disk, a file
+/// size limit), which an encoder reports only in its own words.
+struct WriteFailure<'a, W> {
+    inner: &'a mut W,
+    failure: Option<(std::io::ErrorKind, String)>,
+}
+
+impl<'a, W: Write> WriteFailure<'a, W> {
+    fn watch(inner: &'a mut W) -> Self {
+        WriteFailure {
+            inner,
+            failure: None,
+        }
+    }
+
+    fn note<T>(&mut self, result: std::io::Result<T>) -> std::io::Result<T> {
+        if let Err(e) = &result {
+            self.failure
+                .get_or_insert_with(|| (e.kind(), e.to_string()));
+        }
+        result
+    }
+}
+
+impl<W: Write> Write for WriteFailure<'_, W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let result = self.inner.write(buf);
+        self.note(result)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        let result = self.inner.flush();
+        self.note(result)
+    }
+}
+
+impl<W: Write + std::io::Seek> std::io::Seek for WriteFailure<'_, W> {
+    fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+        let result = self.inner.seek(pos);
+        self.note(result)
     }
 }
 

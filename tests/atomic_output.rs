@@ -142,6 +142,39 @@ fn a_failing_frame_of_a_sequence_names_its_file_and_why() {
 }
 
 #[test]
+fn a_write_that_fails_midway_names_the_file_and_the_reason() {
+    let dir = scratch("write-fails-midway");
+    let cpu = ["render", "--backend", "cpu", "--size", "256x256", "--out"];
+    let cases: [(Vec<&str>, &str); 4] = [
+        ([&cpu[..], &["a.png"]].concat(), "a.png"),
+        // OpenEXR's encoder calls a failed write "decoding": the disk's reason is told.
+        ([&cpu[..], &["a.exr"]].concat(), "a.exr"),
+        (
+            vec![
+                "render", "--frames", "3", "--size", "256x256", "--mesh", "sphere", "--out",
+                "s.png",
+            ],
+            "s-0000.png",
+        ),
+        (
+            vec!["brdf", "--backend", "cpu", "--json", "b.json"],
+            "b.json",
+        ),
+    ];
+    for (args, file) in cases {
+        let out = common::cli::shadelab_with_file_size_limit(&dir, &args, 2);
+        let message = stderr(&out);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {message}");
+        assert!(
+            message.contains(&format!("error: {file}: File too large")),
+            "{args:?}: {message}"
+        );
+        assert!(!message.contains("decoding"), "{args:?}: {message}");
+        assert_eq!(files_in(&dir), Vec::<String>::new(), "{args:?} left files");
+    }
+}
+
+#[test]
 fn a_failed_gallery_leaves_the_folder_as_it_was() {
     let root = scratch("gallery-root");
     std::fs::create_dir_all(root.join("assets/gallery")).unwrap();

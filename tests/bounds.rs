@@ -62,6 +62,28 @@ fn requests_bigger_than_the_memory_are_refused_before_allocating() {
         &[],
         &["the shape `torus:rings=8192,sides=8192` would take about"],
     );
+    // An OBJ file is counted before tobj reads it: 100,000 faces of 30 corners
+    // (2.8 million triangles) in 10 MB of text.
+    let corners = vec!["1"; 30].join(" ");
+    let faces = format!("f {corners}\n").repeat(100_000);
+    std::fs::write(dir.join("fans.obj"), format!("v 0 0 0\n{faces}")).unwrap();
+    assert_refused(
+        &dir,
+        &[
+            "render",
+            "--backend",
+            "cpu",
+            "--mesh",
+            "fans.obj",
+            "--max-memory",
+            "256M",
+            "--out",
+            "fans.png",
+        ],
+        &[],
+        &["fans.obj"],
+        &["the OBJ file fans.obj (2800000 triangles) would take about"],
+    );
 }
 
 #[test]

@@ -296,7 +296,10 @@ fn bad_meshes_are_refused_with_one_clear_message() {
     let cases: &[(&str, &[&str])] = &[
         ("missing.obj", &["missing.obj", "No such file"]),
         ("corrupt.obj", &["corrupt.obj", "not a valid OBJ", "line 2"]),
-        ("range.obj", &["range.obj", "out of bounds", "line 4"]),
+        (
+            "range.obj",
+            &["range.obj", "vertex 7 does not exist", "line 4"],
+        ),
         ("nan.obj", &["nan.obj", "line 2", "finite"]),
         ("empty.obj", &["empty.obj", "no triangles"]),
         ("binary.obj", &["binary.obj", "not UTF-8"]),
@@ -444,17 +447,50 @@ fn bad_sizes_outputs_and_timeouts_are_refused() {
 #[test]
 fn no_vulkan_driver_says_how_to_install_lavapipe() {
     let dir = scratch("no-driver");
+    // A folder of no manifests: the loader finds no driver at all.
+    std::fs::create_dir(dir.join("drivers")).unwrap();
+    let folder = dir.join("drivers").display().to_string();
     let nothing = [
-        ("VK_DRIVER_FILES", "/nonexistent/icd.json"),
-        ("VK_ICD_FILENAMES", "/nonexistent/icd.json"),
+        ("VK_DRIVER_FILES", &folder[..]),
+        ("VK_ICD_FILENAMES", &folder[..]),
     ];
     for command in [&["render", "--size", "8x8"][..], &["info"]] {
         assert_refused(
             &dir,
             command,
             &nothing,
-            &[],
+            &["drivers"],
             &["no Vulkan driver", "mesa-vulkan-drivers"],
+        );
+    }
+}
+
+#[test]
+fn a_broken_driver_manifest_is_named_with_what_is_wrong() {
+    let dir = scratch("broken-manifest");
+    std::fs::write(dir.join("garbage.json"), "garbage{").unwrap();
+    std::fs::write(
+        dir.join("missing.json"),
+        r#"{"file_format_version": "1.0.0", "ICD": {"library_path": "/nonexistent/libvulkan_x.so", "api_version": "1.3.0"}}"#,
+    )
+    .unwrap();
+    let cases = [
+        ("garbage.json", "which is not a driver manifest: not JSON"),
+        (
+            "missing.json",
+            "whose driver library /nonexistent/libvulkan_x.so does not exist",
+        ),
+        ("absent.json", "which cannot be read"),
+    ];
+    for (file, expected) in cases {
+        let path = dir.join(file).display().to_string();
+        let named = format!("VK_DRIVER_FILES names {path}, {expected}");
+        assert_refused(
+            &dir,
+            &["render", "--size", "8x8"],
+            &[("VK_DRIVER_FILES", &path), ("VK_ICD_FILENAMES", &path)],
+            &["garbage.json", "missing.json"],
+            &["Vulkan cannot start", &named, "mesa-vulkan-drivers"],
         );
     }
 }

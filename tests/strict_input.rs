@@ -7,7 +7,7 @@ use common::cli::{assert_refused, scratch};
 
 /// Renders a scene file of `text` (with a mesh, unless it has one) in `dir` on the
 /// CPU, which must be refused with a message naming the file and holding `expected`.
-fn refused(dir: &std::path::Path, text: &str, expected: &[&str]) {
+fn refused(dir: &std::path::Path, text: &str, expected: &[&str]) -> String {
     let mut text = text.to_owned();
     if !text.contains("[[mesh]]") {
         text.push_str("\n[[mesh]]\nshape = \"sphere:stacks=4,slices=8\"\n");
@@ -24,7 +24,7 @@ fn refused(dir: &std::path::Path, text: &str, expected: &[&str]) {
     ];
     let mut fragments = vec!["s.toml"];
     fragments.extend_from_slice(expected);
-    assert_refused(dir, &args, &[], &["s.toml"], &fragments);
+    assert_refused(dir, &args, &[], &["s.toml"], &fragments)
 }
 
 #[test]
@@ -59,6 +59,120 @@ fn documented_ranges_hold_at_their_open_ends() {
             "[material.m]\nbrdf = \"aniso-ggx\"\n{key} = 0\n\n[[mesh]]\nshape = \"sphere\"\nmaterial = \"m\"\n"
         );
         refused(&dir, &text, &[&format!("`{key}` must be in (0, 1], not 0")]);
+    }
+}
+
+#[test]
+fn messages_name_the_value_the_user_wrote() {
+    let dir = scratch("strict-messages");
+    let sphere = "[[mesh]]\nshape = \"sphere:stacks=4,slices=8\"\n";
+    let camera = |extra: &str| format!("[camera]\ntarget = [0, 0, 0]\n{extra}\n{sphere}");
+    let cases = [
+        (
+            camera("position = [1e30, 0, 3]"),
+            "camera `position` [1e30, 0, 3] is too far out",
+        ),
+        (
+            camera("position = [0, 0, 3]\nup = [0, 0, 0]"),
+            "camera `up` must not be zero",
+        ),
+        (
+            camera("position = [0, 3, 0]"),
+            "camera up [0, 1, 0] is parallel to the view direction [0, -3, 0]",
+        ),
+        (
+            format!("{sphere}translate = [3e38, 0, 0]"),
+            "reaches 3e38 after its transform",
+        ),
+        (
+            format!("{sphere}scale = 1e20"),
+            "reaches 1e20 after its transform",
+        ),
+        (
+            format!(
+                "[material.m]\nbrdf = \"cook-torrance\"\nbase_color = [-1, 0, 0]\n{sphere}material = \"m\""
+            ),
+            "`base_color` must be a finite number ≥ 0 in each channel, not [-1, 0, 0]",
+        ),
+        (
+            format!("[material.m]\nbrdf = \"phong\"\nshininess = 1e39\n{sphere}material = \"m\""),
+            "`shininess` must be a finite number ≥ 0, not inf",
+        ),
+        (
+            format!("{sphere}scale = \"big\""),
+            "expected a number, or an array of exactly three numbers [x, y, z]",
+        ),
+        ("image = 5".to_owned(), "expected an [image] table"),
+    ];
+    for (text, expected) in &cases {
+        let message = refused(&dir, text, &[expected]);
+        for internal in ["untagged", "struct", "Table", "340282"] {
+            assert!(!message.contains(internal), "{message}");
+        }
+    }
+    assert_refused(
+        &dir,
+        &[
+            "render",
+            "--backend",
+            "cpu",
+            "--mesh",
+            "sphere:stacks=4,stacks=5",
+        ],
+        &[],
+        &["s.toml"],
+        &["`stacks` is given twice in `sphere:stacks=4,stacks=5`"],
+    );
+    // A spec clap parses is refused as a usage error (exit 2), in the same words.
+    let out = common::cli::shadelab(
+        &dir,
+        &["brdf", "--material", "lambert:diffuse=1:diffuse=0.5"],
+    );
+    let err = common::cli::stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("`diffuse` is given twice in `lambert:diffuse=1:diffuse=0.5`"),
+        "{err}"
+    );
+}
+
+#[test]
+fn both_backends_hold_a_scene_to_sixteen_textures() {
+    let dir = scratch("strict-texture-limit");
+    std::fs::copy(
+        common::cli::repo().join("assets/textures/checker.png"),
+        dir.join("checker.png"),
+    )
+    .unwrap();
+    // One image sampled seventeen ways: seventeen (texture, sampling) pairs.
+    let mut text = String::new();
+    for i in 1..=17 {
+        let filter = if i == 17 { "nearest" } else { "trilinear" };
+        let anisotropy = i.min(16);
+        text.push_str(&format!(
+            "[material.m{i}]\nbrdf = \"lambert\"\ndiffuse_map = \"checker.png\"\n\
+             texture_filter = \"{filter}\"\nanisotropy = {anisotropy}\n\n"
+        ));
+    }
+    text.push_str("[[mesh]]\nshape = \"sphere:stacks=4,slices=8\"\nmaterial = \"m1\"\n");
+    std::fs::write(dir.join("s.toml"), &text).unwrap();
+    for backend in ["cpu", "vulkan"] {
+        let args = [
+            "render",
+            "--backend",
+            backend,
+            "--scene",
+            "s.toml",
+            "--out",
+            "x.png",
+        ];
+        assert_refused(
+            &dir,
+            &args,
+            &[],
+            &["s.toml", "checker.png"],
+            &["the materials use 17 textures (or samplings of one); at most 16"],
+        );
     }
 }
 
@@ -100,6 +214,121 @@ fn obj_statements_that_draw_nothing_are_refused() {
 }
 
 #[test]
+fn every_obj_error_names_its_line() {
+    let dir = scratch("strict-obj-lines");
+    let triangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n";
+    let cases = [
+        ("v 1 2", "line 7: `v 1 2`: a vertex takes x y z"),
+        (
+            "f 1/9 2 3",
+            "line 7: `f 1/9 2 3`: texture coordinate 9 does not exist",
+        ),
+        (
+            "f 1//7 2 3",
+            "line 7: `f 1//7 2 3`: normal 7 does not exist",
+        ),
+        ("f 1 2 -9", "line 7: `f 1 2 -9`: vertex -9 does not exist"),
+        ("vt", "line 7: `vt`: a texture coordinate takes u, v and w"),
+    ];
+    for (line, expected) in cases {
+        std::fs::write(dir.join("m.obj"), format!("{triangle}f 1 2 3\n{line}\n")).unwrap();
+        assert_refused(&dir, &RENDER_M_OBJ, &[], &["m.obj"], &["m.obj", expected]);
+    }
+}
+
+#[test]
+fn every_mtl_error_names_its_file_and_line() {
+    let dir = scratch("strict-mtl-lines");
+    std::fs::write(
+        dir.join("m.obj"),
+        "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n",
+    )
+    .unwrap();
+    let cases = [
+        // tobj panics on a colour of two numbers.
+        ("Kd 1 0", "`Kd` takes r g b, or one value for all three"),
+        // Once reported as the ambient colour Ka defaults to.
+        ("Kd -1 0 0", "`Kd` must not be negative"),
+        ("Ns 1e39", "`1e39` is not a finite number"),
+        ("d 2", "`d` must be in [0, 1], not 2"),
+        ("map_Kd", "names no image file"),
+        ("map_Kd -bogus 1 a.png", "`-bogus` is not a texture option"),
+    ];
+    for (line, expected) in cases {
+        std::fs::write(dir.join("m.mtl"), format!("newmtl red\n{line}\n")).unwrap();
+        let at_line = format!("m.mtl: not a valid MTL file: line 2: `{line}`: {expected}");
+        assert_refused(&dir, &RENDER_M_OBJ, &[], &["m.obj", "m.mtl"], &[&at_line]);
+    }
+}
+
+#[test]
+fn textures_are_found_by_their_whole_name_beside_their_own_library() {
+    let dir = scratch("mtl-texture-paths");
+    let checker = common::cli::repo().join("assets/textures/checker.png");
+    std::fs::create_dir_all(dir.join("lib/maps")).unwrap();
+    std::fs::copy(&checker, dir.join("lib/maps/my checker.png")).unwrap();
+    // Another name: the last word of the other one (`checker.png`) finds nothing here.
+    std::fs::copy(&checker, dir.join("plain-checker.png")).unwrap();
+    let obj = |libraries: &str| {
+        format!(
+            "{libraries}v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n\
+             usemtl plain\nf 1/1 2/2 3/3\nusemtl textured\nf 1/1 3/3 4/4\n"
+        )
+    };
+    // The same picture twice: once with a plain file name beside the OBJ, once through
+    // a second library in another folder, with options before a name holding a space.
+    std::fs::write(dir.join("a.mtl"), "newmtl plain\nKd 0.5\n").unwrap();
+    std::fs::write(
+        dir.join("one.mtl"),
+        "newmtl plain\nKd 0.5\nnewmtl textured\nmap_Kd plain-checker.png\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("lib/b.mtl"),
+        "newmtl textured\nmap_Kd -blendu on -s 1 1 maps/my checker.png\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("one.obj"), obj("mtllib one.mtl\n")).unwrap();
+    std::fs::write(dir.join("two.obj"), obj("mtllib a.mtl\nmtllib lib/b.mtl\n")).unwrap();
+    let render = |name: &str| {
+        let out_name = format!("{name}.png");
+        let args = [
+            "render",
+            "--backend",
+            "cpu",
+            "--mesh",
+            &format!("{name}.obj"),
+            "--size",
+            "24x24",
+            "--msaa",
+            "1",
+            "--out",
+            &out_name,
+        ];
+        let out = common::cli::shadelab(&dir, &args);
+        assert!(
+            out.status.success(),
+            "{name}: {}",
+            common::cli::stderr(&out)
+        );
+        (
+            std::fs::read(dir.join(&out_name)).unwrap(),
+            common::cli::stderr(&out),
+        )
+    };
+    let (one, _) = render("one");
+    let (two, warnings) = render("two");
+    assert!(
+        one == two,
+        "the texture of the second library was not the same picture"
+    );
+    assert!(
+        warnings.contains("`map_Kd` options -blendu -s are not applied"),
+        "{warnings}"
+    );
+}
+
+#[test]
 fn an_obj_that_starts_with_a_byte_order_mark_is_read() {
     let dir = scratch("obj-bom");
     std::fs::write(
@@ -124,7 +353,7 @@ fn a_normal_that_is_not_a_number_is_refused_like_a_position() {
         &RENDER_M_OBJ,
         &[],
         &["m.obj"],
-        &["line 4: `vn nan 0 1`: normal coordinates must be finite numbers"],
+        &["line 4: `vn nan 0 1`: `nan` is not a finite number"],
     );
 }
 

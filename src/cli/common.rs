@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::str::FromStr;
 use std::time::Duration;
 
-use anyhow::{Context as _, Result, bail};
+use anyhow::{Result, bail};
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use shadelab::image::PngCompression;
 use shadelab::scene::{Component, Shading};
@@ -160,13 +160,12 @@ pub fn seconds(value: f64, flag: &str) -> Result<Duration> {
         .ok_or_else(|| anyhow::anyhow!("{flag} must be a positive number of seconds"))
 }
 
-/// Writes `text` to `path` through the atomic path: the file is whole or absent.
+/// Writes `text` to `path` through the atomic path: the file is whole or absent. (Its
+/// error names the file.)
 pub fn write_text(path: &Path, text: &str) -> Result<()> {
-    shadelab::image::write_atomically(path, |out| {
-        std::io::Write::write_all(out, text.as_bytes())
-            .map_err(|e| shadelab::image::OutputError::io(path, e))
-    })
-    .with_context(|| format!("cannot write {}", path.display()))
+    Ok(shadelab::image::write_text::<shadelab::image::OutputError>(
+        path, text,
+    )?)
 }
 
 /// Refuses an output whose folder does not exist, before any time is spent on it.

@@ -15,9 +15,7 @@ use crate::vk::{
     Context, GpuBuffer, GpuImage, ImageDesc, ImageState, Recorder, Sampler, SamplerDesc, Write,
 };
 
-/// Distinct (texture, sampling) pairs one scene may use. Each material binds its own
-/// maps, so this bounds the scene's work, not a shader's array.
-pub const MAX_TEXTURES: usize = 16;
+pub use crate::scene::texture::MAX_TEXTURES;
 
 /// One image on the GPU with the staging buffer it is filled from.
 struct GpuTexture {
@@ -112,6 +110,7 @@ impl GpuTextures {
         if let Some(slot) = self.slot_of(texture, sampling) {
             return Ok(slot);
         }
+        // Scene::check refuses more; this holds the arrays to it whatever the caller.
         if self.slots.len() == MAX_TEXTURES {
             return Err(SceneError::Invalid(format!(
                 "more than {MAX_TEXTURES} textures (or samplings of one) in one scene"

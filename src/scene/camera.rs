@@ -2,8 +2,12 @@
 
 use glam::{Mat4, Vec3};
 
-use super::error::InvalidValue;
+use super::error::{InvalidValue, Number};
 use super::mesh::Aabb;
+
+/// The largest coordinate of a camera: the squares of distances up to a few times
+/// this (the view's lengths, its projection) stay within single precision's 3.4e38.
+pub const MAX_COORDINATE: f32 = 1e18;
 
 /// A pinhole camera looking from `position` at `target`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -84,38 +88,68 @@ impl Camera {
         }
     }
 
-    /// The reason this camera cannot render, if any.
+    /// The reason this camera cannot render, if any, naming the value: one that is
+    /// not finite, one so large that the squared distances of the view overflow single
+    /// precision ([`MAX_COORDINATE`]), a zero `up`, an `up` along the view.
     pub fn check(&self) -> Result<(), InvalidValue> {
-        let finite = [self.position, self.target, self.up]
-            .iter()
-            .all(|v| v.is_finite())
-            && self.near.is_finite()
-            && self.far.is_finite();
-        if !finite {
-            return Err("camera values must be finite".into());
+        for (key, v) in [
+            ("position", self.position),
+            ("target", self.target),
+            ("up", self.up),
+        ] {
+            let shown = Number::vector(v);
+            if !v.is_finite() {
+                return Err(format!("camera `{key}` must be finite numbers, not {shown}").into());
+            }
+            if v.abs().max_element() > MAX_COORDINATE {
+                return Err(format!(
+                    "camera `{key}` {shown} is too far out: coordinates must stay within \
+                     ±{}, where the squared distances of single-precision arithmetic overflow",
+                    Number::from(MAX_COORDINATE)
+                )
+                .into());
+            }
+        }
+        if self.up == Vec3::ZERO {
+            return Err(
+                "camera `up` must not be zero: it says which way is up in the picture".into(),
+            );
         }
         if !(self.fov_y_degrees > 0.0 && self.fov_y_degrees < 180.0) {
             return Err(format!(
                 "camera fov must be in (0, 180) degrees, not {}",
-                self.fov_y_degrees
+                Number::from(self.fov_y_degrees)
             )
             .into());
         }
-        if !(self.near > 0.0 && self.far > self.near) {
+        if !(self.near.is_finite()
+            && self.far.is_finite()
+            && self.near > 0.0
+            && self.far > self.near)
+        {
             return Err(format!(
-                "camera needs 0 < near < far, not near = {}, far = {}",
-                self.near, self.far
+                "camera needs finite 0 < near < far, not near = {}, far = {}",
+                Number::from(self.near),
+                Number::from(self.far)
             )
             .into());
         }
         let forward = self.target - self.position;
-        if forward.length_squared() == 0.0 {
+        if forward == Vec3::ZERO {
             return Err("camera position and target are the same point".into());
         }
-        if forward.cross(self.up).length_squared()
-            <= 1e-12 * forward.length_squared() * self.up.length_squared()
+        if forward
+            .normalize()
+            .cross(self.up.normalize())
+            .length_squared()
+            <= 1e-12
         {
-            return Err("camera up is parallel to the view direction".into());
+            return Err(format!(
+                "camera up {} is parallel to the view direction {}",
+                Number::vector(self.up),
+                Number::vector(forward)
+            )
+            .into());
         }
         Ok(())
     }

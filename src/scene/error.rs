@@ -25,6 +25,45 @@ impl From<&str> for InvalidValue {
     }
 }
 
+/// A number as a message shows it: plainly where that is short (`0.5`, `180`), in
+/// scientific notation where it is not (`3.4e38`, not 39 digits).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Number(pub f64);
+
+impl Number {
+    /// A vector as `[x, y, z]`, each number shown as [`Number`] shows it.
+    pub fn vector(v: glam::Vec3) -> String {
+        let [x, y, z] = v.to_array().map(Number::from);
+        format!("[{x}, {y}, {z}]")
+    }
+}
+
+impl From<f32> for Number {
+    fn from(x: f32) -> Self {
+        Number(f64::from(x))
+    }
+}
+
+impl std::fmt::Display for Number {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        let magnitude = x.abs();
+        if x.is_finite() && x != 0.0 && !(1e-4..1e7).contains(&magnitude) {
+            // Shortest round trip of an f32 where the value is one: `3.4028235e38`.
+            let text = if f64::from(x as f32) == x {
+                format!("{:e}", x as f32)
+            } else {
+                format!("{x:e}")
+            };
+            f.write_str(&text)
+        } else if f64::from(x as f32) == x {
+            write!(f, "{}", x as f32)
+        } else {
+            write!(f, "{x}")
+        }
+    }
+}
+
 /// Every error of the scene layer.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
@@ -44,6 +83,15 @@ pub enum SceneError {
         /// The file.
         path: PathBuf,
         /// What tobj reported.
+        message: String,
+    },
+
+    /// An MTL material library could not be parsed, or a material in it is unusable.
+    #[error("{}: not a valid MTL file: {message}", path.display())]
+    Mtl {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, with the line.
         message: String,
     },
 
@@ -128,3 +176,22 @@ impl SceneError {
 
 /// The scene layer's result type.
 pub type Result<T, E = SceneError> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests {
+    use super::Number;
+
+    #[test]
+    fn numbers_are_shown_briefly() {
+        let shown = |x: f64| Number(x).to_string();
+        assert_eq!(shown(0.5), "0.5");
+        assert_eq!(shown(180.0), "180");
+        assert_eq!(shown(-0.1), "-0.1");
+        assert_eq!(Number::from(0.1f32).to_string(), "0.1");
+        assert_eq!(Number::from(f32::MAX).to_string(), "3.4028235e38");
+        assert_eq!(shown(1e30), "1e30");
+        assert_eq!(shown(1e-9), "1e-9");
+        assert_eq!(shown(f64::INFINITY), "inf");
+        assert_eq!(shown(1e100), "1e100");
+    }
+}

@@ -65,7 +65,7 @@ impl From<Triple> for Vec3 {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, expecting = "a scene file")]
 struct SceneFile {
     ambient: Option<Triple>,
     image: Option<ImageTable>,
@@ -80,7 +80,10 @@ struct SceneFile {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "an [image] table (width, height, background, ...)"
+)]
 struct ImageTable {
     width: Option<u32>,
     height: Option<u32>,
@@ -94,7 +97,10 @@ struct ImageTable {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a [sky] table (zenith, horizon, ground)"
+)]
 struct SkyTable {
     zenith: Option<Triple>,
     horizon: Option<Triple>,
@@ -102,14 +108,20 @@ struct SkyTable {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "an [environment] table (file, intensity)"
+)]
 struct EnvironmentTable {
     file: String,
     intensity: Option<f32>,
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a [camera] table (position, target, up, fov, near, far)"
+)]
 struct CameraTable {
     position: Triple,
     target: Triple,
@@ -120,7 +132,12 @@ struct CameraTable {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
+#[serde(
+    tag = "type",
+    rename_all = "lowercase",
+    deny_unknown_fields,
+    expecting = "a [[light]] table with a type (point, directional or spot)"
+)]
 enum LightTable {
     Point {
         position: Triple,
@@ -148,7 +165,10 @@ enum LightTable {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a [material.NAME] table (brdf, diffuse, ...)"
+)]
 struct MaterialTable {
     brdf: Option<String>,
     shading: Option<String>,
@@ -176,7 +196,10 @@ struct MaterialTable {
 
 /// A parameter as written: a number, or an RGB triple.
 #[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "expected a number, or an array of exactly three numbers [r, g, b]"
+)]
 enum Value {
     Number(f32),
     Color(Triple),
@@ -266,7 +289,10 @@ impl MaterialTable {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(
+    deny_unknown_fields,
+    expecting = "a [[mesh]] table (file or shape, material, translate, rotate, scale)"
+)]
 struct MeshTable {
     file: Option<String>,
     shape: Option<String>,
@@ -278,7 +304,10 @@ struct MeshTable {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "expected a number, or an array of exactly three numbers [x, y, z]"
+)]
 enum Scale {
     Uniform(f32),
     PerAxis(Triple),

@@ -2,11 +2,12 @@
 //! The formulas are in `docs/models/` (a page per model); the GLSL is `shaders/include/brdf.glsl`
 //! and the independent Rust of the CPU reference is `src/reference/brdf.rs`.
 
+use std::fmt;
 use std::str::FromStr;
 
 use glam::Vec3;
 
-use super::error::InvalidValue;
+use super::error::{InvalidValue, Number};
 use super::texture::TextureMap;
 use crate::shader_interface as si;
 
@@ -122,6 +123,22 @@ impl Param {
         }
     }
 
+    /// The values the parameter may take (each channel of a colour).
+    pub fn range(self) -> ParamRange {
+        match self {
+            Param::Ambient
+            | Param::Diffuse
+            | Param::BaseColor
+            | Param::Specular
+            | Param::Shininess => ParamRange::NotNegative,
+            Param::Sigma => ParamRange::Closed(0.0, std::f32::consts::FRAC_PI_2),
+            Param::Roughness | Param::Metallic | Param::F0 => ParamRange::Closed(0.0, 1.0),
+            // The anisotropic models divide by α: zero is outside their range.
+            Param::AlphaX | Param::AlphaY => ParamRange::AboveZeroTo(1.0),
+            Param::Ior => ParamRange::Closed(1.0, 4.0),
+        }
+    }
+
     fn is_color(self) -> bool {
         matches!(
             self,
@@ -223,6 +240,41 @@ impl Brdf {
             Brdf::Ward => &[Ambient, Diffuse, Specular, AlphaX, AlphaY],
             Brdf::Mirror => &[Ambient, Specular],
             Brdf::Glass => &[Ambient, Specular, Ior],
+        }
+    }
+}
+
+/// The values a material parameter may take: always finite numbers, and
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ParamRange {
+    /// zero or more;
+    NotNegative,
+    /// from the first to the second, both included;
+    Closed(f32, f32),
+    /// above zero, up to this, included.
+    AboveZeroTo(f32),
+}
+
+impl ParamRange {
+    /// Whether `x` is in the range.
+    pub fn contains(self, x: f32) -> bool {
+        x.is_finite()
+            && match self {
+                ParamRange::NotNegative => x >= 0.0,
+                ParamRange::Closed(min, max) => (min..=max).contains(&x),
+                ParamRange::AboveZeroTo(max) => x > 0.0 && x <= max,
+            }
+    }
+}
+
+impl fmt::Display for ParamRange {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            ParamRange::NotNegative => write!(f, "a finite number ≥ 0"),
+            ParamRange::Closed(min, max) => {
+                write!(f, "in [{}, {}]", Number::from(min), Number::from(max))
+            }
+            ParamRange::AboveZeroTo(max) => write!(f, "in (0, {}]", Number::from(max)),
         }
     }
 }
@@ -450,39 +502,52 @@ impl Material {
         Ok(())
     }
 
-    /// The reason this material cannot be rendered, if any.
+    /// The reason this material cannot be rendered, if any: a parameter of its model
+    /// (named as the model names it: `base_color`, not `diffuse`) or its opacity out
+    /// of range.
     pub fn check(&self) -> Result<(), InvalidValue> {
         let fail = |what: String| Err(InvalidValue(format!("material `{}`: {what}", self.name)));
-        for (key, c) in [
-            ("ambient", self.ambient),
-            ("diffuse", self.diffuse),
-            ("specular", self.specular),
-        ] {
-            if !c.is_finite() || c.min_element() < 0.0 {
-                return fail(format!("`{key}` must be finite and not negative"));
+        for &param in self.brdf.params() {
+            let range = param.range();
+            let (key, value) = (param.key(), self.get(param));
+            match value {
+                ParamValue::Color(c) if !c.to_array().iter().all(|&x| range.contains(x)) => {
+                    let shown = Number::vector(c);
+                    return fail(format!(
+                        "`{key}` must be {range} in each channel, not {shown}"
+                    ));
+                }
+                ParamValue::Scalar(x) if !range.contains(x) => {
+                    return fail(format!("`{key}` must be {range}, not {}", Number::from(x)));
+                }
+                _ => {}
             }
         }
-        let ranges = [
-            ("shininess", self.shininess, 0.0, f32::MAX),
-            ("sigma", self.sigma, 0.0, std::f32::consts::FRAC_PI_2),
-            ("roughness", self.roughness, 0.0, 1.0),
-            ("metallic", self.metallic, 0.0, 1.0),
-            ("f0", self.f0, 0.0, 1.0),
-            ("ior", self.ior, 1.0, 4.0),
-            ("opacity", self.opacity, 0.0, 1.0),
-        ];
-        for (key, value, min, max) in ranges {
-            if !(value.is_finite() && (min..=max).contains(&value)) {
-                return fail(format!("`{key}` must be in [{min}, {max}], not {value}"));
-            }
-        }
-        // The anisotropic models divide by α: zero is outside their range (0, 1].
-        for (key, value) in [("alpha_x", self.alpha_x), ("alpha_y", self.alpha_y)] {
-            if !(value > 0.0 && value <= 1.0) {
-                return fail(format!("`{key}` must be in (0, 1], not {value}"));
-            }
+        let opacity = ParamRange::Closed(0.0, 1.0);
+        if !opacity.contains(self.opacity) {
+            return fail(format!(
+                "`opacity` must be {opacity}, not {}",
+                Number::from(self.opacity)
+            ));
         }
         Ok(())
+    }
+
+    /// The value of parameter `param`.
+    pub fn get(&self, param: Param) -> ParamValue {
+        match param {
+            Param::Ambient => ParamValue::Color(self.ambient),
+            Param::Diffuse | Param::BaseColor => ParamValue::Color(self.diffuse),
+            Param::Specular => ParamValue::Color(self.specular),
+            Param::Shininess => ParamValue::Scalar(self.shininess),
+            Param::Sigma => ParamValue::Scalar(self.sigma),
+            Param::Roughness => ParamValue::Scalar(self.roughness),
+            Param::Metallic => ParamValue::Scalar(self.metallic),
+            Param::F0 => ParamValue::Scalar(self.f0),
+            Param::AlphaX => ParamValue::Scalar(self.alpha_x),
+            Param::AlphaY => ParamValue::Scalar(self.alpha_y),
+            Param::Ior => ParamValue::Scalar(self.ior),
+        }
     }
 }
 

@@ -40,8 +40,10 @@ pub mod input;
 pub mod light;
 pub mod material;
 pub mod mesh;
+mod mtl;
 pub mod normals;
 pub mod obj;
+mod obj_syntax;
 pub mod overrides;
 pub mod shapes;
 pub mod texture;
@@ -56,7 +58,11 @@ use glam::{Mat4, Vec3};
 
 pub use camera::Camera;
 pub use environment::{Background, EnvironmentMap, Sky};
-pub use error::{InvalidValue, SceneError};
+pub use error::{InvalidValue, Number, SceneError};
+
+/// The largest coordinate an object may reach in the world, a thousandth of the
+/// camera's [`camera::MAX_COORDINATE`]: the camera that frames it stays within that.
+pub const MAX_WORLD_COORDINATE: f32 = camera::MAX_COORDINATE / 1000.0;
 use file::{MeshPart, MeshRef, Sources};
 pub use light::{Attenuation, Light, LightKind, MAX_LIGHTS};
 pub use material::{Brdf, Family, Material, Param, ParamValue, Shading, TextureBlend};
@@ -440,6 +446,28 @@ impl Scene {
         for material in &self.materials {
             material.check().or_else(|e| invalid(e.0))?;
         }
+        let mut samplings: Vec<(&Arc<Texture>, Sampling)> = Vec::new();
+        for map in self
+            .materials
+            .iter()
+            .flat_map(|m| [&m.diffuse_map, &m.specular_map])
+            .flatten()
+        {
+            if !samplings
+                .iter()
+                .any(|(t, s)| Arc::ptr_eq(t, &map.texture) && *s == map.sampling)
+            {
+                samplings.push((&map.texture, map.sampling));
+            }
+        }
+        if samplings.len() > texture::MAX_TEXTURES {
+            return invalid(format!(
+                "the materials use {} textures (or samplings of one); at most {} are \
+                 supported in one scene",
+                samplings.len(),
+                texture::MAX_TEXTURES
+            ));
+        }
         if self.objects.is_empty() {
             return invalid("the scene has no objects".into());
         }
@@ -460,6 +488,21 @@ impl Scene {
                 source_name: object.name.clone(),
                 error,
             })?;
+            let world = object
+                .mesh
+                .bounds()
+                .map(|b| b.transformed(&object.transform));
+            let reach = world.map_or(0.0, |b| b.min.abs().max(b.max.abs()).max_element());
+            // Finite vertices and a finite transform may still overflow (inf, NaN).
+            if reach.is_nan() || reach > MAX_WORLD_COORDINATE {
+                return invalid(format!(
+                    "object `{}` reaches {} after its transform: objects must stay within \
+                     ±{}, so that the camera framing them stays within single precision",
+                    object.name,
+                    Number::from(reach),
+                    Number::from(MAX_WORLD_COORDINATE)
+                ));
+            }
         }
         Ok(())
     }

@@ -3,17 +3,15 @@
 
 use std::cell::RefCell;
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::path::Path;
 
 use glam::Vec3;
 
-use super::error::InvalidValue;
 use super::error::{Result, SceneError};
-use super::material::{Brdf, Material, TextureBlend};
+use super::material::Material;
 use super::mesh::{Mesh, MeshError, Vertex};
 use super::normals::Normals;
-use super::texture::{ColorSpace, Sampling, Texture, TextureMap};
+use super::{mtl, obj_syntax};
 
 /// An OBJ file: its objects (one per material they use) and the materials of its MTL
 /// libraries.
@@ -55,7 +53,7 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
 }
 
 /// Loads the OBJ file at `path` with the materials of its MTL libraries and their
-/// textures (paths relative to the file that names them). A missing library or
+/// textures (paths relative to the library that names them). A missing library or
 /// texture is an error that names it.
 pub fn load_obj_model(path: &Path) -> Result<ObjModel> {
     let bytes = super::input::read_file(path, super::input::MAX_MESH_FILE_BYTES)
@@ -63,56 +61,43 @@ pub fn load_obj_model(path: &Path) -> Result<ObjModel> {
     let dir = path.parent().unwrap_or(Path::new("."));
     // tobj reports a failed library as OpenFileFailed alone: keep the real error.
     let failure: RefCell<Option<SceneError>> = RefCell::new(None);
-    let libraries: RefCell<Vec<PathBuf>> = RefCell::new(Vec::new());
-    let parts = parse_parts(&bytes, path, &|library| {
-        let file = dir.join(library);
-        libraries.borrow_mut().push(file.clone());
-        let result = super::input::read_file(&file, super::input::MAX_MESH_FILE_BYTES)
-            .map_err(|e| SceneError::Obj {
-                path: path.to_owned(),
-                message: format!("cannot read its material library {}: {e}", file.display()),
+    let libraries: RefCell<Vec<mtl::Library>> = RefCell::new(Vec::new());
+    let parts = parse_parts(&bytes, path, &|name| {
+        mtl::read(&dir.join(name), path)
+            .map(|(library, loaded)| {
+                libraries.borrow_mut().push(library);
+                loaded
             })
-            .and_then(|text| {
-                tobj::load_mtl_buf(&mut text.as_slice()).map_err(|e| SceneError::Obj {
-                    path: file.clone(),
-                    message: format!("not a valid MTL file: {e}"),
-                })
-            });
-        result.map_err(|e| {
-            failure.borrow_mut().replace(e);
-            tobj::LoadError::OpenFileFailed
-        })
+            .map_err(|e| {
+                failure.borrow_mut().replace(e);
+                tobj::LoadError::OpenFileFailed
+            })
     });
     if let Some(error) = failure.into_inner() {
         return Err(error);
     }
-    let (parts, materials) = parts_and_materials(parts?, &libraries.into_inner(), dir)?;
+    let (parts, materials) = parts_and_materials(parts?, &libraries.into_inner())?;
     Ok(ObjModel { parts, materials })
 }
 
 /// The parts with their tobj materials converted; `libraries` are the MTL files read,
-/// whose folders texture paths are relative to.
+/// in the order the OBJ file names them.
 fn parts_and_materials(
     parts: Vec<(ObjPart, Option<tobj::Material>)>,
-    libraries: &[PathBuf],
-    dir: &Path,
+    libraries: &[mtl::Library],
 ) -> Result<(Vec<ObjPart>, Vec<Material>)> {
-    let texture_dir = libraries
-        .first()
-        .and_then(|l| l.parent())
-        .unwrap_or(dir)
-        .to_owned();
-    let mut textures: HashMap<PathBuf, Arc<Texture>> = HashMap::new();
+    let mut textures = mtl::Textures::default();
     let mut materials: Vec<Material> = Vec::new();
     let mut names: Vec<String> = Vec::new();
     let mut result = Vec::with_capacity(parts.len());
-    for (mut part, mtl) in parts {
-        if let Some(mtl) = mtl {
-            let index = match names.iter().position(|n| *n == mtl.name) {
+    for (mut part, tobj_material) in parts {
+        if let Some(tobj_material) = tobj_material {
+            let index = match names.iter().position(|n| *n == tobj_material.name) {
                 Some(i) => i,
                 None => {
-                    materials.push(convert_material(&mtl, &texture_dir, &mut textures)?);
-                    names.push(mtl.name.clone());
+                    let library = mtl::Library::defining(libraries, &tobj_material.name);
+                    materials.push(mtl::convert(&tobj_material, library, &mut textures)?);
+                    names.push(tobj_material.name.clone());
                     materials.len() - 1
                 }
             };
@@ -121,45 +106,6 @@ fn parts_and_materials(
         result.push(part);
     }
     Ok((result, materials))
-}
-
-/// An MTL material as a classic Blinn-Phong material (the model of the OpenGL era the
-/// format comes from): Ka → ambient (Kd when absent), Kd → diffuse, Ks → specular,
-/// Ns → shininess, d → opacity, map_Kd → a diffuse map that scales Kd (the format's
-/// meaning, `albedo`), map_Ks → a specular map.
-fn convert_material(
-    mtl: &tobj::Material,
-    dir: &Path,
-    textures: &mut HashMap<PathBuf, Arc<Texture>>,
-) -> Result<Material> {
-    let mut m = Material::new(mtl.name.clone(), Brdf::BlinnPhong);
-    m.diffuse = Vec3::from(mtl.diffuse.unwrap_or([0.8; 3]));
-    m.ambient = mtl.ambient.map(Vec3::from).unwrap_or(m.diffuse);
-    m.specular = Vec3::from(mtl.specular.unwrap_or([0.0; 3]));
-    m.shininess = mtl.shininess.unwrap_or(0.0);
-    m.opacity = mtl.dissolve.unwrap_or(1.0).clamp(0.0, 1.0);
-    let mut map = |name: &Option<String>| -> Result<Option<TextureMap>> {
-        let Some(name) = name else { return Ok(None) };
-        // Options such as `-bm 1` may come first; the file name is the last word.
-        let file = dir.join(name.split_whitespace().last().unwrap_or(name));
-        let texture = match textures.get(&file) {
-            Some(t) => Arc::clone(t),
-            None => {
-                let t = Arc::new(Texture::load(&file, ColorSpace::Srgb)?);
-                textures.insert(file, Arc::clone(&t));
-                t
-            }
-        };
-        Ok(Some(TextureMap {
-            texture,
-            sampling: Sampling::default(),
-        }))
-    };
-    m.diffuse_map = map(&mtl.diffuse_texture)?;
-    m.specular_map = map(&mtl.specular_texture)?;
-    m.blend = TextureBlend::Albedo;
-    m.check()?;
-    Ok(m)
 }
 
 /// The objects of an OBJ file, with the tobj material each uses.
@@ -176,16 +122,28 @@ fn parse_parts(
         std::str::from_utf8(bytes).map_err(|e| obj_error(format!("not UTF-8 text ({e})")))?;
     // A byte-order mark is no part of the first statement.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    check_statements(text).map_err(|e| obj_error(e.0))?;
+    let (text, counts) = obj_syntax::check_obj(text).map_err(|e| obj_error(e.0))?;
+    crate::memory::reserve(
+        || {
+            format!(
+                "the OBJ file {} ({} triangles)",
+                path.display(),
+                counts.triangles()
+            )
+        },
+        counts.bytes(),
+    )?;
 
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: true,
         ..tobj::LoadOptions::default()
     };
+    // Every statement tobj reads was checked, so what it may still say is rare
+    // (a library it could not open carries its own error, above).
     let (models, materials) =
         tobj::load_obj_buf(&mut text.as_bytes(), &options, |p| read_library(p))
-            .map_err(|e| obj_error(describe(e, text)))?;
+            .map_err(|e| obj_error(e.to_string()))?;
     let materials = materials.unwrap_or_default();
 
     let mesh_error = |error| SceneError::Mesh {
@@ -263,91 +221,6 @@ fn model_mesh(m: &tobj::Mesh) -> std::result::Result<Mesh, MeshError> {
     Ok(mesh)
 }
 
-/// Finds `v` lines with non-finite coordinates, which tobj accepts ("nan", "inf").
-/// What tobj would let pass or drop without a word: vertex coordinates that are not
-/// finite, faces of fewer than three vertices, and a file of points and lines alone
-/// (shadelab draws faces).
-fn check_statements(text: &str) -> Result<(), InvalidValue> {
-    let at = |number: usize, line: &str, what: &str| {
-        let line: String = line.trim().chars().take(80).collect();
-        InvalidValue(format!("line {}: `{line}`: {what}", number + 1))
-    };
-    let (mut faces, mut others) = (0usize, None);
-    for (number, line) in text.lines().enumerate() {
-        let mut words = line.split_whitespace();
-        match words.next() {
-            Some("v") if words.any(|w| w.parse::<f32>().is_ok_and(|x| !x.is_finite())) => {
-                return Err(at(
-                    number,
-                    line,
-                    "vertex coordinates must be finite numbers",
-                ));
-            }
-            // tobj would put +Y in place of a normal that is not a number.
-            Some("vn") if words.any(|w| w.parse::<f32>().is_ok_and(|x| !x.is_finite())) => {
-                return Err(at(
-                    number,
-                    line,
-                    "normal coordinates must be finite numbers",
-                ));
-            }
-            Some("f") if words.count() < 3 => {
-                return Err(at(number, line, "a face needs at least three vertices"));
-            }
-            Some("f") => faces += 1,
-            Some("p" | "l") if others.is_none() => others = Some((number, line)),
-            _ => {}
-        }
-    }
-    match others {
-        Some((number, line)) if faces == 0 => Err(at(
-            number,
-            line,
-            "the file has points and lines but no face (f), and shadelab draws faces",
-        )),
-        _ => Ok(()),
-    }
-}
-
-/// tobj's errors name no line; for the common ones, find the line that caused it.
-fn describe(error: tobj::LoadError, text: &str) -> String {
-    let line_of = |keyword: &str, bad: &dyn Fn(&str, usize) -> bool| {
-        let mut vertices = 0usize;
-        text.lines().enumerate().find_map(|(number, line)| {
-            let trimmed = line.trim();
-            if trimmed.starts_with("v ") {
-                vertices += 1;
-            }
-            (trimmed.split_whitespace().next() == Some(keyword) && bad(trimmed, vertices))
-                .then(|| format!(" (line {}: `{}`)", number + 1, trimmed))
-        })
-    };
-    let not_float = |line: &str, _: usize| {
-        line.split_whitespace()
-            .skip(1)
-            .any(|w| w.parse::<f32>().is_err())
-    };
-    let out_of_range = |line: &str, vertices: usize| {
-        line.split_whitespace().skip(1).any(|corner| {
-            match corner.split('/').next().and_then(|v| v.parse::<i64>().ok()) {
-                Some(i) if i > 0 => i as usize > vertices,
-                Some(i) if i < 0 => i.unsigned_abs() as usize > vertices,
-                _ => true,
-            }
-        })
-    };
-    let location = match error {
-        tobj::LoadError::PositionParseError => line_of("v", &not_float),
-        tobj::LoadError::NormalParseError => line_of("vn", &not_float),
-        tobj::LoadError::TexcoordParseError => line_of("vt", &not_float),
-        tobj::LoadError::FaceVertexOutOfBounds | tobj::LoadError::FaceParseError => {
-            line_of("f", &out_of_range)
-        }
-        _ => None,
-    };
-    format!("{error}{}", location.unwrap_or_default())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -380,7 +253,7 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(
-            err.contains("line 4") && err.contains("out of bounds"),
+            err.contains("line 4") && err.contains("does not exist"),
             "{err}"
         );
         let err = parse("v 0 0 0\nv 1 x 0\n").unwrap_err().to_string();

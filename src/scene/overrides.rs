@@ -4,7 +4,7 @@
 //! shadows and the surroundings. One type, so that every command edits a scene the
 //! same way and the library's users can too.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use super::error::{Result, SceneError};
@@ -58,13 +58,18 @@ impl Overrides {
     pub fn apply(&self, scene: &mut Scene) -> Result<()> {
         if let Some(spec) = &self.mesh {
             let original = std::mem::take(scene);
-            *scene = original
-                .with_mesh_file(spec)
-                .map_err(|error| SceneError::MeshSpec {
-                    spec: spec.clone(),
-                    shapes: SHAPE_NAMES.join(", "),
-                    error: Box::new(error),
-                })?;
+            *scene = original.with_mesh_file(spec).map_err(|error| match error {
+                // Neither a shape nor a file: say what it could have been. Any other
+                // error is about the file, and says so itself.
+                SceneError::Io { ref path, .. } if path == Path::new(spec) => {
+                    SceneError::MeshSpec {
+                        spec: spec.clone(),
+                        shapes: SHAPE_NAMES.join(", "),
+                        error: Box::new(error),
+                    }
+                }
+                error => error,
+            })?;
         }
         if let Some(mode) = self.normals {
             for object in &mut scene.objects {

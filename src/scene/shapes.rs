@@ -5,7 +5,7 @@ use std::f32::consts::PI;
 
 use glam::Vec3;
 
-use super::error::InvalidValue;
+use super::error::{InvalidValue, Number};
 use super::mesh::{Mesh, Vertex};
 
 /// A parsed shape description.
@@ -181,10 +181,9 @@ struct Params<'a> {
 impl<'a> Params<'a> {
     fn parse(spec: &'a str, list: &'a str) -> Result<Self, InvalidValue> {
         let mut values = Vec::new();
-        for pair in list.split(',').filter(|p| !p.is_empty()) {
-            let (key, value) = pair
-                .split_once('=')
-                .ok_or_else(|| format!("shape `{spec}`: `{pair}` is not KEY=VALUE"))?;
+        let pairs = crate::spec::key_values(list.split(',').filter(|p| !p.is_empty()), spec)
+            .map_err(|e| e.to_string())?;
+        for (key, value) in pairs {
             let number = value
                 .parse::<f64>()
                 .ok()
@@ -206,8 +205,9 @@ impl<'a> Params<'a> {
             Ok(value)
         } else {
             Err(format!(
-                "shape `{}`: `{key}` must be in {min}..={max}, not {value}",
-                self.spec
+                "shape `{}`: `{key}` must be in {min}..={max}, not {}",
+                self.spec,
+                Number(value)
             )
             .into())
         }
@@ -219,8 +219,9 @@ impl<'a> Params<'a> {
             Ok(value as u32)
         } else {
             Err(format!(
-                "shape `{}`: `{key}` must be a whole number, not {value}",
-                self.spec
+                "shape `{}`: `{key}` must be a whole number, not {}",
+                self.spec,
+                Number(value)
             )
             .into())
         }

@@ -12,6 +12,10 @@ use crate::color;
 pub const MAX_TEXTURE_SIZE: u32 = 16384;
 /// The most memory one decoded texture may take.
 pub const MAX_TEXTURE_BYTES: u64 = 1 << 30;
+/// Distinct (texture, sampling) pairs one scene's materials may use, on every backend.
+/// Each material binds its own maps, so this bounds the scene's work, not a shader's
+/// array.
+pub const MAX_TEXTURES: usize = 16;
 /// The largest finite half float: the most a float texture's texel may hold.
 pub const MAX_HALF: f32 = 65504.0;
 

@@ -211,7 +211,7 @@ pub fn enumerate(instance: &Instance) -> Result<Vec<AdapterInfo>> {
     // SAFETY: the instance is valid for the whole call.
     let devices = unsafe { raw.enumerate_physical_devices() }.call("vkEnumeratePhysicalDevices")?;
     if devices.is_empty() {
-        return Err(Error::NoVulkanDevice);
+        return Err(super::manifest::blame_manifests(Error::NoVulkanDevice));
     }
     Ok(devices
         .into_iter()

@@ -101,7 +101,7 @@ impl Context {
             Err(e) => {
                 // SAFETY: nothing was created from the device yet.
                 unsafe { device.destroy_device(None) };
-                return Err(e.into());
+                return Err(Error::AllocatorSetup(e));
             }
         };
         log::info!(
@@ -234,7 +234,13 @@ impl Context {
     }
 
     pub(crate) fn allocate(&self, desc: &AllocationCreateDesc<'_>) -> Result<Allocation> {
-        Ok(self.lock_allocator().allocate(desc)?)
+        self.lock_allocator()
+            .allocate(desc)
+            .map_err(|reason| Error::Allocation {
+                what: desc.name.to_owned(),
+                bytes: desc.requirements.size,
+                reason,
+            })
     }
 
     pub(crate) fn free(&self, allocation: Allocation) {

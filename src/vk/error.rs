@@ -6,10 +6,21 @@ use std::time::Duration;
 
 use ash::vk;
 
+macro_rules! install {
+    () => {
+        "install Mesa's CPU Vulkan driver (lavapipe) and the loader: \
+         `sudo apt-get install mesa-vulkan-drivers libvulkan1` on Debian or Ubuntu"
+    };
+}
+
 /// What to install when no Vulkan driver is found.
-pub const INSTALL_HINT: &str = "install Mesa's CPU Vulkan driver (lavapipe) and the loader: \
-     `sudo apt-get install mesa-vulkan-drivers libvulkan1` on Debian or Ubuntu; \
-     check VK_DRIVER_FILES / VK_ICD_FILENAMES if they are set";
+pub const INSTALL: &str = install!();
+
+/// [`INSTALL`], and where else to look.
+pub const INSTALL_HINT: &str = concat!(
+    install!(),
+    "; check VK_DRIVER_FILES / VK_ICD_FILENAMES if they are set"
+);
 
 /// Every error of the Vulkan layer.
 #[derive(Debug, thiserror::Error)]
@@ -21,6 +32,11 @@ pub enum Error {
     /// The loader found no driver, or no device a driver offers.
     #[error("no Vulkan driver or device was found; {INSTALL_HINT}")]
     NoVulkanDevice,
+
+    /// A driver manifest the environment names is unusable (what the loader's own
+    /// error would hide).
+    #[error("Vulkan cannot start: {0}; unset it to use the drivers installed, or {INSTALL}")]
+    DriverManifest(String),
 
     /// No device offers what the renderer needs.
     #[error("no Vulkan device is suitable: {0}")]
@@ -46,6 +62,10 @@ pub enum Error {
     )]
     ValidationLayerMissing,
 
+    /// gpu-allocator could not start on the device.
+    #[error("the device memory allocator could not start: {0}")]
+    AllocatorSetup(gpu_allocator::AllocationError),
+
     /// A Vulkan call failed.
     #[error("{call} failed: {result}")]
     Call {
@@ -55,9 +75,16 @@ pub enum Error {
         result: vk::Result,
     },
 
-    /// Device memory could not be allocated or freed.
-    #[error("device memory: {0}")]
-    Allocation(#[from] gpu_allocator::AllocationError),
+    /// Device memory could not be allocated: for what, how much, and why.
+    #[error("the device has no memory for the {what} ({}): {reason}", crate::memory::human(*bytes))]
+    Allocation {
+        /// What the memory was for (`readback`, `texture staging`).
+        what: String,
+        /// How much was asked for.
+        bytes: u64,
+        /// What gpu-allocator reported.
+        reason: gpu_allocator::AllocationError,
+    },
 
     /// The device lacks a feature the request needs.
     #[error("the device does not support {0}")]

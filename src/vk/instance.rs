@@ -36,8 +36,13 @@ pub struct Instance {
 }
 
 impl Instance {
-    /// Loads `libvulkan` and creates an instance.
+    /// Loads `libvulkan` and creates an instance; where it fails, a broken driver
+    /// manifest the environment names is blamed rather than the loader's words.
     pub fn new(validation: Validation) -> Result<Self> {
+        Self::create(validation).map_err(super::manifest::blame_manifests)
+    }
+
+    fn create(validation: Validation) -> Result<Self> {
         // SAFETY: loading the system Vulkan loader runs its initialisers; it is the
         // library this program is meant to call.
         let entry =

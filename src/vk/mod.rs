@@ -18,6 +18,7 @@ pub mod descriptors;
 pub mod error;
 pub mod image;
 pub mod instance;
+mod manifest;
 pub mod pipeline;
 pub mod query;
 pub mod sampler;

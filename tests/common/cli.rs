@@ -22,7 +22,25 @@ pub fn shadelab(dir: &Path, args: &[&str]) -> Output {
 }
 
 pub fn shadelab_with_env(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_shadelab"));
+    run(Command::new(env!("CARGO_BIN_EXE_shadelab")), dir, args, env)
+}
+
+/// `shadelab` with `args` where no file may grow beyond `kib` KiB: each write past it
+/// fails (EFBIG, "File too large") as a write to a full disk does (ENOSPC), with no
+/// root needed to make a small file system.
+pub fn shadelab_with_file_size_limit(dir: &Path, args: &[&str], kib: u32) -> Output {
+    let mut command = Command::new("sh");
+    // The signal the limit raises is ignored, so that the write fails instead; dash
+    // counts the limit in 512-byte blocks.
+    command.args([
+        "-c",
+        &format!("trap '' XFSZ; ulimit -f {}; exec \"$0\" \"$@\"", 2 * kib),
+        env!("CARGO_BIN_EXE_shadelab"),
+    ]);
+    run(command, dir, args, &[])
+}
+
+fn run(mut command: Command, dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
     command
         .current_dir(dir)
         .args(args)
@@ -81,7 +99,7 @@ pub fn assert_refused(
     env: &[(&str, &str)],
     inputs: &[&str],
     expected: &[&str],
-) {
+) -> String {
     let output = shadelab_with_env(dir, args, env);
     let err = stderr(&output);
     assert_eq!(
@@ -105,4 +123,5 @@ pub fn assert_refused(
     let mut left: Vec<String> = files_in(dir);
     left.retain(|f| !inputs.contains(&f.as_str()));
     assert!(left.is_empty(), "{args:?} left files behind: {left:?}");
+    message.to_owned()
 }
