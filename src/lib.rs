@@ -41,7 +41,9 @@ pub use image::{Image, PixelFormat, Pixels};
 pub use render::{FrameOptions, Frames, Renderer, RendererOptions};
 pub use scene::Scene;
 pub use vk::adapter::{AdapterFeatures, AdapterLimits, DeviceKind};
-pub use vk::{AdapterInfo, DeviceSelector, Validation, ValidationLog, ValidationReport};
+pub use vk::{
+    AdapterInfo, DeviceMemoryStats, DeviceSelector, Validation, ValidationLog, ValidationReport,
+};
 
 /// Whether the Khronos validation layer is installed (what `--validation` needs).
 pub fn validation_layer_available() -> bool {

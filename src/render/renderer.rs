@@ -22,7 +22,7 @@ use crate::shader_interface as si;
 use crate::shaders;
 use crate::vk::context::ContextOptions;
 use crate::vk::{
-    AdapterInfo, Context, DescriptorSetLayout, DeviceSelector, GraphicsPipeline,
+    AdapterInfo, Context, DescriptorSetLayout, DeviceMemoryStats, DeviceSelector, GraphicsPipeline,
     GraphicsPipelineDesc, PipelineCache, PipelineLayout, SubmissionRing, Validation, ValidationLog,
     VertexLayout, Write,
 };
@@ -193,6 +193,12 @@ impl Renderer {
     /// What the validation layer has reported so far (empty when it is off).
     pub fn validation_log(&self) -> Arc<ValidationLog> {
         self.ctx.validation_log()
+    }
+
+    /// The device memory allocated on this renderer's device now: by it, and by every
+    /// [`Frames`] it prepared that is still alive.
+    pub fn device_memory(&self) -> DeviceMemoryStats {
+        self.ctx.device_memory()
     }
 
     /// How many pipelines this renderer has built so far.

@@ -24,6 +24,20 @@ pub struct ContextOptions {
     pub validation: Validation,
 }
 
+/// A snapshot of the device memory gpu-allocator manages for one device: what a long
+/// run watches to see that nothing is left behind frame after frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct DeviceMemoryStats {
+    /// Allocations alive (buffers and images with memory bound).
+    pub allocations: usize,
+    /// Bytes those allocations take.
+    pub allocated_bytes: u64,
+    /// Bytes of device memory the allocator holds in its blocks, used or not.
+    pub reserved_bytes: u64,
+    /// `vkAllocateMemory` blocks the allocator holds.
+    pub blocks: usize,
+}
+
 /// A Vulkan device ready to render: instance, device, graphics queue and allocator.
 ///
 /// Resources hold an `Arc<Context>`, so the context outlives everything made from it.
@@ -187,7 +201,20 @@ impl Context {
 
     /// How many device-memory allocations are alive: zero once every resource is gone.
     pub fn live_allocations(&self) -> usize {
-        self.lock_allocator().generate_report().allocations.len()
+        self.device_memory().allocations
+    }
+
+    /// What the allocator holds now (see [`DeviceMemoryStats`]).
+    pub fn device_memory(&self) -> DeviceMemoryStats {
+        // The report lists every allocation by name; only its totals are kept, so a
+        // snapshot is a few integers however long a run samples.
+        let report = self.lock_allocator().generate_report();
+        DeviceMemoryStats {
+            allocations: report.allocations.len(),
+            allocated_bytes: report.total_allocated_bytes,
+            reserved_bytes: report.total_capacity_bytes,
+            blocks: report.blocks.len(),
+        }
     }
 
     pub(crate) fn device(&self) -> &ash::Device {

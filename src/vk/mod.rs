@@ -25,7 +25,7 @@ pub mod sampler;
 pub use adapter::{AdapterInfo, DeviceSelector};
 pub use buffer::{GpuBuffer, IndexedGeometry};
 pub use commands::{ColorTarget, InUse, Recorder, SubmissionRing};
-pub use context::Context;
+pub use context::{Context, DeviceMemoryStats};
 pub use debug::{ValidationLog, ValidationReport};
 pub use descriptors::{Binding, DescriptorPool, DescriptorSetLayout, Write};
 pub use image::{GpuImage, ImageDesc, ImageState};
