@@ -202,6 +202,13 @@ fn host() -> String {
     if name.is_empty() { "host".into() } else { name }
 }
 
+/// Whether `path` names a temporary of this module's (of any process), such as a file
+/// still being written.
+pub fn is_temporary(path: &Path) -> bool {
+    path.file_name()
+        .is_some_and(|name| owner(&name.to_os_string()).is_some())
+}
+
 /// The process and host a temporary's name says wrote it, if it is one of ours.
 fn owner(name: &OsString) -> Option<(u32, String)> {
     let name = name.to_str()?;
@@ -301,6 +308,7 @@ mod tests {
         let path = dir.join(&name);
         let temp = temporary_path(&path);
         assert!(temp.file_name().unwrap().len() <= NAME_MAX);
+        assert!(is_temporary(&temp) && !is_temporary(&path));
         assert_eq!(
             owner(&temp.file_name().unwrap().to_owned()),
             Some((std::process::id(), host()))

@@ -15,8 +15,9 @@
 //! through the renderer) wraps raw Vulkan in RAII types; [`scene`] holds
 //! what is drawn; [`image`] is the picture on the CPU and its files; [`error`] gathers
 //! their errors; [`render`] turns a scene into an [`Image`], and [`reference`] draws
-//! the same on the CPU to check it; [`sequence`], [`bench`] and [`brdf_analysis`] are
-//! built on them. `tests/layers.rs` checks that no module uses one above it.
+//! the same on the CPU to check it; [`resources`] samples what a long run holds (the
+//! process's memory and files, the device's memory); [`sequence`], [`bench`] and
+//! [`brdf_analysis`] are built on them. `tests/layers.rs` checks that no module uses one above it.
 
 #![warn(missing_docs)]
 
@@ -24,11 +25,13 @@ pub mod atomic;
 pub mod bench;
 pub mod brdf_analysis;
 pub mod color;
+pub mod csv;
 pub mod error;
 pub mod image;
 pub mod memory;
 pub mod reference;
 pub mod render;
+pub mod resources;
 pub mod scene;
 pub mod sequence;
 pub mod shader_interface;

@@ -12,6 +12,7 @@ const LAYERS: &[(&str, u32)] = &[
     // Leaves: no `crate::` paths at all.
     ("atomic", 0),
     ("color", 0),
+    ("csv", 0),
     ("memory", 0),
     ("shader_interface", 0),
     ("shaders", 0),
@@ -22,6 +23,8 @@ const LAYERS: &[(&str, u32)] = &[
     ("image", 1),
     // The library's error, gathering theirs.
     ("error", 2),
+    // What a run holds, sampled: the process's memory and files, the device's memory.
+    ("resources", 2),
     // The renderer and the CPU reference that checks it, apart from each other.
     ("render", 3),
     ("reference", 3),

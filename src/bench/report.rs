@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::stats::{LinearFit, Summary};
 use super::validate::Validation;
+use crate::csv::field as csv_field;
 
 /// Everything one `shadelab bench` run measured.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -432,15 +433,6 @@ impl Report {
             out.push('\n');
         }
         out
-    }
-}
-
-/// A CSV field, quoted when it holds a comma, a quote or a line break (RFC 4180).
-fn csv_field(text: &str) -> String {
-    if text.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", text.replace('"', "\"\""))
-    } else {
-        text.to_owned()
     }
 }
 
