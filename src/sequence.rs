@@ -13,6 +13,7 @@ use std::time::{Duration, Instant};
 use crate::error::{Error, Result};
 use crate::image::{Image, PixelFormat, PngCompression};
 use crate::render::{FrameOptions, FrameResult, Renderer};
+use crate::resources::Series;
 use crate::scene::Scene;
 
 /// Which frames of a sequence one job renders: those whose number is `index` modulo
@@ -208,10 +209,13 @@ impl OrbitStats {
 
 /// Renders this shard's frames of one turn of the camera round the scene's target
 /// and writes them as numbered files; `progress` is told of each frame written.
+/// `resources`, when given, is sampled as frames are written (the frame: how many
+/// this job has written) and once more when the last file is.
 pub fn render_orbit(
     renderer: &mut Renderer,
     scene: &Scene,
     options: &OrbitOptions,
+    mut resources: Option<&mut Series>,
     mut progress: impl FnMut(u32),
 ) -> Result<OrbitStats> {
     let format = PixelFormat::for_path(&options.out)?;
@@ -233,6 +237,10 @@ pub fn render_orbit(
             floor: false,
         },
     )?;
+    let renderer = &*renderer;
+    if let Some(series) = resources.as_deref_mut() {
+        series.frame(0, || renderer.device_memory());
+    }
     // The k-th frame submitted is number index + k·count (nothing listed up front: a
     // sequence of 4 billion frames takes no memory before its first).
     let number_of = |k: u64| (u64::from(shard.index) + k * u64::from(shard.count)) as u32;
@@ -244,6 +252,9 @@ pub fn render_orbit(
         let image = done.image.expect("orbits read every frame back");
         encoders.save(frame_path(&options.out, number, options.frames), image)?;
         written += 1;
+        if let Some(series) = resources.as_deref_mut() {
+            series.frame(u64::from(written), || renderer.device_memory());
+        }
         progress(number);
         Ok(())
     };
@@ -256,8 +267,13 @@ pub fn render_orbit(
     for done in frames.finish()? {
         save(done)?;
     }
-    drop(frames);
     encoders.finish()?;
+    if let Some(series) = resources {
+        // Every file is written and the frames are still on the GPU: what the run
+        // holds at its end.
+        series.finish(u64::from(written), renderer.device_memory());
+    }
+    drop(frames);
     Ok(OrbitStats {
         frames: written,
         elapsed: started.elapsed(),

@@ -8,6 +8,7 @@ use std::time::{Duration, Instant};
 use super::scenes::{BuiltScene, Output};
 use crate::error::Result;
 use crate::render::{FrameOptions, FrameResult, PassTimes, PipelineCounts};
+use crate::resources::Series;
 use crate::sequence::EncoderPool;
 use crate::{PixelFormat, Renderer, RendererOptions, Scene};
 
@@ -74,12 +75,15 @@ pub enum Pipelines {
 }
 
 /// Draws `built` frame after frame (the camera stepping round the scene, where the
-/// scene orbits) with `pipelines` and measures it.
+/// scene orbits) with `pipelines` and measures it. `resources`, when given, is
+/// sampled as frames retire (the frame: how many were drawn, warm-up included) and
+/// once more when the last is written.
 pub fn run_scene(
     renderer: &mut Renderer,
     built: &BuiltScene,
     limits: Limits,
     pipelines: Pipelines,
+    mut resources: Option<&mut Series>,
 ) -> Result<SceneRun> {
     let scene = &built.scene;
     let camera = scene.resolved_camera();
@@ -93,6 +97,10 @@ pub fn run_scene(
             floor: pipelines == Pipelines::Floor,
         },
     )?;
+    let renderer = &*renderer;
+    if let Some(series) = resources.as_deref_mut() {
+        series.frame(0, || renderer.device_memory());
+    }
     let view = |k: u64| {
         if built.orbit {
             camera.orbit((k % ORBIT_VIEWS) as f32 / ORBIT_VIEWS as f32)
@@ -129,6 +137,9 @@ pub fn run_scene(
         if let (Some(pool), Some(dir), Some(image)) = (&mut encoders, &output_dir, done.image) {
             pool.save(dir.join(format!("{}.png", done.index)), image)?;
         }
+        if let Some(series) = resources.as_deref_mut() {
+            series.frame(done.index + 1, || renderer.device_memory());
+        }
         Ok(())
     };
     let mut k = u64::from(limits.warmup.max(1));
@@ -154,6 +165,9 @@ pub fn run_scene(
         pool.finish()?;
     }
     let wall = started.elapsed();
+    if let Some(series) = resources {
+        series.finish(k, renderer.device_memory());
+    }
     if let Some(dir) = output_dir {
         // Only our own numbered files are in it.
         let _ = std::fs::remove_dir_all(dir);

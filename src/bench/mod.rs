@@ -21,6 +21,7 @@ use std::time::Duration;
 
 use crate::error::{Error, Result};
 use crate::render::PassTimes;
+use crate::resources::ResourceLog;
 use crate::{Renderer, RendererOptions};
 use measure::{Limits, Pipelines, SceneRun};
 use report::{
@@ -157,11 +158,14 @@ pub enum Progress<'a> {
     Done,
 }
 
-/// Measures every scene and sweep `options` names on `renderer`'s device.
+/// Measures every scene and sweep `options` names on `renderer`'s device; with
+/// `resources`, each scene, its floor and each sweep point is sampled as a series of
+/// its own, named as the progress names it.
 pub fn run(
     renderer: &mut Renderer,
     renderer_options: &RendererOptions,
     options: &BenchOptions,
+    mut resources: Option<&mut ResourceLog>,
     progress: &mut dyn FnMut(Progress<'_>),
 ) -> Result<Report> {
     let specs = if options.scenes.is_empty() {
@@ -196,11 +200,14 @@ pub fn run(
             None => scenes::build(spec, &options.inputs)?,
         };
         let limits = scene_limits(spec, options.limits)?;
-        let run = measure::run_scene(renderer, &built, limits, Pipelines::Lit)?;
+        let series = resources.as_deref_mut().map(|log| log.series(&id));
+        let run = measure::run_scene(renderer, &built, limits, Pipelines::Lit, series)?;
         progress(Progress::Done);
         let floor = if options.floor {
-            progress(Progress::Step(&format!("{id} (floor)")));
-            let floor = measure::run_scene(renderer, &built, limits, Pipelines::Floor)?;
+            let label = format!("{id} (floor)");
+            progress(Progress::Step(&label));
+            let series = resources.as_deref_mut().map(|log| log.series(label));
+            let floor = measure::run_scene(renderer, &built, limits, Pipelines::Floor, series)?;
             progress(Progress::Done);
             Some(floor)
         } else {
@@ -218,7 +225,13 @@ pub fn run(
 
     let mut sweeps = Vec::new();
     for sweep in &options.sweeps {
-        sweeps.push(run_sweep(renderer, options, sweep, progress)?);
+        sweeps.push(run_sweep(
+            renderer,
+            options,
+            sweep,
+            resources.as_deref_mut(),
+            progress,
+        )?);
     }
 
     let startup = if options.startup {
@@ -302,6 +315,7 @@ fn run_sweep(
     renderer: &mut Renderer,
     options: &BenchOptions,
     sweep: &Sweep,
+    mut resources: Option<&mut ResourceLog>,
     progress: &mut dyn FnMut(Progress<'_>),
 ) -> Result<SweepReport> {
     let mut points = Vec::new();
@@ -324,7 +338,8 @@ fn run_sweep(
         let spec: SceneSpec = spec.parse()?;
         scene_name = spec.name.clone();
         let built = scenes::build(&spec, &inputs)?;
-        let run = measure::run_scene(renderer, &built, options.limits, Pipelines::Lit)?;
+        let series = resources.as_deref_mut().map(|log| log.series(&label));
+        let run = measure::run_scene(renderer, &built, options.limits, Pipelines::Lit, series)?;
         let x = match sweep.variable {
             SweepVariable::Triangles => run.triangles as f64,
             SweepVariable::Size => f64::from(built.scene.image.width * built.scene.image.height),

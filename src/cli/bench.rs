@@ -119,6 +119,11 @@ pub struct BenchArgs {
         allow_hyphen_values = true
     )]
     timeout: f64,
+
+    // With --resource-log, each scene (its floor, each sweep point) is a series of its
+    // own, its frames counted from its first warm-up frame.
+    #[command(flatten)]
+    resources: super::common::ResourceArgs,
 }
 
 pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<()> {
@@ -147,6 +152,7 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
     for out in [&args.json, &args.csv, &args.plot].into_iter().flatten() {
         super::common::check_output_dir(out)?;
     }
+    let mut log = args.resources.log()?;
 
     let mut base = Scene::default_scene()?;
     let mesh_name = match &args.mesh {
@@ -196,9 +202,17 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
         Progress::Step(what) => bar.set_message(what.to_owned()),
         Progress::Done => bar.inc(1),
     };
-    let report = bench::run(&mut renderer, &renderer_options, &options, &mut progress);
+    let report = bench::run(
+        &mut renderer,
+        &renderer_options,
+        &options,
+        log.as_mut(),
+        &mut progress,
+    );
     bar.finish_and_clear();
-    let report = report?;
+    let report = args
+        .resources
+        .finish(log, report.map_err(anyhow::Error::from))?;
 
     say!("{}", report.table());
     if let Some(path) = &args.json {

@@ -8,6 +8,7 @@ use std::time::Duration;
 use anyhow::{Context as _, Result, bail};
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use shadelab::image::PngCompression;
+use shadelab::resources::ResourceLog;
 use shadelab::scene::{Component, Shading};
 use shadelab::{AdapterInfo, DeviceSelector, RendererOptions, Validation};
 
@@ -82,6 +83,60 @@ impl GlobalArgs {
             },
             ..RendererOptions::default()
         }
+    }
+}
+
+/// `--resource-log` and `--resource-every`, of the commands that draw many frames.
+#[derive(Debug, clap::Args)]
+pub struct ResourceArgs {
+    /// Sample, every --resource-every frames, the process's resident memory (VmRSS) and
+    /// open file descriptors and the device memory allocated (gpu-allocator's
+    /// allocations and bytes), and write them to this CSV when the run ends, also when
+    /// it fails; a line per run on stderr sums them up (docs/soak.md). Each run is a
+    /// series of rows: the orbit of render --frames; each bench scene, its floor and each
+    /// sweep point, counted from the first warm-up frame. Linux gives the process's
+    /// figures; elsewhere their fields are empty. Example: --resource-log soak.csv
+    #[arg(long, value_name = "FILE.csv")]
+    pub resource_log: Option<PathBuf>,
+
+    /// Frames between two samples of --resource-log. Example: --resource-every 1000
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 100,
+        requires = "resource_log",
+        value_parser = clap::value_parser!(u64).range(1..)
+    )]
+    pub resource_every: u64,
+}
+
+impl ResourceArgs {
+    /// The log to sample into, when one is asked for; its folder is checked first.
+    pub fn log(&self) -> Result<Option<ResourceLog>> {
+        match &self.resource_log {
+            Some(path) => {
+                check_output_dir(path)?;
+                Ok(Some(ResourceLog::new(self.resource_every)))
+            }
+            None => Ok(None),
+        }
+    }
+
+    /// Writes what `log` sampled and sums it up on stderr, then gives back `outcome`:
+    /// a run that failed (a leak that ran out of memory) still leaves its figures.
+    pub fn finish<T>(&self, log: Option<ResourceLog>, outcome: Result<T>) -> Result<T> {
+        let (Some(path), Some(log)) = (&self.resource_log, log) else {
+            return outcome;
+        };
+        for line in log.summary() {
+            eprintln!("resources: {line}");
+        }
+        let written = log
+            .save(path)
+            .with_context(|| format!("cannot write {}", path.display()));
+        let value = outcome?;
+        written?;
+        Ok(value)
     }
 }
 

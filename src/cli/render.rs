@@ -12,7 +12,9 @@ use shadelab::scene::{
 use shadelab::sequence::{EncoderPool, OrbitOptions, Shard};
 use shadelab::{PixelFormat, Renderer, RendererOptions, Scene};
 
-use super::common::{self, Backend, GlobalArgs, say, validation_verdict, warn_if_software};
+use super::common::{
+    self, Backend, GlobalArgs, ResourceArgs, say, validation_verdict, warn_if_software,
+};
 
 /// `--brdf`: a model for every material, or the list of models.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -166,6 +168,9 @@ pub struct RenderArgs {
     /// encoding keeps up with the renderer (docs/png-output.md). Example: --png-compression best
     #[arg(long, value_name = "LEVEL", value_parser = common::named::<PngCompression>())]
     pub(super) png_compression: Option<PngCompression>,
+
+    #[command(flatten)]
+    pub(super) resources: ResourceArgs,
 }
 
 impl RenderArgs {
@@ -228,6 +233,9 @@ pub fn render(global: &GlobalArgs, args: &RenderArgs) -> Result<()> {
     let timeout = args.timeout()?;
     let scene = args.load_scene()?;
 
+    if args.resources.resource_log.is_some() && args.frames.is_none() {
+        bail!("--resource-log samples the frames of --frames N; give it with --frames");
+    }
     if args.backend == Backend::Cpu {
         if args.frames.is_some() {
             bail!("--frames renders orbits on the GPU; use --backend vulkan");
@@ -307,7 +315,12 @@ fn render_orbit(
         encoders: EncoderPool::default_workers(),
         png_compression: args.png_compression.unwrap_or(PngCompression::SEQUENCE),
     };
-    let stats = shadelab::sequence::render_orbit(renderer, scene, &options, |_| {})?;
+    let mut log = args.resources.log()?;
+    let series = log.as_mut().map(|log| log.series("render"));
+    let stats = shadelab::sequence::render_orbit(renderer, scene, &options, series, |_| {});
+    let stats = args
+        .resources
+        .finish(log, stats.map_err(anyhow::Error::from))?;
     let first = shadelab::sequence::frame_path(&args.out, shard.index, frames);
     say!(
         "wrote {} of {frames} frames ({}, every {} from frame {}) in {:.2} s: {:.1} frames/s end to end, on {}",
