@@ -494,3 +494,117 @@ fn sphere_blinn_has_the_peers_colour_at_the_centre() {
         "the scene file's centre {centre:?}"
     );
 }
+
+/// The rows of a `--resource-log` CSV of `series`: (frame, every field by column).
+fn resource_rows(path: &std::path::Path, series: &str) -> Vec<(u64, Vec<String>)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some(
+            "series,frame,resident_kib,open_fds,allocations,allocated_bytes,reserved_bytes,blocks"
+        )
+    );
+    lines
+        .map(|l| l.split(',').map(str::to_owned).collect::<Vec<_>>())
+        .filter(|f| f[0] == series)
+        .map(|f| (f[1].parse().unwrap(), f))
+        .collect()
+}
+
+#[test]
+fn long_runs_log_what_they_hold_every_n_frames() {
+    let dir = scratch("resource-log");
+    let output = shadelab(
+        &dir,
+        &[
+            "render",
+            "--size",
+            "16x16",
+            "--msaa",
+            "1",
+            "--frames",
+            "25",
+            "--out",
+            "f.png",
+            "--resource-log",
+            "render.csv",
+            "--resource-every",
+            "10",
+        ],
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    let rows = resource_rows(&dir.join("render.csv"), "render");
+    // Before the first frame, every ten, and once the last file is written.
+    let frames: Vec<u64> = rows.iter().map(|(frame, _)| *frame).collect();
+    assert_eq!(frames, [0, 10, 20, 25]);
+    for (frame, fields) in &rows {
+        assert_eq!(fields.len(), 8, "frame {frame}: {fields:?}");
+        // Linux counts the process's memory and files.
+        let resident: u64 = fields[2].parse().unwrap();
+        let fds: u64 = fields[3].parse().unwrap();
+        assert!(resident > 1000 && fds >= 3, "frame {frame}: {fields:?}");
+        // The device memory of a prepared orbit does not change frame by frame.
+        assert_eq!(fields[4..], rows[0].1[4..], "frame {frame}");
+    }
+    let err = stderr(&output);
+    assert!(
+        err.contains("resources: render, frames 10 -> 25: resident memory ")
+            && err.contains("device allocations "),
+        "{err}"
+    );
+
+    // A bench scene is a series of its own, its frames counted from the warm-up's.
+    let output = shadelab(
+        &dir,
+        &[
+            "bench",
+            "-b",
+            "fragment",
+            "-s",
+            "16x16",
+            "--frames",
+            "12",
+            "--warmup",
+            "2",
+            "--no-floor",
+            "--resource-log",
+            "bench.csv",
+            "--resource-every",
+            "5",
+        ],
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    let frames: Vec<u64> = resource_rows(&dir.join("bench.csv"), "fragment")
+        .iter()
+        .map(|(frame, _)| *frame)
+        .collect();
+    assert_eq!(frames, [0, 5, 10, 14]);
+
+    // Sampling with nothing to sample, or nowhere to write, is refused up front.
+    let refused = scratch("resource-log-refused");
+    assert_refused(
+        &refused,
+        &["render", "--resource-log", "single.csv"],
+        &[],
+        &[],
+        &["--resource-log", "--frames"],
+    );
+    assert_refused(
+        &refused,
+        &["render", "--frames", "2", "--resource-log", "no/such/r.csv"],
+        &[],
+        &[],
+        &["no/such", "does not exist"],
+    );
+    let output = shadelab(
+        &refused,
+        &["render", "--frames", "2", "--resource-every", "5"],
+    );
+    assert_eq!(output.status.code(), Some(2), "{}", stderr(&output));
+    assert!(
+        stderr(&output).contains("--resource-log"),
+        "{}",
+        stderr(&output)
+    );
+}

@@ -6,6 +6,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Result, bail};
 use shadelab::image::PngCompression;
+use shadelab::resources::ResourceLog;
 use shadelab::scene::{
     Brdf, Component, Family, Filter, Normals, Overrides, ParamValue, Shading, TextureBlend,
 };
@@ -236,6 +237,7 @@ pub fn render(global: &GlobalArgs, args: &RenderArgs) -> Result<()> {
     if args.resources.resource_log.is_some() && args.frames.is_none() {
         bail!("--resource-log samples the frames of --frames N; give it with --frames");
     }
+    let log = args.resources.log()?;
     if args.backend == Backend::Cpu {
         if args.frames.is_some() {
             bail!("--frames renders orbits on the GPU; use --backend vulkan");
@@ -261,7 +263,7 @@ pub fn render(global: &GlobalArgs, args: &RenderArgs) -> Result<()> {
     })?;
     warn_if_software(renderer.adapter());
     if let Some(frames) = args.frames {
-        return render_orbit(&mut renderer, &scene, args, frames);
+        return render_orbit(&mut renderer, &scene, args, frames, log);
     }
     let started = Instant::now();
     let image = renderer.render(&scene, format)?;
@@ -305,6 +307,7 @@ fn render_orbit(
     scene: &Scene,
     args: &RenderArgs,
     frames: u32,
+    mut log: Option<ResourceLog>,
 ) -> Result<()> {
     let shard = args.shard.unwrap_or(Shard::ALL);
     let options = OrbitOptions {
@@ -315,7 +318,6 @@ fn render_orbit(
         encoders: EncoderPool::default_workers(),
         png_compression: args.png_compression.unwrap_or(PngCompression::SEQUENCE),
     };
-    let mut log = args.resources.log()?;
     let series = log.as_mut().map(|log| log.series("render"));
     let stats = shadelab::sequence::render_orbit(renderer, scene, &options, series, |_| {});
     let stats = args
