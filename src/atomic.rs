@@ -78,6 +78,9 @@ pub fn write_file<E>(
         write(&mut out)?;
         let file = out.into_inner().map_err(|e| io_error(e.into_error()))?;
         file.sync_all().map_err(&io_error)?;
+        // Closed before it takes its name: a file in place is never one this process
+        // still holds open (a count of open files sees only those being written).
+        drop(file);
         std::fs::rename(&temp, path).map_err(&io_error)
     })();
     live.placed = result.is_ok();
