@@ -18,7 +18,7 @@ use std::ffi::OsString;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
-use std::sync::{Mutex, Once};
+use std::sync::{Mutex, Once, OnceLock};
 
 /// The end of every temporary's name.
 const SUFFIX: &str = ".shadelab-tmp";
@@ -192,17 +192,22 @@ fn sweep(dir: Option<&Path>) {
 }
 
 /// This host's name as temporaries carry it: letters, digits and `-`, at most 32.
-fn host() -> String {
-    let name = std::fs::read_to_string("/proc/sys/kernel/hostname")
-        .or_else(|_| std::fs::read_to_string("/etc/hostname"))
-        .unwrap_or_default();
-    let name: String = name
-        .trim()
-        .chars()
-        .filter(|c| c.is_ascii_alphanumeric() || *c == '-')
-        .take(32)
-        .collect();
-    if name.is_empty() { "host".into() } else { name }
+/// Read once: a process names all its temporaries alike, and writing a file does not
+/// open /proc each time (a sequence writes thousands).
+fn host() -> &'static str {
+    static HOST: OnceLock<String> = OnceLock::new();
+    HOST.get_or_init(|| {
+        let name = std::fs::read_to_string("/proc/sys/kernel/hostname")
+            .or_else(|_| std::fs::read_to_string("/etc/hostname"))
+            .unwrap_or_default();
+        let name: String = name
+            .trim()
+            .chars()
+            .filter(|c| c.is_ascii_alphanumeric() || *c == '-')
+            .take(32)
+            .collect();
+        if name.is_empty() { "host".into() } else { name }
+    })
 }
 
 /// Whether `path` names a temporary of this module's (of any process), such as a file
@@ -314,7 +319,7 @@ mod tests {
         assert!(is_temporary(&temp) && !is_temporary(&path));
         assert_eq!(
             owner(&temp.file_name().unwrap().to_owned()),
-            Some((std::process::id(), host()))
+            Some((std::process::id(), host().to_owned()))
         );
         write_file(&path, |e| e, |out| std::io::Write::write_all(out, b"x")).unwrap();
         assert_eq!(names(&dir), [name]);
