@@ -3,11 +3,13 @@
 #   make test     runs the whole test suite under the Vulkan validation layer
 # and, besides them:
 #   make bench    runs the benchmark's default suite (docs/benchmarks.md)
+#   make soak     10,000 frames rendered and benched; fails if memory, files or
+#                 device allocations grow (docs/soak.md)
 #   make docs-images  renders the pictures of docs/models/ and docs/brdf.md again
 
 CARGO ?= cargo
 
-.PHONY: render test bench docs-images deps test-deps check clean
+.PHONY: render test bench soak docs-images deps test-deps check clean
 
 deps:
 	@./scripts/install-deps.sh
@@ -20,6 +22,9 @@ render: deps
 
 bench: deps
 	$(CARGO) run --release --quiet -- bench
+
+soak: deps
+	nice -n 10 ./scripts/soak.sh
 
 SHADELAB = $(CARGO) run --release --quiet --
 docs-images: deps
