@@ -6,13 +6,16 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Result, bail};
 use shadelab::image::PngCompression;
+use shadelab::resources::ResourceLog;
 use shadelab::scene::{
     Brdf, Component, Family, Filter, Normals, Overrides, ParamValue, Shading, TextureBlend,
 };
 use shadelab::sequence::{EncoderPool, OrbitOptions, Shard};
 use shadelab::{PixelFormat, Renderer, RendererOptions, Scene};
 
-use super::common::{self, Backend, GlobalArgs, say, validation_verdict, warn_if_software};
+use super::common::{
+    self, Backend, GlobalArgs, ResourceArgs, say, validation_verdict, warn_if_software,
+};
 
 /// `--brdf`: a model for every material, or the list of models.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -166,6 +169,9 @@ pub struct RenderArgs {
     /// encoding keeps up with the renderer (docs/png-output.md). Example: --png-compression best
     #[arg(long, value_name = "LEVEL", value_parser = common::named::<PngCompression>())]
     pub(super) png_compression: Option<PngCompression>,
+
+    #[command(flatten)]
+    pub(super) resources: ResourceArgs,
 }
 
 impl RenderArgs {
@@ -228,6 +234,10 @@ pub fn render(global: &GlobalArgs, args: &RenderArgs) -> Result<()> {
     let timeout = args.timeout()?;
     let scene = args.load_scene()?;
 
+    if args.resources.resource_log.is_some() && args.frames.is_none() {
+        bail!("--resource-log samples the frames of --frames N; give it with --frames");
+    }
+    let log = args.resources.log()?;
     if args.backend == Backend::Cpu {
         if args.frames.is_some() {
             bail!("--frames renders orbits on the GPU; use --backend vulkan");
@@ -253,7 +263,7 @@ pub fn render(global: &GlobalArgs, args: &RenderArgs) -> Result<()> {
     })?;
     warn_if_software(renderer.adapter());
     if let Some(frames) = args.frames {
-        return render_orbit(&mut renderer, &scene, args, frames);
+        return render_orbit(&mut renderer, &scene, args, frames, log);
     }
     let started = Instant::now();
     let image = renderer.render(&scene, format)?;
@@ -297,6 +307,7 @@ fn render_orbit(
     scene: &Scene,
     args: &RenderArgs,
     frames: u32,
+    mut log: Option<ResourceLog>,
 ) -> Result<()> {
     let shard = args.shard.unwrap_or(Shard::ALL);
     let options = OrbitOptions {
@@ -307,7 +318,11 @@ fn render_orbit(
         encoders: EncoderPool::default_workers(),
         png_compression: args.png_compression.unwrap_or(PngCompression::SEQUENCE),
     };
-    let stats = shadelab::sequence::render_orbit(renderer, scene, &options, |_| {})?;
+    let series = log.as_mut().map(|log| log.series("render"));
+    let stats = shadelab::sequence::render_orbit(renderer, scene, &options, series, |_| {});
+    let stats = args
+        .resources
+        .finish(log, stats.map_err(anyhow::Error::from))?;
     let first = shadelab::sequence::frame_path(&args.out, shard.index, frames);
     say!(
         "wrote {} of {frames} frames ({}, every {} from frame {}) in {:.2} s: {:.1} frames/s end to end, on {}",
