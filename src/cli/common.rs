@@ -131,9 +131,8 @@ impl ResourceArgs {
         for line in log.summary() {
             eprintln!("resources: {line}");
         }
-        let written = log
-            .save(path)
-            .with_context(|| format!("cannot write {}", path.display()));
+        // The error names the file.
+        let written = log.save(path);
         let value = outcome?;
         written?;
         Ok(value)
