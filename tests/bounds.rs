@@ -84,6 +84,27 @@ fn requests_bigger_than_the_memory_are_refused_before_allocating() {
         &["fans.obj"],
         &["the OBJ file fans.obj (2800000 triangles) would take about"],
     );
+    // A texture's texels are counted from its header before it is decoded.
+    image::RgbImage::new(2048, 2048)
+        .save(dir.join("wide.png"))
+        .unwrap();
+    assert_refused(
+        &dir,
+        &[
+            "render",
+            "--backend",
+            "cpu",
+            "--texture",
+            "wide.png",
+            "--max-memory",
+            "64M",
+            "--out",
+            "t.png",
+        ],
+        &[],
+        &["fans.obj", "wide.png"],
+        &["the texture wide.png (2048x2048) would take about 134.2 MB"],
+    );
 }
 
 #[test]

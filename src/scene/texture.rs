@@ -91,6 +91,11 @@ impl Texture {
                  {MAX_TEXTURE_SIZE}x{MAX_TEXTURE_SIZE}"
             )));
         }
+        // The decoded texels, then their RGBA copy (four floats a texel at most).
+        crate::memory::reserve(
+            || format!("the texture {} ({width}x{height})", path.display()),
+            u64::from(width) * u64::from(height) * 32,
+        )?;
         let mut reader = image::ImageReader::open(path)
             .map_err(|e| SceneError::io(path, e))?
             .with_guessed_format()
