@@ -37,6 +37,7 @@ pub mod sequence;
 pub mod shader_interface;
 pub mod shaders;
 pub mod spec;
+pub mod text;
 mod vk;
 
 pub use error::{Error, Result};

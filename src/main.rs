@@ -49,8 +49,20 @@ enum Command {
     Brdf(Box<cli::brdf::BrdfArgs>),
 }
 
+/// The most characters of a message line: what a user wrote is echoed up to this.
+const ECHO: usize = 400;
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // Help and version go to stdout as clap writes them.
+        Err(e) if !e.use_stderr() => e.exit(),
+        Err(e) => {
+            let message = shadelab::text::cut_lines(&e.render().to_string(), ECHO);
+            let _ = writeln!(std::io::stderr(), "{}", message.trim_end());
+            return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
+        }
+    };
     // Interrupted, the command leaves no half-written file behind (exit 128 + signal).
     let signals = shadelab::atomic::clean_up_on_signals();
     let level = match cli.global.verbose {
@@ -85,7 +97,8 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            let _ = writeln!(std::io::stderr(), "error: {e:#}");
+            let message = shadelab::text::cut_lines(&format!("error: {e:#}"), ECHO);
+            let _ = writeln!(std::io::stderr(), "{message}");
             ExitCode::FAILURE
         }
     }

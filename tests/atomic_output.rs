@@ -197,7 +197,7 @@ args = "--mesh sphere:stacks=1"
     .unwrap();
     let work = scratch("gallery-out");
     std::fs::create_dir(work.join("gallery")).unwrap();
-    std::fs::write(work.join("gallery/earlier.html"), b"an earlier gallery").unwrap();
+    std::fs::write(work.join("gallery/index.html"), b"an earlier gallery").unwrap();
     let root_arg = root.to_string_lossy().into_owned();
     let out = shadelab(
         &work,
@@ -207,8 +207,52 @@ args = "--mesh sphere:stacks=1"
     );
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     assert!(stderr(&out).contains("stacks"), "{}", stderr(&out));
-    assert_eq!(files_in(&work.join("gallery")), ["earlier.html"]);
+    assert_eq!(files_in(&work.join("gallery")), ["index.html"]);
     assert_eq!(files_in(&work), ["gallery"], "no temporary folder is left");
+}
+
+#[test]
+fn a_gallery_replaces_an_earlier_gallery_and_nothing_else() {
+    let root = scratch("gallery-replace-root");
+    std::fs::create_dir_all(root.join("assets/gallery")).unwrap();
+    std::fs::write(
+        root.join("assets/gallery/gallery.toml"),
+        "title = \"t\"\nintro = \"i\"\n[[figure]]\nid = \"f\"\ntitle = \"f\"\ntext = \"one\"\n\
+         [[figure.images]]\ncaption = \"a sphere\"\nargs = \"--mesh sphere:stacks=8,slices=8\"\n",
+    )
+    .unwrap();
+    let work = scratch("gallery-replace");
+    let root_arg = root.to_string_lossy().into_owned();
+    let gallery = |out: &str| {
+        shadelab(
+            &work,
+            &[
+                "gallery", "--root", &root_arg, "--size", "16x12", "--out", out,
+            ],
+        )
+    };
+    // Someone's folder, and someone's file: refused before anything is drawn.
+    std::fs::create_dir(work.join("mine")).unwrap();
+    std::fs::write(work.join("mine/keep.txt"), b"precious").unwrap();
+    std::fs::write(work.join("notes.txt"), b"precious").unwrap();
+    for (out, expected) in [
+        ("mine", "holds `keep.txt`, which is not a gallery's"),
+        ("notes.txt", "exists and is not a folder"),
+    ] {
+        let output = gallery(out);
+        let message = stderr(&output);
+        assert_eq!(output.status.code(), Some(1), "{message}");
+        assert!(message.contains(expected), "{message}");
+    }
+    assert_eq!(files_in(&work.join("mine")), ["keep.txt"]);
+    assert_eq!(std::fs::read(work.join("notes.txt")).unwrap(), b"precious");
+    // An earlier gallery's folder is replaced whole.
+    std::fs::create_dir(work.join("old")).unwrap();
+    std::fs::write(work.join("old/index.html"), b"old").unwrap();
+    std::fs::write(work.join("old/gone-3.png"), b"old").unwrap();
+    let output = gallery("old");
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert_eq!(files_in(&work.join("old")), ["f-1.png", "index.html"]);
 }
 
 #[test]

@@ -17,6 +17,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("shader_interface", 0),
     ("shaders", 0),
     ("spec", 0),
+    ("text", 0),
     // The bottom layers: raw Vulkan, what is drawn, the picture on the CPU.
     ("vk", 1),
     ("scene", 1),

@@ -103,10 +103,25 @@ fn messages_name_the_value_the_user_wrote() {
             "expected a number, or an array of exactly three numbers [x, y, z]",
         ),
         ("image = 5".to_owned(), "expected an [image] table"),
+        (
+            "[image]\nwidth = -16".to_owned(),
+            "integer `-16`, expected a whole number from 0 to 4294967295",
+        ),
+        ("[image]\nexposure = \"1\"".to_owned(), "expected a number"),
+        (
+            format!("[light]\ntype = \"point\"\n{sphere}"),
+            "write [[light]] or [[mesh]] for each",
+        ),
+        (
+            "ambient = [0, 0, 0]\nambient = [0, 0, 0]".to_owned(),
+            "this key is given twice",
+        ),
     ];
     for (text, expected) in &cases {
         let message = refused(&dir, text, &[expected]);
-        for internal in ["untagged", "struct", "Table", "340282"] {
+        for internal in [
+            "untagged", "struct", "Table", "340282", "u32", "f32", "i128",
+        ] {
             assert!(!message.contains(internal), "{message}");
         }
     }
@@ -229,6 +244,8 @@ fn every_obj_error_names_its_line() {
         ),
         ("f 1 2 -9", "line 7: `f 1 2 -9`: vertex -9 does not exist"),
         ("vt", "line 7: `vt`: a texture coordinate takes u, v and w"),
+        ("vn 0 0 0", "line 7: `vn 0 0 0`: a normal has a direction"),
+        ("f 1/ 2/ 3/", "line 7: `f 1/ 2/ 3/`: `1/` is not a vertex"),
     ];
     for (line, expected) in cases {
         std::fs::write(dir.join("m.obj"), format!("{triangle}f 1 2 3\n{line}\n")).unwrap();
@@ -253,12 +270,42 @@ fn every_mtl_error_names_its_file_and_line() {
         ("d 2", "`d` must be in [0, 1], not 2"),
         ("map_Kd", "names no image file"),
         ("map_Kd -bogus 1 a.png", "`-bogus` is not a texture option"),
+        (
+            "newmtl red",
+            "material `red` is defined twice (first on line 1)",
+        ),
     ];
     for (line, expected) in cases {
         std::fs::write(dir.join("m.mtl"), format!("newmtl red\n{line}\n")).unwrap();
         let at_line = format!("m.mtl: not a valid MTL file: line 2: `{line}`: {expected}");
         assert_refused(&dir, &RENDER_M_OBJ, &[], &["m.obj", "m.mtl"], &[&at_line]);
     }
+}
+
+#[test]
+fn a_missing_texture_of_an_mtl_material_names_the_library_and_the_material() {
+    let dir = scratch("mtl-missing-texture");
+    std::fs::write(
+        dir.join("m.obj"),
+        "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("m.mtl"), "newmtl red\nmap_Kd nope.png\n").unwrap();
+    assert_refused(
+        &dir,
+        &RENDER_M_OBJ,
+        &[],
+        &["m.obj", "m.mtl"],
+        &["m.mtl: material `red`: `map_Kd`: nope.png: No such file"],
+    );
+    std::fs::write(dir.join("m.mtl"), "Kd 1 1 1\nnewmtl red\n").unwrap();
+    assert_refused(
+        &dir,
+        &RENDER_M_OBJ,
+        &[],
+        &["m.obj", "m.mtl"],
+        &["m.mtl: not a valid MTL file: line 1: `Kd 1 1 1`: comes before any `newmtl`"],
+    );
 }
 
 #[test]
@@ -374,6 +421,25 @@ fn a_huge_line_is_echoed_cut_to_a_readable_length() {
     assert_eq!(out.status.code(), Some(1));
     assert!(message.len() < 1000, "{} bytes echoed", message.len());
     assert!(message.contains("characters)"), "{message}");
+    // A huge value on the command line, which clap and the library both echo, and a
+    // huge shape spec from the scene file.
+    let huge = format!("crease={}", "9".repeat(100_000));
+    let spec = format!("sphere:{}", "stacks=3,".repeat(100_000));
+    std::fs::write(
+        dir.join("t.toml"),
+        format!("[[mesh]]\nshape = \"{spec}\"\n"),
+    )
+    .unwrap();
+    for (args, code) in [
+        (vec!["render", "--normals", &huge], 2),
+        (vec!["render", "--scene", "t.toml", "--out", "x.png"], 1),
+    ] {
+        let out = common::cli::shadelab(&dir, &args);
+        let message = common::cli::stderr(&out);
+        assert_eq!(out.status.code(), Some(code), "{message}");
+        assert!(message.len() < 1200, "{} bytes echoed", message.len());
+        assert!(message.contains("characters)"), "{message}");
+    }
 }
 
 /// A command clap refuses (exit 2): its one message holds `expected`, and nothing is
@@ -430,6 +496,49 @@ fn an_output_inside_a_file_says_so() {
 }
 
 #[test]
+fn outputs_that_would_overwrite_each_other_or_are_folders_are_refused() {
+    let dir = scratch("strict-outputs");
+    std::fs::create_dir(dir.join("folder")).unwrap();
+    let cases: [(&[&str], &str); 4] = [
+        (
+            &[
+                "brdf",
+                "--backend",
+                "cpu",
+                "--plot",
+                "x.svg",
+                "--json",
+                "x.svg",
+            ],
+            "--json and --plot both name x.svg: one would overwrite the other",
+        ),
+        (
+            &["bench", "--json", "a.json", "--csv", "./a.json"],
+            "--json and --csv both name ./a.json",
+        ),
+        (
+            &["render", "--backend", "cpu", "--out", "folder"],
+            "folder is a folder",
+        ),
+        (
+            &[
+                "render",
+                "--frames",
+                "2",
+                "--out",
+                "f.png",
+                "--resource-log",
+                "folder",
+            ],
+            "folder is a folder; name a file to write",
+        ),
+    ];
+    for (args, expected) in cases {
+        assert_refused(&dir, args, &[], &["folder"], &[expected]);
+    }
+}
+
+#[test]
 fn only_regular_files_are_read() {
     let dir = scratch("not-regular-files");
     let made = std::process::Command::new("mkfifo")
@@ -457,6 +566,14 @@ fn only_regular_files_are_read() {
                 &["not a regular file"],
             );
         }
+        // The reports `bench --compare` reads, too.
+        assert_refused(
+            &dir,
+            &["bench", "--compare", input, input],
+            &[],
+            &["pipe"],
+            &["cannot read", "not a regular file"],
+        );
     }
 }
 

@@ -133,8 +133,15 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
     }
     if let [a, b] = args.compare.as_slice() {
         let read = |path: &PathBuf| -> Result<Report> {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("cannot read {}", path.display()))?;
+            // A report is a text file like a scene: a FIFO, a device or a huge file is
+            // refused before it is read.
+            let bytes = shadelab::scene::input::read_file(
+                path,
+                shadelab::scene::input::MAX_SCENE_FILE_BYTES,
+            )
+            .with_context(|| format!("cannot read {}", path.display()))?;
+            let text = String::from_utf8(bytes)
+                .with_context(|| format!("{} is not UTF-8 text", path.display()))?;
             Report::from_json(&text)
                 .map_err(anyhow::Error::msg)
                 .with_context(|| {
@@ -149,9 +156,12 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
     if args.frames_in_flight == 0 || args.frames_in_flight > 16 {
         bail!("--frames-in-flight must be 1 to 16");
     }
-    for out in [&args.json, &args.csv, &args.plot].into_iter().flatten() {
-        super::common::check_output_dir(out)?;
-    }
+    super::common::check_outputs(&[
+        ("--json", args.json.as_deref()),
+        ("--csv", args.csv.as_deref()),
+        ("--plot", args.plot.as_deref()),
+        ("--resource-log", args.resources.resource_log.as_deref()),
+    ])?;
     let mut log = args.resources.log()?;
 
     let mut base = Scene::default_scene()?;

@@ -171,6 +171,10 @@ pub fn brdf(args: &BrdfArgs, options: &RendererOptions) -> Result<()> {
         say!("The default plot's: {}", PLOT_SUBJECTS.join(", "));
         return Ok(());
     }
+    super::common::check_outputs(&[
+        ("--json", args.json.as_deref()),
+        ("--plot", args.plot.as_deref()),
+    ])?;
     let table_wanted =
         !args.materials.is_empty() || (args.fit_blinn.is_none() && args.plot.is_none());
     let settings = args.settings()?;

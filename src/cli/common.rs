@@ -222,8 +222,33 @@ pub fn write_text(path: &Path, text: &str) -> Result<()> {
     )?)
 }
 
-/// Refuses an output whose folder does not exist, before any time is spent on it.
+/// Refuses, before any time is spent, outputs that cannot be written (see
+/// [`check_output_dir`]) and two flags naming one file, which would overwrite each
+/// other.
+pub fn check_outputs(outputs: &[(&str, Option<&Path>)]) -> Result<()> {
+    let named: Vec<(&str, &Path)> = outputs
+        .iter()
+        .filter_map(|&(flag, path)| path.map(|p| (flag, p)))
+        .collect();
+    for (i, &(flag, path)) in named.iter().enumerate() {
+        check_output_dir(path)?;
+        let same = |other: &Path| std::path::absolute(other).ok() == std::path::absolute(path).ok();
+        if let Some((other_flag, _)) = named[..i].iter().find(|(_, other)| same(other)) {
+            bail!(
+                "{other_flag} and {flag} both name {}: one would overwrite the other",
+                path.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Refuses an output whose folder does not exist, or that is a folder itself, before
+/// any time is spent on it.
 pub fn check_output_dir(out: &Path) -> Result<()> {
+    if out.is_dir() {
+        bail!("{} is a folder; name a file to write", out.display());
+    }
     let dir = match out.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),

@@ -118,6 +118,7 @@ pub fn gallery(args: &GalleryArgs, options: RendererOptions) -> Result<()> {
         std::fs::create_dir_all(parent)
             .with_context(|| format!("cannot create {}", parent.display()))?;
     }
+    refuse_to_replace_other_files(&args.out)?;
     let mut renderer = Renderer::new(&options)?;
     super::common::warn_if_software(renderer.adapter());
     let count: usize = figures.iter().map(|f| f.images.len()).sum();
@@ -169,6 +170,48 @@ pub fn gallery(args: &GalleryArgs, options: RendererOptions) -> Result<()> {
         index.display(),
         renderer.adapter().name
     );
+    Ok(())
+}
+
+/// The gallery replaces its folder whole: refuses a folder that holds anything but a
+/// gallery's own files (`index.html`, `FIGURE-N.png`), and a file, before anything is
+/// rendered, so that no one's files are removed with an old gallery.
+fn refuse_to_replace_other_files(out: &Path) -> Result<()> {
+    let metadata = match std::fs::symlink_metadata(out) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => bail!("{}: {e}", out.display()),
+        Ok(m) => m,
+    };
+    if !metadata.is_dir() {
+        bail!(
+            "{} exists and is not a folder; the gallery is a folder of its own: give a new name",
+            out.display()
+        );
+    }
+    let is_gallery_file = |name: &str| {
+        name == "index.html"
+            || name
+                .strip_suffix(".png")
+                .and_then(|n| n.rsplit_once('-'))
+                .is_some_and(|(id, k)| {
+                    !id.is_empty() && !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit())
+                })
+    };
+    let entries =
+        std::fs::read_dir(out).with_context(|| format!("cannot read {}", out.display()))?;
+    for entry in entries {
+        let entry = entry.with_context(|| format!("cannot read {}", out.display()))?;
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        let is_file = entry.file_type().is_ok_and(|t| t.is_file());
+        if !(is_file && is_gallery_file(&name)) {
+            bail!(
+                "{} holds `{name}`, which is not a gallery's; the gallery replaces the whole \
+                 folder, so give a new or empty folder, or an earlier gallery's",
+                out.display()
+            );
+        }
+    }
     Ok(())
 }
 

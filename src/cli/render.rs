@@ -229,8 +229,11 @@ pub fn render(global: &GlobalArgs, args: &RenderArgs) -> Result<()> {
         return Ok(());
     }
     // Refuse what cannot be written before spending time on the frame.
+    common::check_outputs(&[
+        ("--out", Some(&args.out)),
+        ("--resource-log", args.resources.resource_log.as_deref()),
+    ])?;
     let format = PixelFormat::for_path(&args.out)?;
-    common::check_output_dir(&args.out)?;
     let timeout = args.timeout()?;
     let scene = args.load_scene()?;
 

@@ -379,21 +379,33 @@ pub(crate) fn parse_scene(text: &str, path: &Path, sources: &Sources<'_>) -> Res
     Ok(scene)
 }
 
-/// `message` with every line cut to a readable length: the parser echoes the line it
-/// stopped at, which may be megabytes long.
+/// The parser's `message` in the scene format's words, not Rust's (`u32`, `f32`,
+/// `variant identifier`), and with every line cut to a readable length: the parser
+/// echoes the line it stopped at, which may be megabytes long.
 fn readable(message: &str) -> String {
-    const KEEP: usize = 120;
-    message
-        .lines()
-        .map(|line| match line.char_indices().nth(KEEP) {
-            Some((cut, _)) => {
-                let count = line.chars().count();
-                format!("{}… ({count} characters)", &line[..cut])
-            }
-            None => line.to_owned(),
-        })
-        .collect::<Vec<_>>()
-        .join("\n")
+    const WORDS: [(&str, &str); 10] = [
+        (" as i128", ""),
+        (
+            "expected u32",
+            "expected a whole number from 0 to 4294967295",
+        ),
+        ("expected u64", "expected a whole number ≥ 0"),
+        ("expected f32", "expected a number"),
+        ("expected f64", "expected a number"),
+        ("expected a boolean", "expected true or false"),
+        ("expected variant identifier", "expected a name"),
+        (
+            "invalid type: map, expected a sequence",
+            "a table where an array of tables belongs: write [[light]] or [[mesh]] for each",
+        ),
+        ("expected a map", "expected a table"),
+        ("duplicate key", "this key is given twice"),
+    ];
+    let mut message = message.to_owned();
+    for (rust, words) in WORDS {
+        message = message.replace(rust, words);
+    }
+    crate::text::cut_lines(&message, 120)
 }
 
 /// The error of a scene file at `path`.

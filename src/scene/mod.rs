@@ -259,8 +259,16 @@ impl Scene {
     pub fn from_toml(text: &str, path: impl AsRef<Path>) -> Result<Scene> {
         let path = path.as_ref();
         let base = path.parent().unwrap_or(Path::new("."));
+        // A file the scene names that cannot be read is the scene file's error too.
+        let named_here = |e: SceneError| match e {
+            SceneError::Io { path: file, reason } => SceneError::File {
+                path: path.to_owned(),
+                message: format!("{}: {reason}", file.display()),
+            },
+            other => other,
+        };
         let read_mesh = |source: &MeshRef<'_>| match source {
-            MeshRef::File(file) => mesh_parts(&base.join(file)),
+            MeshRef::File(file) => mesh_parts(&base.join(file)).map_err(named_here),
             MeshRef::Shape(spec) => Ok(vec![MeshPart {
                 name: spec.to_string(),
                 mesh: shape_mesh(spec).map_err(|e| match e {
@@ -280,7 +288,7 @@ impl Scene {
             if let Some(t) = textures.borrow().get(&(file.clone(), space)) {
                 return Ok(Arc::clone(t));
             }
-            let texture = Arc::new(Texture::load(&file, space)?);
+            let texture = Arc::new(Texture::load(&file, space).map_err(named_here)?);
             textures
                 .borrow_mut()
                 .insert((file, space), Arc::clone(&texture));

@@ -103,7 +103,13 @@ pub fn convert(
         let texture = match textures.get(&file) {
             Some(t) => Arc::clone(t),
             None => {
-                let t = Arc::new(Texture::load(&file, ColorSpace::Srgb)?);
+                // The library is fine; its material names a texture that is not.
+                let texture =
+                    Texture::load(&file, ColorSpace::Srgb).map_err(|e| SceneError::File {
+                        path: library_path.to_owned(),
+                        message: format!("material `{}`: `{keyword}`: {e}", mtl.name),
+                    })?;
+                let t = Arc::new(texture);
                 textures.insert(file, Arc::clone(&t));
                 t
             }

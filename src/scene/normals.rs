@@ -120,16 +120,30 @@ impl Mesh {
         // Position, texture coordinates and normal, bit for bit.
         type Key = ([u32; 3], [u32; 2], [u32; 3]);
         let mut shared: HashMap<Key, u32> = HashMap::new();
+        // The sum at a position depends on the corner's own face only through the
+        // crease test: once per position when smoothing (a fan of 100,000 faces at one
+        // vertex would otherwise sum 100,000 faces for each of its corners), once per
+        // position and face normal at a crease; faces need no sum.
+        let mut sums: HashMap<(usize, Option<[u32; 3]>), Vec3> = HashMap::new();
         for (face, t) in triangles.iter().enumerate() {
             for &i in t {
                 let own = unit[face];
-                let sum: Vec3 = faces_at[position_of[i]]
-                    .iter()
-                    .filter_map(|&(g, angle)| match (own, unit[g]) {
-                        (Some(a), Some(b)) if a.dot(b) >= min_cos => Some(b * angle),
-                        _ => None,
-                    })
-                    .sum();
+                let group = match mode {
+                    Normals::Smooth => own.map(|_| [0; 3]),
+                    _ => own.map(|n| n.to_array().map(f32::to_bits)),
+                };
+                let sum = match mode {
+                    Normals::Faces => own.unwrap_or(Vec3::ZERO),
+                    _ => *sums.entry((position_of[i], group)).or_insert_with(|| {
+                        faces_at[position_of[i]]
+                            .iter()
+                            .filter_map(|&(g, angle)| match (own, unit[g]) {
+                                (Some(a), Some(b)) if a.dot(b) >= min_cos => Some(b * angle),
+                                _ => None,
+                            })
+                            .sum()
+                    }),
+                };
                 let normal = sum
                     .try_normalize()
                     .or(own)

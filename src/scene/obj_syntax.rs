@@ -148,6 +148,9 @@ pub fn check_obj(text: &str) -> Result<(Cow<'_, str>, ObjCounts), InvalidValue> 
                 if xs.len() != 3 {
                     return Err(fail("a normal takes x y z".into()));
                 }
+                if xs.iter().all(|&x| x == 0.0) {
+                    return Err(fail("a normal has a direction: 0 0 0 has none".into()));
+                }
                 counts.normals += 1;
             }
             "f" | "l" | "p" => {
@@ -190,6 +193,13 @@ pub fn check_obj(text: &str) -> Result<(Cow<'_, str>, ObjCounts), InvalidValue> 
 /// whole numbers that name a vertex, texture coordinate and normal given before it
 /// (counted from 1, or back from the last with a negative number).
 fn check_corner(corner: &str, counts: &ObjCounts) -> Result<(), String> {
+    let count = corner.split('/').count();
+    // `1/` and `1/2/` leave out what their slash promises (only `v//vn` skips one).
+    if corner.ends_with('/') && count > 1 {
+        return Err(format!(
+            "`{corner}` is not a vertex such as 1, 1/2, 1//3 or 1/2/3"
+        ));
+    }
     let mut parts = corner.split('/');
     let lists = [
         ("vertex", counts.positions, false),
@@ -295,6 +305,8 @@ const MTL_TEXTURES: [&str; 8] = [
 /// read (a one-value colour written as three).
 pub fn check_mtl(text: &str) -> Result<Cow<'_, str>, InvalidValue> {
     let mut rewrites = Rewrites::new(text);
+    // Each material's name and line: a second definition would silently replace it.
+    let mut materials: Vec<(&str, usize)> = Vec::new();
     for (number, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
         let Some(keyword) = words.next() else {
@@ -302,9 +314,26 @@ pub fn check_mtl(text: &str) -> Result<Cow<'_, str>, InvalidValue> {
         };
         let fail = |what: String| at(number, line, what);
         let arguments = line.trim_start()[keyword.len()..].trim();
+        if keyword.starts_with('#') {
+            continue;
+        }
+        if keyword != "newmtl" && materials.is_empty() {
+            return Err(fail(
+                "comes before any `newmtl`: it belongs to no material".into(),
+            ));
+        }
         match keyword {
             "newmtl" if arguments.is_empty() => {
                 return Err(fail("a material needs a name".into()));
+            }
+            "newmtl" => {
+                if let Some((_, first)) = materials.iter().find(|(name, _)| *name == arguments) {
+                    return Err(fail(format!(
+                        "material `{arguments}` is defined twice (first on line {})",
+                        first + 1
+                    )));
+                }
+                materials.push((arguments, number));
             }
             k if MTL_COLOURS.contains(&k) => {
                 if let Some(form @ ("spectral" | "xyz")) = words.clone().next() {
@@ -384,6 +413,8 @@ mod tests {
             ("f 1//7 2 3", "normal 7 does not exist"),
             ("f 1/a 2 3", "`1/a` is not a vertex"),
             ("f 1//// 2 3", "`1////` is not a vertex"),
+            ("f 1/ 2/ 3/", "`1/` is not a vertex"),
+            ("vn 0 0 0", "0 0 0 has none"),
             ("mtllib", "`mtllib` needs a name"),
         ] {
             let err = obj_error(&format!("{triangle}{extra}\n"));
@@ -423,6 +454,10 @@ mod tests {
             ("map_Kd -s 1 1 1", "names no image file"),
             ("map_Kd -zz 1 a.png", "`-zz` is not a texture option"),
             ("newmtl", "a material needs a name"),
+            (
+                "newmtl red",
+                "material `red` is defined twice (first on line 1)",
+            ),
         ] {
             let err = check_mtl(&format!("newmtl red\n{line}\n")).unwrap_err().0;
             assert!(
@@ -431,6 +466,11 @@ mod tests {
             );
             assert!(err.contains(expected), "{line}: {err}");
         }
+        let err = check_mtl("# a library\nKd 1 1 1\n").unwrap_err().0;
+        assert!(
+            err.starts_with("line 2: `Kd 1 1 1`: comes before any `newmtl`"),
+            "{err}"
+        );
         let text = check_mtl("newmtl grey\nKd 0.5\nKs 1 1 1\n").unwrap();
         assert_eq!(text, "newmtl grey\nKd 0.5 0.5 0.5\nKs 1 1 1\n");
     }
