@@ -65,32 +65,53 @@ impl Texture {
     /// Loads a PNG, JPEG, OpenEXR or Radiance HDR file. Its header is checked against
     /// [`MAX_TEXTURE_SIZE`] and [`MAX_TEXTURE_BYTES`] before anything is decoded.
     pub fn load(path: &Path, color_space: ColorSpace) -> Result<Texture> {
+        let bytes = super::input::read_file(path, super::input::MAX_IMAGE_FILE_BYTES)
+            .map_err(|e| SceneError::io(path, e))?;
+        Texture::decode(&bytes, path, color_space)
+    }
+
+    /// Decodes the bytes of an image file as [`Texture::load`] does; `path` names it in
+    /// messages, and its extension is the format's fallback when the content does not
+    /// tell. The decoded size is also checked against [`crate::memory::limit`].
+    pub fn decode(bytes: &[u8], path: &Path, color_space: ColorSpace) -> Result<Texture> {
         let bad = |message: String| SceneError::Texture {
             path: path.to_owned(),
             message,
         };
-        super::input::check_regular_file(path, super::input::MAX_IMAGE_FILE_BYTES)
-            .map_err(|e| SceneError::io(path, e))?;
-        let reader = image::ImageReader::open(path)
-            .map_err(|e| SceneError::io(path, e))?
-            .with_guessed_format()
-            .map_err(|e| SceneError::io(path, e))?;
-        if reader.format().is_none() {
+        let reader = || {
+            let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes));
+            if let Ok(format) = image::ImageFormat::from_path(path) {
+                reader.set_format(format);
+            }
+            reader
+                .with_guessed_format()
+                .map_err(|e| SceneError::io(path, e))
+        };
+        let header = reader()?;
+        if header.format().is_none() {
             return Err(bad("not a PNG, JPEG, OpenEXR or Radiance HDR image".into()));
         }
-        let (width, height) = reader
-            .into_dimensions()
+        let header = header
+            .into_decoder()
             .map_err(|e| bad(format!("not a readable image: {e}")))?;
+        let (width, height) = image::ImageDecoder::dimensions(&header);
         if width > MAX_TEXTURE_SIZE || height > MAX_TEXTURE_SIZE || width == 0 || height == 0 {
             return Err(bad(format!(
                 "the image declares {width}x{height} texels; textures may be at most \
                  {MAX_TEXTURE_SIZE}x{MAX_TEXTURE_SIZE}"
             )));
         }
-        let mut reader = image::ImageReader::open(path)
-            .map_err(|e| SceneError::io(path, e))?
-            .with_guessed_format()
-            .map_err(|e| SceneError::io(path, e))?;
+        // What the decoder fills, and the RGBA copy made of it.
+        let float = matches!(
+            image::ImageDecoder::color_type(&header),
+            image::ColorType::Rgb32F | image::ColorType::Rgba32F
+        );
+        let rgba = u64::from(width) * u64::from(height) * if float { 16 } else { 4 };
+        crate::memory::reserve(
+            || format!("the image {}", path.display()),
+            image::ImageDecoder::total_bytes(&header).saturating_add(rgba),
+        )?;
+        let mut reader = reader()?;
         let mut limits = image::Limits::default();
         limits.max_image_width = Some(MAX_TEXTURE_SIZE);
         limits.max_image_height = Some(MAX_TEXTURE_SIZE);
