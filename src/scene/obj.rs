@@ -54,20 +54,30 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
     Ok(mesh)
 }
 
+/// Reads a file an OBJ file names (an MTL library, a texture), refusing one of more
+/// than the given number of bytes: [`super::input::read_file`] for files on disk.
+pub type ReadFile<'a> = &'a dyn Fn(&Path, u64) -> std::io::Result<Vec<u8>>;
+
 /// Loads the OBJ file at `path` with the materials of its MTL libraries and their
 /// textures (paths relative to the file that names them). A missing library or
 /// texture is an error that names it.
 pub fn load_obj_model(path: &Path) -> Result<ObjModel> {
     let bytes = super::input::read_file(path, super::input::MAX_MESH_FILE_BYTES)
         .map_err(|e| SceneError::io(path, e))?;
+    parse_obj_model(&bytes, path, &super::input::read_file)
+}
+
+/// Parses OBJ text as [`load_obj_model`] does, as if read from `path`; `read` reads
+/// the MTL libraries and textures it names.
+pub fn parse_obj_model(bytes: &[u8], path: &Path, read: ReadFile<'_>) -> Result<ObjModel> {
     let dir = path.parent().unwrap_or(Path::new("."));
     // tobj reports a failed library as OpenFileFailed alone: keep the real error.
     let failure: RefCell<Option<SceneError>> = RefCell::new(None);
     let libraries: RefCell<Vec<PathBuf>> = RefCell::new(Vec::new());
-    let parts = parse_parts(&bytes, path, &|library| {
+    let parts = parse_parts(bytes, path, &|library| {
         let file = dir.join(library);
         libraries.borrow_mut().push(file.clone());
-        let result = super::input::read_file(&file, super::input::MAX_MESH_FILE_BYTES)
+        let result = read(&file, super::input::MAX_MESH_FILE_BYTES)
             .map_err(|e| SceneError::Obj {
                 path: path.to_owned(),
                 message: format!("cannot read its material library {}: {e}", file.display()),
@@ -86,7 +96,7 @@ pub fn load_obj_model(path: &Path) -> Result<ObjModel> {
     if let Some(error) = failure.into_inner() {
         return Err(error);
     }
-    let (parts, materials) = parts_and_materials(parts?, &libraries.into_inner(), dir)?;
+    let (parts, materials) = parts_and_materials(parts?, &libraries.into_inner(), dir, read)?;
     Ok(ObjModel { parts, materials })
 }
 
@@ -96,6 +106,7 @@ fn parts_and_materials(
     parts: Vec<(ObjPart, Option<tobj::Material>)>,
     libraries: &[PathBuf],
     dir: &Path,
+    read: ReadFile<'_>,
 ) -> Result<(Vec<ObjPart>, Vec<Material>)> {
     let texture_dir = libraries
         .first()
@@ -111,7 +122,7 @@ fn parts_and_materials(
             let index = match names.iter().position(|n| *n == mtl.name) {
                 Some(i) => i,
                 None => {
-                    materials.push(convert_material(&mtl, &texture_dir, &mut textures)?);
+                    materials.push(convert_material(&mtl, &texture_dir, &mut textures, read)?);
                     names.push(mtl.name.clone());
                     materials.len() - 1
                 }
@@ -131,6 +142,7 @@ fn convert_material(
     mtl: &tobj::Material,
     dir: &Path,
     textures: &mut HashMap<PathBuf, Arc<Texture>>,
+    read: ReadFile<'_>,
 ) -> Result<Material> {
     let mut m = Material::new(mtl.name.clone(), Brdf::BlinnPhong);
     m.diffuse = Vec3::from(mtl.diffuse.unwrap_or([0.8; 3]));
@@ -145,7 +157,9 @@ fn convert_material(
         let texture = match textures.get(&file) {
             Some(t) => Arc::clone(t),
             None => {
-                let t = Arc::new(Texture::load(&file, ColorSpace::Srgb)?);
+                let bytes = read(&file, super::input::MAX_IMAGE_FILE_BYTES)
+                    .map_err(|e| SceneError::io(&file, e))?;
+                let t = Arc::new(Texture::decode(&bytes, &file, ColorSpace::Srgb)?);
                 textures.insert(file, Arc::clone(&t));
                 t
             }
