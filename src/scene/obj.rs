@@ -83,10 +83,13 @@ pub fn parse_obj_model(bytes: &[u8], path: &Path, read: ReadFile<'_>) -> Result<
                 message: format!("cannot read its material library {}: {e}", file.display()),
             })
             .and_then(|text| {
-                tobj::load_mtl_buf(&mut text.as_slice()).map_err(|e| SceneError::Obj {
+                let invalid = |message| SceneError::Obj {
                     path: file.clone(),
-                    message: format!("not a valid MTL file: {e}"),
-                })
+                    message,
+                };
+                check_mtl_statements(&text).map_err(|e| invalid(e.0))?;
+                tobj::load_mtl_buf(&mut text.as_slice())
+                    .map_err(|e| invalid(format!("not a valid MTL file: {e}")))
             });
         result.map_err(|e| {
             failure.borrow_mut().replace(e);
@@ -282,10 +285,6 @@ fn model_mesh(m: &tobj::Mesh) -> std::result::Result<Mesh, MeshError> {
 /// finite, faces of fewer than three vertices, and a file of points and lines alone
 /// (shadelab draws faces).
 fn check_statements(text: &str) -> Result<(), InvalidValue> {
-    let at = |number: usize, line: &str, what: &str| {
-        let line: String = line.trim().chars().take(80).collect();
-        InvalidValue(format!("line {}: `{line}`: {what}", number + 1))
-    };
     let (mut faces, mut others) = (0usize, None);
     for (number, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
@@ -321,6 +320,32 @@ fn check_statements(text: &str) -> Result<(), InvalidValue> {
         )),
         _ => Ok(()),
     }
+}
+
+/// Line `number` (from 0) of a file, cut to a readable length, and what is wrong with it.
+fn at(number: usize, line: &str, what: &str) -> InvalidValue {
+    let line: String = line.trim().chars().take(80).collect();
+    InvalidValue(format!("line {}: `{line}`: {what}", number + 1))
+}
+
+/// Finds the colour statements of an MTL file that tobj would panic on rather than
+/// refuse: `Ka`, `Kd`, `Ks` or `Ke` with fewer than three values.
+fn check_mtl_statements(bytes: &[u8]) -> Result<(), InvalidValue> {
+    // tobj reads line by line, so a colour before a line that is not UTF-8 is read.
+    let text = String::from_utf8_lossy(bytes);
+    for (number, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        if let Some(key @ ("Ka" | "Kd" | "Ks" | "Ke")) = words.next()
+            && words.count() < 3
+        {
+            return Err(at(
+                number,
+                line,
+                &format!("{key} needs three numbers (r g b)"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// tobj's errors name no line; for the common ones, find the line that caused it.
@@ -405,5 +430,19 @@ mod tests {
         assert!(err.contains("line 2") && err.contains("finite"), "{err}");
         let err = parse("# nothing\n").unwrap_err().to_string();
         assert!(err.contains("no triangles"), "{err}");
+    }
+
+    #[test]
+    fn a_colour_of_fewer_than_three_numbers_is_refused_with_its_line() {
+        // tobj would panic on it.
+        let obj = b"mtllib m.mtl\nusemtl x\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+        let read = |_: &Path, _: u64| Ok(b"newmtl x\nKd 1 1 1\nKa 0.5\n".to_vec());
+        let err = parse_obj_model(obj, Path::new("test.obj"), &read)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("line 3") && err.contains("Ka needs three numbers"),
+            "{err}"
+        );
     }
 }
