@@ -30,13 +30,6 @@ fn brdf_or_list(text: &str) -> Result<BrdfChoice, String> {
     }
 }
 
-fn parse_param(text: &str) -> Result<(String, ParamValue), String> {
-    let (key, value) = text
-        .split_once('=')
-        .ok_or_else(|| format!("`{text}` is not KEY=VALUE, e.g. roughness=0.3"))?;
-    Ok((key.trim().to_owned(), value.parse()?))
-}
-
 /// `shadelab render`'s flags (also a gallery figure's line).
 #[derive(Debug, clap::Args)]
 pub struct RenderArgs {
@@ -81,7 +74,7 @@ pub struct RenderArgs {
 
     /// Set a material parameter on every material (repeatable): a number, or R,G,B.
     /// `--brdf list` names each model's. Example: --param roughness=0.3 --param base_color=0.9,0.6,0.2
-    #[arg(long = "param", value_name = "KEY=VALUE", value_parser = parse_param)]
+    #[arg(long = "param", value_name = "KEY=VALUE", value_parser = ParamValue::assignment)]
     pub(super) params: Vec<(String, ParamValue)>,
 
     /// Where the model is evaluated, for every material: once per face (flat), per

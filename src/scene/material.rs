@@ -290,6 +290,16 @@ impl FromStr for ParamValue {
     }
 }
 
+impl ParamValue {
+    /// `KEY=VALUE`, as `--param` takes it: `roughness=0.3`, `base_color=0.9,0.6,0.2`.
+    pub fn assignment(text: &str) -> Result<(String, ParamValue), String> {
+        let (key, value) = text
+            .split_once('=')
+            .ok_or_else(|| format!("`{text}` is not KEY=VALUE, e.g. roughness=0.3"))?;
+        Ok((key.trim().to_owned(), value.parse()?))
+    }
+}
+
 /// How a texture's colour Ct joins the colour Cm the lighting gives: the lecture's
 /// Cf = F2(Cm, Ct), with OpenGL's texture environment modes. The discriminant is the
 /// `TEXTURE_BLEND_*` constant of the shaders.
