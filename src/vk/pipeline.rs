@@ -441,6 +441,18 @@ impl PipelineCache {
     }
 }
 
+/// The header `adapter` writes at the start of its cache data: size, version one,
+/// vendor, device, cache UUID.
+pub(crate) fn cache_header(adapter: &super::AdapterInfo) -> Vec<u8> {
+    let mut data = Vec::with_capacity(CACHE_HEADER_LEN);
+    data.extend((CACHE_HEADER_LEN as u32).to_le_bytes());
+    data.extend((vk::PipelineCacheHeaderVersion::ONE.as_raw() as u32).to_le_bytes());
+    data.extend(adapter.vendor_id.to_le_bytes());
+    data.extend(adapter.device_id.to_le_bytes());
+    data.extend(adapter.pipeline_cache_uuid);
+    data
+}
+
 fn cache_header_matches(data: &[u8], adapter: &super::AdapterInfo) -> bool {
     if data.len() < CACHE_HEADER_LEN {
         return false;
@@ -468,15 +480,10 @@ mod tests {
     use crate::vk::adapter::DeviceKind;
     use crate::vk::adapter::tests::adapter;
 
-    /// The header `device` would write: size, version one, vendor, device, cache UUID.
+    /// The header `device` would write, and some of the driver's own data.
     fn header(device: &crate::vk::AdapterInfo) -> Vec<u8> {
-        let mut data = Vec::new();
-        data.extend((CACHE_HEADER_LEN as u32).to_le_bytes());
-        data.extend((vk::PipelineCacheHeaderVersion::ONE.as_raw() as u32).to_le_bytes());
-        data.extend(device.vendor_id.to_le_bytes());
-        data.extend(device.device_id.to_le_bytes());
-        data.extend(device.pipeline_cache_uuid);
-        data.extend([0xab; 40]); // the driver's own data
+        let mut data = cache_header(device);
+        data.extend([0xab; 40]);
         data
     }
 
