@@ -85,3 +85,27 @@ fn pipelines_are_built_lazily_and_cached_on_disk() {
     drop(third);
     assert!(log.report().is_clean(), "{:?}", log.report().messages);
 }
+
+#[test]
+fn a_cache_file_that_is_not_a_regular_file_is_not_read() {
+    // A FIFO in the cache file's place would block the renderer's start for ever.
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("pipeline-cache-fifo");
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut first = renderer(&dir);
+    first.render(&scene(), PixelFormat::Srgb8).unwrap();
+    drop(first);
+    let file = std::fs::read_dir(&dir)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    std::fs::remove_file(&file).unwrap();
+    let made = std::process::Command::new("mkfifo")
+        .arg(&file)
+        .status()
+        .expect("mkfifo runs");
+    assert!(made.success());
+    let second = renderer(&dir);
+    assert_eq!(second.pipeline_cache_primed_bytes(), 0);
+}

@@ -69,6 +69,9 @@ impl Default for RendererOptions {
     }
 }
 
+/// The largest pipeline-cache file read; a larger one is ignored.
+const MAX_PIPELINE_CACHE_BYTES: u64 = 256 << 20;
+
 /// `$XDG_CACHE_HOME/shadelab`, else `$HOME/.cache/shadelab`; `None` without either.
 pub fn default_cache_dir() -> Option<PathBuf> {
     let base = std::env::var_os("XDG_CACHE_HOME")
@@ -154,9 +157,12 @@ impl Renderer {
             let uuid = crate::vk::adapter::format_uuid(&ctx.adapter().pipeline_cache_uuid);
             dir.join(format!("pipelines-{uuid}.bin"))
         });
-        // A missing or unreadable cache only costs compile time.
+        // A missing, unreadable or oversized cache only costs compile time; a FIFO or a
+        // device in its place is not read (it could block, or never end).
         let cached = match &pipeline_cache_file {
-            Some(file) => std::fs::read(file).unwrap_or_default(),
+            Some(file) => {
+                crate::scene::input::read_file(file, MAX_PIPELINE_CACHE_BYTES).unwrap_or_default()
+            }
             None => Vec::new(),
         };
         Ok(Renderer {
