@@ -16,7 +16,8 @@
 //! what is drawn; [`image`] is the picture on the CPU and its files; [`error`] gathers
 //! their errors; [`render`] turns a scene into an [`Image`], and [`reference`] draws
 //! the same on the CPU to check it; [`sequence`], [`bench`] and [`brdf_analysis`] are
-//! built on them. `tests/layers.rs` checks that no module uses one above it.
+//! built on them, and [`fuzzing`] hands the fuzzer's input to all of them.
+//! `tests/layers.rs` checks that no module uses one above it.
 
 #![warn(missing_docs)]
 
@@ -25,6 +26,7 @@ pub mod bench;
 pub mod brdf_analysis;
 pub mod color;
 pub mod error;
+pub mod fuzzing;
 pub mod image;
 pub mod memory;
 pub mod reference;

@@ -29,6 +29,8 @@ const LAYERS: &[(&str, u32)] = &[
     ("sequence", 4),
     ("brdf_analysis", 4),
     ("bench", 5),
+    // The fuzzer's entry points, reaching every reader of user input.
+    ("fuzzing", 6),
 ];
 
 fn rank(module: &str) -> Option<u32> {
