@@ -283,12 +283,33 @@ fn model_mesh(m: &tobj::Mesh) -> std::result::Result<Mesh, MeshError> {
 /// Finds `v` lines with non-finite coordinates, which tobj accepts ("nan", "inf").
 /// What tobj would let pass or drop without a word: vertex coordinates that are not
 /// finite, faces of fewer than three vertices, and a file of points and lines alone
-/// (shadelab draws faces).
+/// (shadelab draws faces); and what it would panic on: a texture-coordinate or normal
+/// index out of range, on which its index arithmetic overflows.
 fn check_statements(text: &str) -> Result<(), InvalidValue> {
     let (mut faces, mut others) = (0usize, None);
+    let total = |key| {
+        text.lines()
+            .filter(|l| l.split_whitespace().next() == Some(key))
+            .count()
+    };
+    // Of texture coordinates and normals: how many the file has, and so far.
+    let (mut uvs, mut normals) = ((total("vt"), 0usize), (total("vn"), 0usize));
     for (number, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
-        match words.next() {
+        let key = words.next();
+        match key {
+            Some("vt") => uvs.1 += 1,
+            Some("vn") => normals.1 += 1,
+            Some("f" | "l" | "p") if !words.clone().all(|c| corner_in_range(c, uvs, normals)) => {
+                return Err(at(
+                    number,
+                    line,
+                    "a texture coordinate or normal index is out of bounds",
+                ));
+            }
+            _ => {}
+        }
+        match key {
             Some("v") if words.any(|w| w.parse::<f32>().is_ok_and(|x| !x.is_finite())) => {
                 return Err(at(
                     number,
@@ -320,6 +341,21 @@ fn check_statements(text: &str) -> Result<(), InvalidValue> {
         )),
         _ => Ok(()),
     }
+}
+
+/// Whether the texture-coordinate and normal indices of a face's corner `v/vt/vn`
+/// name one of the file's (`(all, so_far)` of each: a negative index counts back from
+/// the last one so far). Where the file has none, tobj ignores the index.
+fn corner_in_range(corner: &str, uvs: (usize, usize), normals: (usize, usize)) -> bool {
+    let mut parts = corner.split('/').skip(1);
+    [uvs, normals].into_iter().all(|(all, so_far)| {
+        match parts.next().and_then(|p| p.parse::<i64>().ok()) {
+            Some(i) if all > 0 && i > 0 => i.unsigned_abs() as usize <= all,
+            Some(i) if all > 0 && i < 0 => i.unsigned_abs() as usize <= so_far,
+            // Missing (`v//vn`, or 0) or not a number, which tobj refuses.
+            _ => true,
+        }
+    })
 }
 
 /// Line `number` (from 0) of a file, cut to a readable length, and what is wrong with it.
@@ -430,6 +466,19 @@ mod tests {
         assert!(err.contains("line 2") && err.contains("finite"), "{err}");
         let err = parse("# nothing\n").unwrap_err().to_string();
         assert!(err.contains("no triangles"), "{err}");
+        // tobj's index arithmetic would overflow on these.
+        for face in [
+            "f 1/9223372036854775807 2/1 3/1",
+            "f 1/-3 2/1 3/1",
+            "f 1//4 2//1 3//1",
+        ] {
+            let text = format!("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n{face}\n");
+            let err = parse(&text).unwrap_err().to_string();
+            assert!(
+                err.contains("line 6") && err.contains("out of bounds"),
+                "{face}: {err}"
+            );
+        }
     }
 
     #[test]
