@@ -4,10 +4,11 @@
 # and, besides them:
 #   make bench    runs the benchmark's default suite (docs/benchmarks.md)
 #   make docs-images  renders the pictures of docs/models/ and docs/brdf.md again
+#   make fuzz     runs every fuzz target for FUZZ_SECONDS seconds (docs/fuzzing.md; not in CI)
 
 CARGO ?= cargo
 
-.PHONY: render test bench docs-images deps test-deps check clean
+.PHONY: render test bench docs-images fuzz deps test-deps check clean
 
 deps:
 	@./scripts/install-deps.sh
@@ -31,6 +32,19 @@ docs-images: deps
 		--material cook-torrance:base_color=1:metallic=1:roughness=0.6 \
 		--material cook-torrance-beckmann:base_color=1:metallic=1:roughness=0.6 \
 		--material oren-nayar:diffuse=1:sigma=0.8 --material lambert:diffuse=1 > /dev/null
+
+# Each target of fuzz/fuzz_targets/ in turn, on the nightly toolchain. New inputs go
+# to fuzz/target/corpus/ (the committed corpus is read, not written); a crasher stops
+# the run, in fuzz/artifacts/. LP_NUM_THREADS=1 keeps lavapipe to one thread.
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS = scene_file obj_mtl specs texture pipeline_cache
+fuzz: test-deps
+	@command -v cargo-fuzz > /dev/null || $(CARGO) install cargo-fuzz --locked
+	cd fuzz && for target in $(FUZZ_TARGETS); do \
+		mkdir -p target/corpus/$$target && \
+		LP_NUM_THREADS=1 $(CARGO) +nightly fuzz run $$target target/corpus/$$target corpus/$$target -- \
+			-max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=2048 -timeout=10 || exit 1; \
+	done
 
 # CI sets nothing else: SHADELAB_REQUIRE_VALIDATION=1 makes a missing validation layer
 # an error instead of a note, and SHADELAB_REQUIRE_BROWSER=1 a missing chromium, so
