@@ -17,7 +17,8 @@
 //! their errors; [`render`] turns a scene into an [`Image`], and [`reference`] draws
 //! the same on the CPU to check it; [`resources`] samples what a long run holds (the
 //! process's memory and files, the device's memory); [`sequence`], [`bench`] and
-//! [`brdf_analysis`] are built on them. `tests/layers.rs` checks that no module uses one above it.
+//! [`brdf_analysis`] are built on them, and [`fuzzing`] hands the fuzzer's input to
+//! all of them. `tests/layers.rs` checks that no module uses one above it.
 
 #![warn(missing_docs)]
 
@@ -27,6 +28,7 @@ pub mod brdf_analysis;
 pub mod color;
 pub mod csv;
 pub mod error;
+pub mod fuzzing;
 pub mod image;
 pub mod memory;
 pub mod reference;

@@ -97,13 +97,13 @@ fn requests_bigger_than_the_memory_are_refused_before_allocating() {
             "--texture",
             "wide.png",
             "--max-memory",
-            "64M",
+            "16M",
             "--out",
             "t.png",
         ],
         &[],
         &["fans.obj", "wide.png"],
-        &["the texture wide.png (2048x2048) would take about 134.2 MB"],
+        &["the texture wide.png (2048x2048) would take about 29.4 MB"],
     );
 }
 

@@ -10,6 +10,7 @@ use glam::Vec3;
 
 use super::error::{Result, SceneError};
 use super::material::{Brdf, Material, TextureBlend};
+use super::obj::ReadFile;
 use super::obj_syntax;
 use super::texture::{ColorSpace, Sampling, Texture, TextureMap};
 
@@ -41,16 +42,14 @@ pub type TobjMaterials = (Vec<tobj::Material>, HashMap<String, usize>);
 
 /// Reads the MTL file at `file`, named by the OBJ file `obj`: the library, and what
 /// tobj's reader of libraries returns.
-pub fn read(file: &Path, obj: &Path) -> Result<(Library, TobjMaterials)> {
+pub fn read(file: &Path, obj: &Path, read: ReadFile<'_>) -> Result<(Library, TobjMaterials)> {
     let invalid = |message: String| SceneError::Mtl {
         path: file.to_owned(),
         message,
     };
-    let bytes = super::input::read_file(file, super::input::MAX_MESH_FILE_BYTES).map_err(|e| {
-        SceneError::Obj {
-            path: obj.to_owned(),
-            message: format!("cannot read its material library {}: {e}", file.display()),
-        }
+    let bytes = read(file, super::input::MAX_MESH_FILE_BYTES).map_err(|e| SceneError::Obj {
+        path: obj.to_owned(),
+        message: format!("cannot read its material library {}: {e}", file.display()),
     })?;
     let text = std::str::from_utf8(&bytes).map_err(|e| invalid(format!("not UTF-8 text ({e})")))?;
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
@@ -72,6 +71,7 @@ pub fn convert(
     mtl: &tobj::Material,
     library: Option<&Library>,
     textures: &mut Textures,
+    read: ReadFile<'_>,
 ) -> Result<Material> {
     let library_path = library.map_or(Path::new("."), |l| l.path.as_path());
     let dir = library_path.parent().unwrap_or(Path::new("."));
@@ -104,8 +104,10 @@ pub fn convert(
             Some(t) => Arc::clone(t),
             None => {
                 // The library is fine; its material names a texture that is not.
-                let texture =
-                    Texture::load(&file, ColorSpace::Srgb).map_err(|e| SceneError::File {
+                let texture = read(&file, super::input::MAX_IMAGE_FILE_BYTES)
+                    .map_err(|e| SceneError::io(&file, e))
+                    .and_then(|bytes| Texture::decode(&bytes, &file, ColorSpace::Srgb))
+                    .map_err(|e| SceneError::File {
                         path: library_path.to_owned(),
                         message: format!("material `{}`: `{keyword}`: {e}", mtl.name),
                     })?;

@@ -52,18 +52,28 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
     Ok(mesh)
 }
 
+/// Reads a file an OBJ file names (an MTL library, a texture), refusing one of more
+/// than the given number of bytes: [`super::input::read_file`] for files on disk.
+pub type ReadFile<'a> = &'a dyn Fn(&Path, u64) -> std::io::Result<Vec<u8>>;
+
 /// Loads the OBJ file at `path` with the materials of its MTL libraries and their
 /// textures (paths relative to the library that names them). A missing library or
 /// texture is an error that names it.
 pub fn load_obj_model(path: &Path) -> Result<ObjModel> {
     let bytes = super::input::read_file(path, super::input::MAX_MESH_FILE_BYTES)
         .map_err(|e| SceneError::io(path, e))?;
+    parse_obj_model(&bytes, path, &super::input::read_file)
+}
+
+/// Parses OBJ text as [`load_obj_model`] does, as if read from `path`; `read` reads
+/// the MTL libraries and textures it names.
+pub fn parse_obj_model(bytes: &[u8], path: &Path, read: ReadFile<'_>) -> Result<ObjModel> {
     let dir = path.parent().unwrap_or(Path::new("."));
     // tobj reports a failed library as OpenFileFailed alone: keep the real error.
     let failure: RefCell<Option<SceneError>> = RefCell::new(None);
     let libraries: RefCell<Vec<mtl::Library>> = RefCell::new(Vec::new());
-    let parts = parse_parts(&bytes, path, &|name| {
-        mtl::read(&dir.join(name), path)
+    let parts = parse_parts(bytes, path, &|name| {
+        mtl::read(&dir.join(name), path, read)
             .map(|(library, loaded)| {
                 libraries.borrow_mut().push(library);
                 loaded
@@ -76,7 +86,7 @@ pub fn load_obj_model(path: &Path) -> Result<ObjModel> {
     if let Some(error) = failure.into_inner() {
         return Err(error);
     }
-    let (parts, materials) = parts_and_materials(parts?, &libraries.into_inner())?;
+    let (parts, materials) = parts_and_materials(parts?, &libraries.into_inner(), read)?;
     Ok(ObjModel { parts, materials })
 }
 
@@ -85,6 +95,7 @@ pub fn load_obj_model(path: &Path) -> Result<ObjModel> {
 fn parts_and_materials(
     parts: Vec<(ObjPart, Option<tobj::Material>)>,
     libraries: &[mtl::Library],
+    read: ReadFile<'_>,
 ) -> Result<(Vec<ObjPart>, Vec<Material>)> {
     let mut textures = mtl::Textures::default();
     let mut materials: Vec<Material> = Vec::new();
@@ -96,7 +107,7 @@ fn parts_and_materials(
                 Some(i) => i,
                 None => {
                     let library = mtl::Library::defining(libraries, &tobj_material.name);
-                    materials.push(mtl::convert(&tobj_material, library, &mut textures)?);
+                    materials.push(mtl::convert(&tobj_material, library, &mut textures, read)?);
                     names.push(tobj_material.name.clone());
                     materials.len() - 1
                 }
