@@ -45,3 +45,8 @@ pub fn read_file(path: &Path, limit: u64) -> std::io::Result<Vec<u8>> {
     }
     Ok(bytes)
 }
+
+/// Reads a file an OBJ file names (an MTL library, a texture), refusing one of more
+/// than the given number of bytes: [`read_file`] for files on disk, the fuzzer's
+/// input in memory.
+pub type ReadFile<'a> = &'a dyn Fn(&Path, u64) -> std::io::Result<Vec<u8>>;

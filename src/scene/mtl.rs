@@ -9,8 +9,8 @@ use std::sync::Arc;
 use glam::Vec3;
 
 use super::error::{Result, SceneError};
+use super::input::ReadFile;
 use super::material::{Brdf, Material, TextureBlend};
-use super::obj::ReadFile;
 use super::obj_syntax;
 use super::texture::{ColorSpace, Sampling, Texture, TextureMap};
 

@@ -52,9 +52,7 @@ pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<Mesh> {
     Ok(mesh)
 }
 
-/// Reads a file an OBJ file names (an MTL library, a texture), refusing one of more
-/// than the given number of bytes: [`super::input::read_file`] for files on disk.
-pub type ReadFile<'a> = &'a dyn Fn(&Path, u64) -> std::io::Result<Vec<u8>>;
+pub use super::input::ReadFile;
 
 /// Loads the OBJ file at `path` with the materials of its MTL libraries and their
 /// textures (paths relative to the library that names them). A missing library or
