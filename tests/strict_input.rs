@@ -472,6 +472,20 @@ fn flags_say_what_is_wrong_with_their_values() {
         "the plot is SVG; name it FILE.svg",
     );
     refused_by_the_flags(&["brdf", "--plot", "lobes.png"], "the plot is SVG");
+    // Counts say their range, for a negative number and one beyond 2^64 too.
+    refused_by_the_flags(
+        &["brdf", "--rings", "-1"],
+        "-1 is not a whole number from 32 to 1024",
+    );
+    refused_by_the_flags(
+        &["brdf", "--pairs", "18446744073709551616"],
+        "18446744073709551616 is not a whole number from 1 to",
+    );
+    refused_by_the_flags(
+        &["bench", "--frames-in-flight", "-1"],
+        "-1 is not in 1..=16",
+    );
+    refused_by_the_flags(&["bench", "--warmup", "100000000"], "is not in 0..=1000000");
 }
 
 #[test]

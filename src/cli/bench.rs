@@ -52,17 +52,17 @@ pub struct BenchArgs {
     duration: f64,
 
     /// Measure this many frames per scene instead of a duration. Example: --frames 200
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..), allow_hyphen_values = true)]
     frames: Option<u32>,
 
     /// Frames drawn before anything is counted (at least one: the first frame uploads
-    /// the scene). Example: --warmup 10
-    #[arg(long, value_name = "N", default_value_t = 5)]
+    /// the scene; at most a million). Example: --warmup 10
+    #[arg(long, value_name = "N", default_value_t = 5, value_parser = clap::value_parser!(u32).range(0..=1_000_000), allow_hyphen_values = true)]
     warmup: u32,
 
-    /// Frames the GPU may have queued at once. Example: --frames-in-flight 2
-    #[arg(long, value_name = "N", default_value_t = 3)]
-    frames_in_flight: usize,
+    /// Frames the GPU may have queued at once, 1 to 16. Example: --frames-in-flight 2
+    #[arg(long, value_name = "N", default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=16), allow_hyphen_values = true)]
+    frames_in_flight: u32,
 
     /// Samples per pixel [default: 1; a --scene file: its own]. Example: --msaa 4
     #[arg(long, value_name = "N", value_parser = clap::builder::PossibleValuesParser::new(["1", "2", "4", "8"]))]
@@ -153,9 +153,6 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
     }
     let duration = super::common::seconds(args.duration, "--duration")?;
     let timeout = super::common::seconds(args.timeout, "--timeout")?;
-    if args.frames_in_flight == 0 || args.frames_in_flight > 16 {
-        bail!("--frames-in-flight must be 1 to 16");
-    }
     super::common::check_outputs(&[
         ("--json", args.json.as_deref()),
         ("--csv", args.csv.as_deref()),
@@ -199,7 +196,7 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
             frames: args.frames,
             // The first frame uploads the scene: it never counts.
             warmup: args.warmup.max(1),
-            frames_in_flight: args.frames_in_flight,
+            frames_in_flight: args.frames_in_flight as usize,
         },
         sweeps: args.sweeps.clone(),
         validate: args.validate,

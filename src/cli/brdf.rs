@@ -45,12 +45,14 @@ pub struct BrdfArgs {
 
     /// Rings of the hemisphere quadrature (2·N² directions about the mirror direction).
     /// Example: --rings 192
-    #[arg(long, value_name = "N", default_value_t = Settings::default().rings)]
-    rings: usize,
+    /// 32 to 1024.
+    #[arg(long, value_name = "N", default_value_t = Settings::default().rings as u64, value_parser = super::common::whole_number(32, 1024), allow_hyphen_values = true)]
+    rings: u64,
 
-    /// Random pairs of directions for reciprocity. Example: --pairs 100000
-    #[arg(long, value_name = "N", default_value_t = Settings::default().pairs)]
-    pairs: usize,
+    /// Random pairs of directions for reciprocity (at least one; as many as memory
+    /// allows). Example: --pairs 100000
+    #[arg(long, value_name = "N", default_value_t = Settings::default().pairs as u64, value_parser = super::common::whole_number(1, u64::MAX), allow_hyphen_values = true)]
+    pairs: u64,
 
     /// Find the Blinn-Phong exponent whose highlight best matches Phong's at exponent P
     /// (least squares over the lobe, at each incidence). Example: --fit-blinn 8
@@ -131,8 +133,9 @@ impl BrdfArgs {
             } else {
                 self.incidences.clone()
             },
-            rings: self.rings,
-            pairs: self.pairs,
+            // In range (the flags' parsers), and counts of what memory will hold.
+            rings: self.rings as usize,
+            pairs: usize::try_from(self.pairs).unwrap_or(usize::MAX),
             ..Settings::default()
         };
         settings.check()?;
@@ -206,7 +209,8 @@ pub fn brdf(args: &BrdfArgs, options: &RendererOptions) -> Result<()> {
             } else {
                 &args.incidences
             };
-            let fit = brdf_analysis::fit_blinn(backend.evaluator(), p, incidences, args.rings)?;
+            let fit =
+                brdf_analysis::fit_blinn(backend.evaluator(), p, incidences, args.rings as usize)?;
             write_fit(&mut out, &fit);
             Some(fit)
         }

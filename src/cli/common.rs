@@ -105,7 +105,8 @@ pub struct ResourceArgs {
         value_name = "N",
         default_value_t = 100,
         requires = "resource_log",
-        value_parser = clap::value_parser!(u64).range(1..)
+        value_parser = whole_number(1, u64::MAX),
+        allow_hyphen_values = true
     )]
     pub resource_every: u64,
 }
@@ -220,6 +221,26 @@ pub fn write_text(path: &Path, text: &str) -> Result<()> {
     Ok(shadelab::image::write_text::<shadelab::image::OutputError>(
         path, text,
     )?)
+}
+
+/// A parser of whole numbers from `min` to `max` whose refusal says the range, also
+/// for a negative number or one beyond 2^64 (what clap's unsigned parsers call "an
+/// invalid digit" or "too large to fit in target type").
+pub fn whole_number(
+    min: u64,
+    max: u64,
+) -> impl Fn(&str) -> std::result::Result<u64, String> + Clone + Send + Sync + 'static {
+    move |text: &str| {
+        let range = || format!("a whole number from {min} to {max}");
+        let value: i128 = text
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{text}` is not {}", range()))?;
+        u64::try_from(value)
+            .ok()
+            .filter(|v| (min..=max).contains(v))
+            .ok_or_else(|| format!("{value} is not {}", range()))
+    }
 }
 
 /// Refuses, before any time is spent, outputs that cannot be written (see
