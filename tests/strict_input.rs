@@ -486,6 +486,22 @@ fn flags_say_what_is_wrong_with_their_values() {
         "-1 is not in 1..=16",
     );
     refused_by_the_flags(&["bench", "--warmup", "100000000"], "is not in 0..=1000000");
+    let dir = scratch("strict-param-twice");
+    assert_refused(
+        &dir,
+        &[
+            "render",
+            "--backend",
+            "cpu",
+            "--param",
+            "roughness=0.3",
+            "--param",
+            "roughness=0.4",
+        ],
+        &[],
+        &[],
+        &["--param roughness is given twice"],
+    );
 }
 
 #[test]

@@ -196,6 +196,12 @@ impl RenderArgs {
     /// The scene the flags describe: `--scene` (or the default scene) with every
     /// override applied, checked.
     pub fn load_scene(&self) -> Result<Scene> {
+        // Two values for one parameter: which was meant?
+        for (i, (key, _)) in self.params.iter().enumerate() {
+            if self.params[..i].iter().any(|(k, _)| k == key) {
+                bail!("--param {key} is given twice");
+            }
+        }
         let mut scene = match &self.scene {
             Some(path) => Scene::load(path)?,
             None => Scene::default_scene()?,
