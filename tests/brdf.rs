@@ -324,12 +324,13 @@ fn what_cannot_be_measured_is_refused() {
         );
     }
     assert_refused(&dir, &["brdf", "--incidence", "90"], &[], &[], &["[0, 90)"]);
-    assert_refused(
-        &dir,
-        &["brdf", "--rings", "16"],
-        &[],
-        &[],
-        &["32 to 1024 rings"],
+    // A count out of its range is the flag's parse error, naming the flag.
+    let output = shadelab(&dir, &["brdf", "--rings", "16"]);
+    assert_eq!(output.status.code(), Some(2));
+    assert!(
+        stderr(&output).contains("'--rings <N>': 16 is not a whole number from 32 to 1024"),
+        "{}",
+        stderr(&output)
     );
     // 2·1024² directions at each of eight incidences: more than a storage buffer holds.
     assert_refused(
