@@ -309,6 +309,23 @@ fn a_missing_texture_of_an_mtl_material_names_the_library_and_the_material() {
 }
 
 #[test]
+fn a_material_no_library_defines_is_warned_of() {
+    let dir = scratch("mtl-undefined");
+    std::fs::write(
+        dir.join("m.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl zzz\nf 1 2 3\n",
+    )
+    .unwrap();
+    let out = common::cli::shadelab(&dir, &RENDER_M_OBJ);
+    let message = common::cli::stderr(&out);
+    assert!(out.status.success(), "{message}");
+    assert!(
+        message.contains("m.obj: line 4: no material library of the file defines `zzz`"),
+        "{message}"
+    );
+}
+
+#[test]
 fn textures_are_found_by_their_whole_name_beside_their_own_library() {
     let dir = scratch("mtl-texture-paths");
     let checker = common::cli::repo().join("assets/textures/checker.png");

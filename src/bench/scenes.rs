@@ -108,6 +108,13 @@ impl SceneSpec {
             };
             let key = key.trim();
             check_option(kind, key)?;
+            if options.iter().any(|(k, _)| k == key) {
+                return Err(crate::spec::SpecError::GivenTwice {
+                    key: key.to_owned(),
+                    spec: text.to_owned(),
+                }
+                .into());
+            }
             options.push((key.to_owned(), value.trim().to_owned()));
             file = head;
         }
@@ -126,10 +133,9 @@ impl SceneSpec {
     }
 
     fn option(&self, key: &str) -> Option<&str> {
-        // The last occurrence wins, as on a command line.
+        // Each key is there once: both parsers refuse a second.
         self.options
             .iter()
-            .rev()
             .find(|(k, _)| k == key)
             .map(|(_, v)| v.as_str())
     }
@@ -1000,6 +1006,11 @@ mod tests {
             build(&SceneSpec::scene_file(file).unwrap(), &inputs)
                 .unwrap()
                 .orbit
+        );
+        let twice = SceneSpec::scene_file(&format!("{file}:frames=2:frames=3")).unwrap_err();
+        assert!(
+            twice.to_string().contains("`frames` is given twice"),
+            "{twice}"
         );
         let bad = SceneSpec::scene_file(&format!("{file}:orbit=sometimes")).unwrap();
         assert!(build(&bad, &inputs).is_err());

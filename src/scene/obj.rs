@@ -84,7 +84,20 @@ pub fn parse_obj_model(bytes: &[u8], path: &Path, read: ReadFile<'_>) -> Result<
     if let Some(error) = failure.into_inner() {
         return Err(error);
     }
-    let (parts, materials) = parts_and_materials(parts?, &libraries.into_inner(), read)?;
+    let parts = parts?;
+    let libraries = libraries.into_inner();
+    // tobj gives a part whose material no library defines none: say so.
+    if let Ok(text) = std::str::from_utf8(bytes) {
+        let defined = |name: &str| mtl::Library::defining(&libraries, name).is_some();
+        for (line, name) in obj_syntax::undefined_materials(text, defined) {
+            log::warn!(
+                "{}: line {line}: no material library of the file defines `{name}`; its faces \
+                 get the material of faces without a `usemtl`",
+                path.display()
+            );
+        }
+    }
+    let (parts, materials) = parts_and_materials(parts, &libraries, read)?;
     Ok(ObjModel { parts, materials })
 }
 

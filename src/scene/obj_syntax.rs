@@ -189,6 +189,26 @@ pub fn check_obj(text: &str) -> Result<(Cow<'_, str>, ObjCounts), InvalidValue> 
     Ok((rewrites.finish(), counts))
 }
 
+/// The materials `usemtl` names that `defined` does not know, each once with the
+/// number of the first line naming it (from 1).
+pub fn undefined_materials(text: &str, defined: impl Fn(&str) -> bool) -> Vec<(usize, &str)> {
+    let mut undefined: Vec<(usize, &str)> = Vec::new();
+    for (number, line) in text.lines().enumerate() {
+        let line = line.trim();
+        let Some(name) = line
+            .strip_prefix("usemtl")
+            .filter(|n| n.starts_with(char::is_whitespace))
+        else {
+            continue;
+        };
+        let name = name.trim();
+        if !defined(name) && !undefined.iter().any(|(_, n)| *n == name) {
+            undefined.push((number + 1, name));
+        }
+    }
+    undefined
+}
+
 /// Checks one corner of a face (`v`, `v/vt`, `v//vn` or `v/vt/vn`): indices are
 /// whole numbers that name a vertex, texture coordinate and normal given before it
 /// (counted from 1, or back from the last with a negative number).
@@ -422,6 +442,15 @@ mod tests {
             assert!(err.starts_with("line 4:"), "{extra}: {err}");
         }
         assert!(obj_error(&format!("{triangle}l 1 2\n")).contains("no face"));
+    }
+
+    #[test]
+    fn materials_no_library_defines_are_found_once_with_their_first_line() {
+        let text = "usemtl a\nusemtl b\nusemtl  b\nusemtlx c\nusemtl c\n";
+        assert_eq!(
+            undefined_materials(text, |n| n == "a"),
+            [(2, "b"), (5, "c")]
+        );
     }
 
     #[test]
