@@ -145,6 +145,7 @@ fn a_failing_frame_of_a_sequence_names_its_file_and_why() {
 fn a_write_that_fails_midway_names_the_file_and_the_reason() {
     let dir = scratch("write-fails-midway");
     let cpu = ["render", "--backend", "cpu", "--size", "256x256", "--out"];
+    // (the command, the file its error names, or the start of that name)
     let cases: [(Vec<&str>, &str); 4] = [
         ([&cpu[..], &["a.png"]].concat(), "a.png"),
         // OpenEXR's encoder calls a failed write "decoding": the disk's reason is told.
@@ -154,7 +155,8 @@ fn a_write_that_fails_midway_names_the_file_and_the_reason() {
                 "render", "--frames", "3", "--size", "256x256", "--mesh", "sphere", "--out",
                 "s.png",
             ],
-            "s-0000.png",
+            // The encoder threads write frames side by side: the first to fail is named.
+            "s-000",
         ),
         (
             vec!["brdf", "--backend", "cpu", "--json", "b.json"],
@@ -165,8 +167,12 @@ fn a_write_that_fails_midway_names_the_file_and_the_reason() {
         let out = common::cli::shadelab_with_file_size_limit(&dir, &args, 2);
         let message = stderr(&out);
         assert_eq!(out.status.code(), Some(1), "{args:?}: {message}");
+        let named = message
+            .lines()
+            .find_map(|l| l.strip_prefix("error: "))
+            .and_then(|l| l.split_once(": "));
         assert!(
-            message.contains(&format!("error: {file}: File too large")),
+            named.is_some_and(|(f, why)| f.starts_with(file) && why.starts_with("File too large")),
             "{args:?}: {message}"
         );
         assert!(!message.contains("decoding"), "{args:?}: {message}");
