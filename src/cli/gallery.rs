@@ -19,7 +19,8 @@ use super::common::say;
 #[derive(Debug, clap::Args)]
 #[command(verbatim_doc_comment)]
 pub struct GalleryArgs {
-    /// The folder to write the pictures and index.html into (created if missing).
+    /// The folder to write the pictures and index.html into (created if missing; one
+    /// that exists must be empty or an earlier gallery, which is replaced whole).
     /// Example: --out gallery
     #[arg(short, long, value_name = "DIR", default_value = "gallery")]
     out: PathBuf,
