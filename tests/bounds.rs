@@ -84,6 +84,28 @@ fn requests_bigger_than_the_memory_are_refused_before_allocating() {
         &["fans.obj"],
         &["the OBJ file fans.obj (2800000 triangles) would take about"],
     );
+    // The GPU path's frame: lavapipe's attachments are host memory, and every device's
+    // picture is read back into it.
+    assert_refused(
+        &dir,
+        &[
+            "render",
+            "--size",
+            "4000x4000",
+            "--mesh",
+            "cube",
+            "--max-memory",
+            "50M",
+            "--out",
+            "gpu.png",
+        ],
+        &[],
+        &["fans.obj"],
+        &[
+            "a 4000x4000 picture at 4 samples per pixel on",
+            "would take about",
+        ],
+    );
     // A texture's texels are counted from its header before it is decoded.
     image::RgbImage::new(2048, 2048)
         .save(dir.join("wide.png"))

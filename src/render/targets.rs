@@ -9,6 +9,7 @@ use gpu_allocator::MemoryLocation;
 
 use crate::error::Result;
 use crate::image::{Image, PixelFormat, Pixels};
+use crate::vk::adapter::DeviceKind;
 use crate::vk::{ColorTarget, Context, GpuBuffer, GpuImage, ImageState, Recorder};
 
 /// Depth attachment format: 32-bit float, which every Vulkan device supports.
@@ -32,6 +33,38 @@ fn texel_size(format: PixelFormat) -> u32 {
     }
 }
 
+/// Refuses a frame whose memory the machine has not (or `--max-memory` does not
+/// allow), before anything is allocated: the attachments where the device's memory is
+/// the host's (a software rasterizer such as lavapipe, an integrated GPU), and on any
+/// device the picture read back, in its buffer and as an image. (A discrete GPU's own
+/// memory is its driver's to refuse, which the allocation error then names.)
+fn reserve_host_memory(
+    ctx: &Context,
+    extent: vk::Extent2D,
+    format: PixelFormat,
+    samples: u32,
+) -> Result<()> {
+    let pixels = u64::from(extent.width) * u64::from(extent.height);
+    let (texel, samples64) = (u64::from(texel_size(format)), u64::from(samples));
+    let resolve = if samples > 1 { texel } else { 0 };
+    let attachments = pixels * (samples64 * (texel + 4) + resolve);
+    let shares_host_memory = matches!(ctx.adapter().kind, DeviceKind::Cpu | DeviceKind::Integrated);
+    let read_back = 2 * pixels * texel;
+    let bytes = read_back + if shares_host_memory { attachments } else { 0 };
+    crate::memory::reserve(
+        || {
+            format!(
+                "a {}x{} picture at {samples} samples per pixel on {}",
+                extent.width,
+                extent.height,
+                ctx.adapter().name
+            )
+        },
+        bytes,
+    )?;
+    Ok(())
+}
+
 /// The attachments of one frame size and format, drawn into frame after frame.
 pub struct RenderTargets {
     depth: GpuImage,
@@ -48,6 +81,7 @@ impl RenderTargets {
         format: PixelFormat,
         samples: u32,
     ) -> Result<Self> {
+        reserve_host_memory(ctx, extent, format, samples)?;
         let vk_format = color_format(format);
         let copy_source = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
         let (color, resolve) = if samples > 1 {
