@@ -7,15 +7,17 @@
 pub fn cut_lines(message: &str, keep: usize) -> String {
     message
         .lines()
-        .map(|line| match line.char_indices().nth(keep) {
-            Some((cut, _)) => {
-                let count = line.chars().count();
-                format!("{}… ({count} characters)", &line[..cut])
-            }
-            None => line.to_owned(),
-        })
+        .map(|line| cut(line, keep))
         .collect::<Vec<_>>()
         .join("\n")
+}
+
+/// `line` whole, or its first `keep` characters and how long it was.
+pub fn cut(line: &str, keep: usize) -> String {
+    match line.char_indices().nth(keep) {
+        Some((end, _)) => format!("{}… ({} characters)", &line[..end], line.chars().count()),
+        None => line.to_owned(),
+    }
 }
 
 #[cfg(test)]

@@ -47,12 +47,7 @@ impl ObjCounts {
 /// `what` about line `number` (counted from 0), echoing the line cut to a readable
 /// length.
 fn at(number: usize, line: &str, what: impl std::fmt::Display) -> InvalidValue {
-    const ECHO: usize = 80;
-    let trimmed = line.trim();
-    let mut echo: String = trimmed.chars().take(ECHO).collect();
-    if trimmed.chars().nth(ECHO).is_some() {
-        echo.push('…');
-    }
+    let echo = crate::text::cut(line.trim(), 80);
     InvalidValue(format!("line {}: `{echo}`: {what}", number + 1))
 }
 
