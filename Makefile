@@ -3,6 +3,7 @@
 #   make test     runs the whole test suite under the Vulkan validation layer
 # and, besides them:
 #   make bench    runs the benchmark's default suite (docs/benchmarks.md)
+#   make view     opens the default scene in a window (keys: README, or h in the window)
 #   make soak     10,000 frames rendered and benched; fails if memory, files or
 #                 device allocations grow (docs/soak.md)
 #   make docs-images  renders the pictures of docs/models/ and docs/brdf.md again
@@ -10,7 +11,7 @@
 
 CARGO ?= cargo
 
-.PHONY: render test bench soak docs-images fuzz deps test-deps check clean
+.PHONY: render test bench view soak docs-images fuzz deps test-deps check clean
 
 deps:
 	@./scripts/install-deps.sh
@@ -23,6 +24,9 @@ render: deps
 
 bench: deps
 	$(CARGO) run --release --quiet -- bench
+
+view: deps
+	$(CARGO) run --release --quiet -- view
 
 soak: deps
 	nice -n 10 ./scripts/soak.sh
@@ -52,10 +56,12 @@ fuzz: test-deps
 	done
 
 # CI sets nothing else: SHADELAB_REQUIRE_VALIDATION=1 makes a missing validation layer
-# an error instead of a note, and SHADELAB_REQUIRE_BROWSER=1 a missing chromium, so
-# the suite cannot silently run unvalidated or leave the gallery page unchecked.
+# an error instead of a note, SHADELAB_REQUIRE_BROWSER=1 a missing chromium and
+# SHADELAB_REQUIRE_XVFB=1 a missing virtual X server, so the suite cannot silently run
+# unvalidated or leave the gallery page or the viewer's window unchecked.
 test: test-deps
-	SHADELAB_REQUIRE_VALIDATION=1 SHADELAB_REQUIRE_BROWSER=1 $(CARGO) test --all-targets
+	SHADELAB_REQUIRE_VALIDATION=1 SHADELAB_REQUIRE_BROWSER=1 SHADELAB_REQUIRE_XVFB=1 \
+		$(CARGO) test --all-targets
 	SHADELAB_REQUIRE_VALIDATION=1 $(CARGO) test --doc
 
 # What CI checks besides the tests.

@@ -7,12 +7,15 @@
 #   vulkan-validationlayers  VK_LAYER_KHRONOS_validation, which the tests run under
 # and, with --test, what only the tests need:
 #   chromium                 the headless browser the gallery page is checked in
+#   xvfb xauth xdotool libxkbcommon-x11-0
+#                            a virtual X server for `shadelab view`'s window, key
+#                            presses sent to it, and the keyboard library winit loads
 # As root it runs apt-get; otherwise through sudo; without sudo it prints the command.
 set -eu
 
 PACKAGES="mesa-vulkan-drivers libvulkan1 libshaderc-dev glslang-dev spirv-tools vulkan-validationlayers"
 if [ "${1:-}" = "--test" ]; then
-    PACKAGES="$PACKAGES chromium"
+    PACKAGES="$PACKAGES chromium xvfb xauth xdotool libxkbcommon-x11-0"
 fi
 
 if ! command -v cargo >/dev/null 2>&1; then

@@ -135,6 +135,7 @@ pub fn pipeline_cache(data: &[u8]) {
         let options = ContextOptions {
             device: DeviceSelector::Auto,
             validation: Validation::Off,
+            ..ContextOptions::default()
         };
         Context::new(&options)
             .unwrap_or_else(|e| panic!("the pipeline-cache target needs a Vulkan device: {e}"))

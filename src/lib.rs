@@ -53,7 +53,7 @@ pub use vk::{
 
 /// Whether the Khronos validation layer is installed (what `--validation` needs).
 pub fn validation_layer_available() -> bool {
-    vk::Instance::new(Validation::Auto).is_ok_and(|i| i.validation_enabled())
+    vk::Instance::new(Validation::Auto, &[]).is_ok_and(|i| i.validation_enabled())
 }
 
 /// The Vulkan devices of this machine, and the one a selector picks.
@@ -69,7 +69,7 @@ pub struct DeviceList {
 
 /// Lists every Vulkan device and says which one `selector` picks.
 pub fn list_devices(selector: &DeviceSelector) -> Result<DeviceList> {
-    let instance = vk::Instance::new(Validation::Off)?;
+    let instance = vk::Instance::new(Validation::Off, &[])?;
     let adapters = vk::adapter::enumerate(&instance)?;
     let picked = vk::adapter::choose(&adapters, selector)
         .map(|a| a.index)

@@ -26,6 +26,7 @@ const EXAMPLES: &str = "Examples:
   shadelab render --scene assets/scenes/spheres.toml --out spheres.exr
   shadelab render --frames 120 --out orbit/frame.png   a camera orbit, frame-0000.png …
   shadelab bench                                    the benchmark's default suite
+  shadelab view --brdf blinn-phong                  the scene in a window (h lists the keys)
   shadelab gallery --out gallery                    the lecture's figures and an index.html
   shadelab brdf                                     energy conservation and reciprocity of each model
   shadelab brdf --fit-blinn 8 --plot lobes.svg      Blinn-Phong's exponent for Phong's p = 8; lobes
@@ -40,6 +41,10 @@ enum Command {
     /// Measure GPU paths offscreen: frame rates and times, GPU time per pass, shader
     /// invocations, sweeps, startup; vkmark's scenes and options.
     Bench(Box<cli::bench::BenchArgs>),
+    /// Open the scene in a window: an orbit camera, and keys that switch the model,
+    /// the shading, the view, the wireframe and MSAA (`h` in the window lists them).
+    #[cfg(feature = "window")]
+    View(Box<cli::view::ViewArgs>),
     /// Render every figure of the lecture, with an index.html of pictures, captions
     /// and the command behind each.
     Gallery(Box<cli::gallery::GalleryArgs>),
@@ -92,6 +97,8 @@ fn main() -> ExitCode {
         Command::Render(args) => cli::render::render(global, args),
         Command::Bench(args) => cli::bench::bench(args, global.renderer_options(false)),
         Command::Gallery(args) => cli::gallery::gallery(args, global.renderer_options(false)),
+        #[cfg(feature = "window")]
+        Command::View(args) => cli::view::view(global, args),
         Command::Brdf(args) => cli::brdf::brdf(args, &global.renderer_options(false)),
     };
     match result {

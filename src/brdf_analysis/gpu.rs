@@ -113,6 +113,7 @@ impl GpuEvaluator {
         let ctx = Context::new(&ContextOptions {
             device: options.device.clone(),
             validation: options.validation,
+            ..ContextOptions::default()
         })?;
         Self::new(ctx, options.timeout)
     }

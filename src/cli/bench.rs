@@ -111,14 +111,8 @@ pub struct BenchArgs {
     #[arg(long, num_args = 2, value_names = ["A.json", "B.json"])]
     compare: Vec<PathBuf>,
 
-    /// Seconds the GPU may take for one frame before it counts as hung. Example: --timeout 120
-    #[arg(
-        long,
-        value_name = "SECONDS",
-        default_value_t = 60.0,
-        allow_hyphen_values = true
-    )]
-    timeout: f64,
+    #[command(flatten)]
+    timeout: super::common::TimeoutArg,
 
     // With --resource-log, each scene (its floor, each sweep point) is a series of its
     // own, its frames counted from its first warm-up frame.
@@ -152,7 +146,7 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
         return Ok(());
     }
     let duration = super::common::seconds(args.duration, "--duration")?;
-    let timeout = super::common::seconds(args.timeout, "--timeout")?;
+    let timeout = args.timeout.duration()?;
     super::common::check_outputs(&[
         ("--json", args.json.as_deref()),
         ("--csv", args.csv.as_deref()),

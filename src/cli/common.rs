@@ -86,6 +86,50 @@ impl GlobalArgs {
     }
 }
 
+/// `--timeout`, of every command that waits for the GPU.
+#[derive(Debug, clap::Args)]
+pub struct TimeoutArg {
+    /// Seconds the GPU may take for one frame (or a window's next image) before it
+    /// counts as hung. Example: --timeout 120
+    #[arg(
+        long = "timeout",
+        value_name = "SECONDS",
+        default_value_t = 60.0,
+        allow_hyphen_values = true
+    )]
+    pub seconds: f64,
+}
+
+impl TimeoutArg {
+    /// The timeout, refused unless a positive number of seconds.
+    pub fn duration(&self) -> Result<Duration> {
+        seconds(self.seconds, "--timeout")
+    }
+}
+
+/// `--no-pipeline-cache` and `--timeout`: how the commands that draw scenes open their
+/// renderer.
+#[derive(Debug, clap::Args)]
+pub struct RendererArgs {
+    /// Keep compiled pipelines in memory only, not in the on-disk cache
+    /// (~/.cache/shadelab). Example: --no-pipeline-cache
+    #[arg(long)]
+    pub no_pipeline_cache: bool,
+
+    #[command(flatten)]
+    pub timeout: TimeoutArg,
+}
+
+impl RendererArgs {
+    /// The renderer these flags and the global ones ask for.
+    pub fn options(&self, global: &GlobalArgs) -> Result<RendererOptions> {
+        Ok(RendererOptions {
+            timeout: self.timeout.duration()?,
+            ..global.renderer_options(self.no_pipeline_cache)
+        })
+    }
+}
+
 /// `--resource-log` and `--resource-every`, of the commands that draw many frames.
 #[derive(Debug, clap::Args)]
 pub struct ResourceArgs {

@@ -225,10 +225,10 @@ fn render_picture(
 ) -> Result<shadelab::Image> {
     let mut line = RenderLine::try_parse_from(picture.args.split_whitespace())
         .map_err(|e| anyhow::anyhow!("{}", e.render().to_string().trim()))?;
-    let args = &mut line.args;
+    let args = &mut line.args.scene;
     // Scene, mesh and image files are named from the repository's root.
     for path in [
-        &mut args.scene,
+        &mut args.file,
         &mut args.environment,
         &mut args.backdrop,
         &mut args.texture,

@@ -8,3 +8,6 @@ pub mod brdf;
 pub mod gallery;
 pub mod info;
 pub mod render;
+pub mod scene_args;
+#[cfg(feature = "window")]
+pub mod view;

@@ -244,6 +244,18 @@ impl Frames {
         self.resources.gpu_scene.triangles()
     }
 
+    /// The finished picture of the frames submitted (the resolved image with MSAA),
+    /// with what keeps it alive for a submission that reads it: a later submission on
+    /// the queue (presenting it in a window) sees the last frame submitted before it.
+    /// It is left in its colour-attachment state, or in what such a reader leaves it.
+    #[cfg_attr(not(feature = "window"), allow(dead_code))]
+    pub(crate) fn picture(&self) -> (&crate::vk::GpuImage, InUse) {
+        (
+            self.resources.targets.picture(),
+            Arc::clone(&self.resources) as InUse,
+        )
+    }
+
     /// Whether frames carry pipeline statistics (the device has them).
     pub fn has_counts(&self) -> bool {
         self.slots.iter().all(|s| s.statistics.is_some())

@@ -18,6 +18,8 @@ pub mod shadows;
 pub mod targets;
 pub mod textures;
 pub mod variant;
+#[cfg(feature = "window")]
+pub mod window;
 
 #[cfg(test)]
 mod interface_tests;

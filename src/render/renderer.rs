@@ -138,6 +138,7 @@ impl Renderer {
         let ctx = Context::new(&ContextOptions {
             device: options.device.clone(),
             validation: options.validation,
+            ..ContextOptions::default()
         })?;
         Self::with_context(ctx, options)
     }

@@ -120,27 +120,12 @@ impl RenderTargets {
 
     /// A host-visible buffer one frame's picture can be copied into.
     pub fn readback(&self, ctx: &Arc<Context>) -> Result<Readback> {
-        // Rows of the readback buffer start at multiples of 256 bytes (a common copy-engine
-        // granularity) and of the device's preferred pitch alignment; the reader
-        // skips the padding rather than assuming rows are packed.
-        let extent = self.color.extent();
-        let texel = u64::from(texel_size(self.format));
-        let preferred = ctx.adapter().limits.optimal_row_pitch_alignment.max(1);
-        let alignment = lcm(lcm(preferred, ROW_ALIGNMENT), texel);
-        let pitch = (u64::from(extent.width) * texel).div_ceil(alignment) * alignment;
-        let buffer = GpuBuffer::new(
-            ctx,
-            "readback",
-            pitch * u64::from(extent.height),
-            vk::BufferUsageFlags::TRANSFER_DST,
-            MemoryLocation::GpuToCpu,
-        )?;
-        Ok(Readback {
-            buffer,
-            row_length: (pitch / texel) as u32,
-            extent,
-            format: self.format,
-        })
+        Readback::new(ctx, self.color.extent(), self.format, ChannelOrder::Rgba)
+    }
+
+    /// The finished picture: the resolved image with MSAA, else the one drawn into.
+    pub fn picture(&self) -> &GpuImage {
+        self.resolve.as_ref().unwrap_or(&self.color)
     }
 
     /// Moves the attachments into their rendering layouts, discarding what the
@@ -170,17 +155,17 @@ impl RenderTargets {
     /// Copies the (resolved) picture into `readback`, visible to the host once the
     /// submission completes.
     pub fn copy(&self, rec: &Recorder<'_>, readback: &Readback) {
-        let picture = self.resolve.as_ref().unwrap_or(&self.color);
-        rec.transition(picture, ImageState::TRANSFER_SRC);
-        rec.copy_image_to_buffer(picture, &readback.buffer, readback.row_length);
-        rec.memory_barrier(
-            (
-                vk::PipelineStageFlags2::COPY,
-                vk::AccessFlags2::TRANSFER_WRITE,
-            ),
-            (vk::PipelineStageFlags2::HOST, vk::AccessFlags2::HOST_READ),
-        );
+        readback.record_copy(rec, self.picture());
     }
+}
+
+/// The order of an 8-bit image's channels in memory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ChannelOrder {
+    /// Red, green, blue, alpha: the renderer's own pictures.
+    Rgba,
+    /// Blue, green, red, alpha: what window systems' swapchain images often are.
+    Bgra,
 }
 
 /// A host-visible buffer holding one frame's picture, rows padded to the device's
@@ -191,9 +176,55 @@ pub struct Readback {
     row_length: u32,
     extent: vk::Extent2D,
     format: PixelFormat,
+    order: ChannelOrder,
 }
 
 impl Readback {
+    /// A buffer for a picture of `extent` in `format`, its 8-bit channels in `order`.
+    pub fn new(
+        ctx: &Arc<Context>,
+        extent: vk::Extent2D,
+        format: PixelFormat,
+        order: ChannelOrder,
+    ) -> Result<Self> {
+        // Rows of the readback buffer start at multiples of 256 bytes (a common copy-engine
+        // granularity) and of the device's preferred pitch alignment; the reader
+        // skips the padding rather than assuming rows are packed.
+        let texel = u64::from(texel_size(format));
+        let preferred = ctx.adapter().limits.optimal_row_pitch_alignment.max(1);
+        let alignment = lcm(lcm(preferred, ROW_ALIGNMENT), texel);
+        let pitch = (u64::from(extent.width) * texel).div_ceil(alignment) * alignment;
+        let buffer = GpuBuffer::new(
+            ctx,
+            "readback",
+            pitch * u64::from(extent.height),
+            vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuToCpu,
+        )?;
+        Ok(Readback {
+            buffer,
+            row_length: (pitch / texel) as u32,
+            extent,
+            format,
+            order,
+        })
+    }
+
+    /// Records the copy of `image` (of this buffer's size and format) into the buffer,
+    /// visible to the host once the submission completes; `image` is left in
+    /// TRANSFER_SRC.
+    pub fn record_copy(&self, rec: &Recorder<'_>, image: &GpuImage) {
+        rec.transition(image, ImageState::TRANSFER_SRC);
+        rec.copy_image_to_buffer(image, &self.buffer, self.row_length);
+        rec.memory_barrier(
+            (
+                vk::PipelineStageFlags2::COPY,
+                vk::AccessFlags2::TRANSFER_WRITE,
+            ),
+            (vk::PipelineStageFlags2::HOST, vk::AccessFlags2::HOST_READ),
+        );
+    }
+
     /// The picture, once the submission that copied it has completed.
     pub fn read(&self) -> Result<Image> {
         let extent = self.extent;
@@ -206,6 +237,11 @@ impl Readback {
             PixelFormat::Srgb8 => {
                 let mut packed = Vec::with_capacity(width * height * 4);
                 rows.for_each(|row| packed.extend_from_slice(row));
+                if self.order == ChannelOrder::Bgra {
+                    packed
+                        .chunks_exact_mut(4)
+                        .for_each(|texel| texel.swap(0, 2));
+                }
                 Pixels::Srgb8(packed)
             }
             PixelFormat::LinearF32 => {

@@ -172,22 +172,97 @@ impl Camera {
             ..*self
         }
     }
+
+    /// The camera turned round its target — `yaw` radians about the vertical (world +Y
+    /// where the camera's up leans that way, else its own up), `pitch` radians up
+    /// towards it, the elevation kept within ±[`MAX_ELEVATION_DEGREES`] so the view
+    /// never looks straight along its up — and its distance scaled by `zoom` (> 0). Its
+    /// depth range follows: nearer by the zoom when closer, farther by the distance
+    /// added when farther. What an orbit camera in a window does.
+    pub fn orbited(&self, yaw: f32, pitch: f32, zoom: f32) -> Camera {
+        let offset = self.position - self.target;
+        let distance = offset.length();
+        if distance <= 0.0 || !distance.is_finite() || zoom.is_nan() || zoom <= 0.0 {
+            return *self;
+        }
+        let up = self.up.normalize_or(Vec3::Y);
+        let axis = if up.y > 0.5 { Vec3::Y } else { up };
+        let direction = offset / distance;
+        let elevation = direction.dot(axis).clamp(-1.0, 1.0).asin();
+        let limit = MAX_ELEVATION_DEGREES.to_radians();
+        let elevation = (elevation + pitch).clamp(-limit, limit);
+        // The horizontal part of the direction (any, looking straight along the axis).
+        let level = (direction - axis * direction.dot(axis))
+            .try_normalize()
+            .unwrap_or_else(|| axis.any_orthonormal_vector());
+        let level = glam::Quat::from_axis_angle(axis, yaw) * level;
+        let turned = level * elevation.cos() + axis * elevation.sin();
+        let new_distance = distance * zoom;
+        Camera {
+            position: self.target + turned * new_distance,
+            near: self.near * zoom.min(1.0),
+            far: self.far + (new_distance - distance).max(0.0),
+            ..*self
+        }
+    }
 }
+
+/// How far above or below the horizon [`Camera::orbited`] lets a camera go, in degrees.
+pub const MAX_ELEVATION_DEGREES: f32 = 85.0;
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    #[test]
-    fn an_orbit_circles_the_target_at_one_distance() {
-        let camera = Camera {
+    /// A camera 4 in front of its target at height 1, looking along -Z.
+    fn four_in_front() -> Camera {
+        Camera {
             position: Vec3::new(0.0, 1.0, 4.0),
             target: Vec3::new(0.0, 1.0, 0.0),
             up: Vec3::Y,
             fov_y_degrees: 40.0,
             near: 0.1,
             far: 10.0,
+        }
+    }
+
+    #[test]
+    fn an_orbited_camera_keeps_its_distance_and_its_elevation_limit() {
+        let camera = four_in_front();
+        let same = camera.orbited(0.0, 0.0, 1.0);
+        assert!((same.position - camera.position).length() < 1e-5);
+        assert_eq!((same.near, same.far), (camera.near, camera.far));
+        // A quarter turn of yaw is a quarter of the orbit `--frames` renders.
+        let quarter = camera.orbited(std::f32::consts::FRAC_PI_2, 0.0, 1.0);
+        assert!((quarter.position - camera.orbit(0.25).position).length() < 1e-5);
+        // Up as far as it goes: 85° above the target, still 4 away.
+        let top = camera.orbited(0.0, 10.0, 1.0);
+        let offset = top.position - top.target;
+        assert!((offset.length() - 4.0).abs() < 1e-4);
+        let elevation = offset.normalize().dot(Vec3::Y).asin().to_degrees();
+        assert!(
+            (elevation - MAX_ELEVATION_DEGREES).abs() < 1e-3,
+            "{elevation}"
+        );
+        // Twice as far: the far plane moves out by the distance added, the near stays.
+        let far = camera.orbited(0.0, 0.0, 2.0);
+        assert!((far.position - Vec3::new(0.0, 1.0, 8.0)).length() < 1e-5);
+        assert_eq!((far.near, far.far), (0.1, 14.0));
+        let near = camera.orbited(0.0, 0.0, 0.5);
+        assert_eq!((near.near, near.far), (0.05, 10.0));
+        // A framing camera's up leans back from +Y: the turn is still about +Y.
+        let unit = Aabb {
+            min: Vec3::splat(-1.0),
+            max: Vec3::splat(1.0),
         };
+        let framing = Camera::framing(&unit, 1.0);
+        let turned = framing.orbited(1.0, 0.0, 1.0);
+        assert!((turned.position.y - framing.position.y).abs() < 1e-4);
+    }
+
+    #[test]
+    fn an_orbit_circles_the_target_at_one_distance() {
+        let camera = four_in_front();
         let quarter = camera.orbit(0.25);
         assert!((quarter.position - Vec3::new(4.0, 1.0, 0.0)).length() < 1e-5);
         assert!((camera.orbit(1.0).position - camera.position).length() < 1e-5);

@@ -224,6 +224,22 @@ impl Brdf {
         }
     }
 
+    /// The parameter that shapes the model's lobe most — what a viewer's keys raise
+    /// and lower: the exponent, the roughness, σ, α along the tangent, η; none for
+    /// Lambert and the mirror.
+    pub fn main_param(self) -> Option<Param> {
+        match self {
+            Brdf::Phong | Brdf::BlinnPhong | Brdf::PhongNormalized | Brdf::BlinnPhongNormalized => {
+                Some(Param::Shininess)
+            }
+            Brdf::OrenNayar => Some(Param::Sigma),
+            Brdf::CookTorrance | Brdf::CookTorranceBeckmann => Some(Param::Roughness),
+            Brdf::AnisoGgx | Brdf::Ward => Some(Param::AlphaX),
+            Brdf::Glass => Some(Param::Ior),
+            Brdf::Lambert | Brdf::Mirror => None,
+        }
+    }
+
     /// The parameters the model reads.
     pub fn params(self) -> &'static [Param] {
         use Param::*;

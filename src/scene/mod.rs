@@ -65,7 +65,7 @@ pub use error::{InvalidValue, Number, SceneError};
 pub const MAX_WORLD_COORDINATE: f32 = camera::MAX_COORDINATE / 1000.0;
 use file::{MeshPart, MeshRef, Sources};
 pub use light::{Attenuation, Light, LightKind, MAX_LIGHTS};
-pub use material::{Brdf, Family, Material, Param, ParamValue, Shading, TextureBlend};
+pub use material::{Brdf, Family, Material, Param, ParamRange, ParamValue, Shading, TextureBlend};
 pub use mesh::{Aabb, Mesh, MeshError, Vertex};
 pub use normals::Normals;
 pub use overrides::Overrides;

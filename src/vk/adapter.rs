@@ -140,6 +140,23 @@ impl AdapterInfo {
     }
 }
 
+/// Whether the device offers the device extension `name`.
+pub(crate) fn has_device_extension(
+    instance: &Instance,
+    adapter: &AdapterInfo,
+    name: &std::ffi::CStr,
+) -> bool {
+    // SAFETY: an enumeration on a physical device of this instance.
+    unsafe {
+        instance
+            .raw()
+            .enumerate_device_extension_properties(adapter.handle)
+    }
+    .unwrap_or_default()
+    .iter()
+    .any(|e| e.extension_name_as_c_str() == Ok(name))
+}
+
 /// Formats 16 bytes as a UUID string.
 pub fn format_uuid(uuid: &[u8; 16]) -> String {
     let hex: String = uuid.iter().map(|b| format!("{b:02x}")).collect();

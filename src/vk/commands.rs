@@ -108,6 +108,18 @@ impl SubmissionRing {
         in_use: Vec<InUse>,
         record: impl FnOnce(&Recorder<'_>) -> Result<()>,
     ) -> Result<()> {
+        self.submit_with(slot, in_use, &Semaphores::default(), record)
+    }
+
+    /// [`SubmissionRing::submit`], waiting for and signalling `semaphores` (what a
+    /// frame shown in a window orders itself with against the presentation engine).
+    pub fn submit_with(
+        &mut self,
+        slot: usize,
+        in_use: Vec<InUse>,
+        semaphores: &Semaphores<'_>,
+        record: impl FnOnce(&Recorder<'_>) -> Result<()>,
+    ) -> Result<()> {
         self.wait(slot)?;
         let device = self.ctx.device();
         let RingSlot {
@@ -141,7 +153,23 @@ impl SubmissionRing {
         // SAFETY: the fence is not in use by a pending submission.
         unsafe { device.reset_fences(&[fence.fence]) }.on(&self.ctx, "vkResetFences")?;
         let cmd_infos = [vk::CommandBufferSubmitInfo::default().command_buffer(*cmd)];
-        let submit = [vk::SubmitInfo2::default().command_buffer_infos(&cmd_infos)];
+        let semaphore_infos = |list: &[(&Semaphore, vk::PipelineStageFlags2)]| -> Vec<_> {
+            list.iter()
+                .map(|(semaphore, stages)| {
+                    vk::SemaphoreSubmitInfo::default()
+                        .semaphore(semaphore.raw)
+                        .stage_mask(*stages)
+                })
+                .collect()
+        };
+        let (waits, signals) = (
+            semaphore_infos(semaphores.wait),
+            semaphore_infos(semaphores.signal),
+        );
+        let submit = [vk::SubmitInfo2::default()
+            .wait_semaphore_infos(&waits)
+            .command_buffer_infos(&cmd_infos)
+            .signal_semaphore_infos(&signals)];
         {
             let queue = self.ctx.queue();
             // SAFETY: the command buffer is executable; the queue is locked.
@@ -171,6 +199,55 @@ impl Drop for SubmissionRing {
         // is skipped); destroying the pool frees its command buffers.
         if let Some(device) = self.ctx.device_to_destroy_with() {
             unsafe { device.destroy_command_pool(self.pool, None) };
+        }
+    }
+}
+
+/// What a submission waits for before the given stages of its commands run, and what
+/// it signals once the given stages of all of them are done.
+#[derive(Default)]
+pub struct Semaphores<'a> {
+    /// Waited for: each before its stages.
+    pub wait: &'a [(&'a Semaphore, vk::PipelineStageFlags2)],
+    /// Signalled: each once its stages are done.
+    pub signal: &'a [(&'a Semaphore, vk::PipelineStageFlags2)],
+}
+
+/// A binary `VkSemaphore`: GPU-to-GPU ordering between a submission and the
+/// presentation engine (an image acquired, a frame ready to show). Destroyed on drop,
+/// which its owner does only once nothing pending waits for or signals it.
+pub struct Semaphore {
+    raw: vk::Semaphore,
+    ctx: Arc<Context>,
+}
+
+impl Semaphore {
+    /// An unsignalled semaphore.
+    #[cfg_attr(not(feature = "window"), allow(dead_code))]
+    pub fn new(ctx: &Arc<Context>) -> Result<Self> {
+        // SAFETY: a default create info.
+        let raw = unsafe {
+            ctx.device()
+                .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
+        }
+        .on(ctx, "vkCreateSemaphore")?;
+        Ok(Semaphore {
+            raw,
+            ctx: Arc::clone(ctx),
+        })
+    }
+
+    #[cfg_attr(not(feature = "window"), allow(dead_code))]
+    pub(crate) fn raw(&self) -> vk::Semaphore {
+        self.raw
+    }
+}
+
+impl Drop for Semaphore {
+    fn drop(&mut self) {
+        // SAFETY: owned here; the owner keeps it until no operation on it is pending.
+        if let Some(device) = self.ctx.device_to_destroy_with() {
+            unsafe { device.destroy_semaphore(self.raw, None) };
         }
     }
 }
@@ -687,6 +764,48 @@ impl Recorder<'_> {
             self.device.cmd_set_viewport(self.cmd, 0, &[viewport]);
             self.device.cmd_set_scissor(self.cmd, 0, &[area]);
         }
+    }
+
+    /// Copies all of `source` (in TRANSFER_SRC) over all of `target` (in TRANSFER_DST),
+    /// converting between their formats (channel order, sRGB encoding) and scaling
+    /// where their sizes differ: texel for texel where they are the same.
+    pub fn blit(&self, source: &GpuImage, target: &GpuImage) {
+        let corner = |extent: vk::Extent2D| vk::Offset3D {
+            x: i32::try_from(extent.width).unwrap_or(i32::MAX),
+            y: i32::try_from(extent.height).unwrap_or(i32::MAX),
+            z: 1,
+        };
+        let layer = vk::ImageSubresourceLayers {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: 1,
+        };
+        let (from, to) = (source.extent(), target.extent());
+        let region = [vk::ImageBlit {
+            src_subresource: layer,
+            src_offsets: [vk::Offset3D::default(), corner(from)],
+            dst_subresource: layer,
+            dst_offsets: [vk::Offset3D::default(), corner(to)],
+        }];
+        // Same size: each texel lands on its own; otherwise a smooth stretch.
+        let filter = if from == to {
+            vk::Filter::NEAREST
+        } else {
+            vk::Filter::LINEAR
+        };
+        // SAFETY: recording; the caller's barriers put the images in the layouts named.
+        unsafe {
+            self.device.cmd_blit_image(
+                self.cmd,
+                source.handle(),
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                target.handle(),
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                &region,
+                filter,
+            )
+        };
     }
 
     /// Copies `image` (in TRANSFER_SRC layout) into `buffer`, rows `row_length` texels

@@ -22,6 +22,11 @@ pub struct ContextOptions {
     pub device: DeviceSelector,
     /// Whether to run under the validation layer.
     pub validation: Validation,
+    /// The instance extensions presenting to a window takes (`VK_KHR_surface` and
+    /// the window system's, as [`super::swapchain::surface_extensions`] lists them):
+    /// when given, the device is opened with `VK_KHR_swapchain` too. Empty for
+    /// offscreen work.
+    pub surface_extensions: Vec<&'static std::ffi::CStr>,
 }
 
 /// A snapshot of the device memory gpu-allocator manages for one device: what a long
@@ -63,7 +68,7 @@ pub struct Context {
 impl Context {
     /// Creates an instance, picks a device as `options` says and opens it.
     pub fn new(options: &ContextOptions) -> Result<Arc<Self>> {
-        let instance = Instance::new(options.validation)?;
+        let instance = Instance::new(options.validation, &options.surface_extensions)?;
         let adapters = adapter::enumerate(&instance)?;
         let adapter = adapter::choose(&adapters, &options.device)?.clone();
         let queue_family = adapter.graphics_queue_family.ok_or_else(|| {
@@ -85,8 +90,23 @@ impl Context {
             .sampler_anisotropy(optional.sampler_anisotropy)
             .fill_mode_non_solid(optional.fill_mode_non_solid)
             .pipeline_statistics_query(optional.pipeline_statistics_query);
+        let presents = !options.surface_extensions.is_empty();
+        if presents
+            && !adapter::has_device_extension(&instance, &adapter, ash::khr::swapchain::NAME)
+        {
+            return Err(Error::NoPresentation(format!(
+                "{} has no VK_KHR_swapchain",
+                adapter.name
+            )));
+        }
+        let device_extensions = if presents {
+            vec![ash::khr::swapchain::NAME.as_ptr()]
+        } else {
+            Vec::new()
+        };
         let create_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
+            .enabled_extension_names(&device_extensions)
             .enabled_features(&features)
             .push_next(&mut features13);
         // SAFETY: the physical device belongs to this instance; every pointer in
@@ -219,6 +239,12 @@ impl Context {
 
     pub(crate) fn device(&self) -> &ash::Device {
         &self.device
+    }
+
+    /// The instance the device was opened on.
+    #[cfg_attr(not(feature = "window"), allow(dead_code))]
+    pub(crate) fn instance(&self) -> &Instance {
+        &self.instance
     }
 
     /// The device for destroying objects, or `None` once the context is lost, when

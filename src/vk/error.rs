@@ -86,6 +86,11 @@ pub enum Error {
         reason: gpu_allocator::AllocationError,
     },
 
+    /// A window cannot be presented to: the driver, the device or the window system
+    /// lacks what it takes.
+    #[error("cannot show a window: {0}")]
+    NoPresentation(String),
+
     /// The device lacks a feature the request needs.
     #[error("the device does not support {0}")]
     Unsupported(String),

@@ -35,6 +35,8 @@ pub struct GpuImage {
     view: vk::ImageView,
     allocation: Option<Allocation>,
     image: vk::Image,
+    /// False for a swapchain's image, which the swapchain destroys.
+    owned: bool,
     desc: ImageDesc,
     aspect: vk::ImageAspectFlags,
     ctx: Arc<Context>,
@@ -88,6 +90,7 @@ impl GpuImage {
             view: vk::ImageView::null(),
             allocation: None,
             image,
+            owned: true,
             desc,
             aspect,
             ctx: Arc::clone(ctx),
@@ -102,6 +105,23 @@ impl GpuImage {
         unsafe { device.bind_image_memory(image, memory, offset) }.on(ctx, "vkBindImageMemory")?;
         result.view = create_view(ctx, image, desc.format, result.full_range())?;
         Ok(result)
+    }
+
+    /// One of a swapchain's images, which the swapchain owns (with its memory), for
+    /// copies in and out only: it has no view, and nothing is destroyed with this. The
+    /// swapchain must outlive it.
+    #[cfg_attr(not(feature = "window"), allow(dead_code))]
+    pub(crate) fn presentable(ctx: &Arc<Context>, image: vk::Image, desc: ImageDesc) -> Self {
+        GpuImage {
+            state: Mutex::new(ImageState::UNDEFINED),
+            view: vk::ImageView::null(),
+            allocation: None,
+            image,
+            owned: false,
+            desc,
+            aspect: vk::ImageAspectFlags::COLOR,
+            ctx: Arc::clone(ctx),
+        }
     }
 
     /// A render-target image: colour when `format` is a colour format, depth otherwise.
@@ -218,7 +238,9 @@ impl Drop for GpuImage {
         // here and no pending submission uses them; a null view is a no-op.
         unsafe {
             device.destroy_image_view(self.view, None);
-            device.destroy_image(self.image, None);
+            if self.owned {
+                device.destroy_image(self.image, None);
+            }
         }
         if let Some(allocation) = self.allocation.take() {
             self.ctx.free(allocation);
@@ -302,6 +324,21 @@ impl ImageState {
             vk::PipelineStageFlags2::COPY.as_raw() | vk::PipelineStageFlags2::BLIT.as_raw(),
         ),
         access: vk::AccessFlags2::TRANSFER_WRITE,
+    };
+    /// A swapchain image just acquired: its contents are of no use, and nothing may
+    /// touch it before the acquire semaphore, waited for at the transfer stages (where
+    /// a frame is copied in), is signalled.
+    pub const ACQUIRED: Self = ImageState {
+        layout: vk::ImageLayout::UNDEFINED,
+        stages: vk::PipelineStageFlags2::ALL_TRANSFER,
+        access: vk::AccessFlags2::NONE,
+    };
+    /// Handed to the presentation engine, which the semaphore signalled after the last
+    /// write orders itself after (no stage of this queue touches it any more).
+    pub const PRESENT: Self = ImageState {
+        layout: vk::ImageLayout::PRESENT_SRC_KHR,
+        stages: vk::PipelineStageFlags2::NONE,
+        access: vk::AccessFlags2::NONE,
     };
     /// Sampled by vertex and fragment shaders (textures, shadow maps).
     pub const SHADER_READ: Self = ImageState {

@@ -38,11 +38,13 @@ pub struct Instance {
 impl Instance {
     /// Loads `libvulkan` and creates an instance; where it fails, a broken driver
     /// manifest the environment names is blamed rather than the loader's words.
-    pub fn new(validation: Validation) -> Result<Self> {
-        Self::create(validation).map_err(super::manifest::blame_manifests)
+    /// `surface_extensions` are what presenting to a window needs (`VK_KHR_surface`
+    /// and the window system's); empty for offscreen work.
+    pub fn new(validation: Validation, surface_extensions: &[&'static CStr]) -> Result<Self> {
+        Self::create(validation, surface_extensions).map_err(super::manifest::blame_manifests)
     }
 
-    fn create(validation: Validation) -> Result<Self> {
+    fn create(validation: Validation, surface_extensions: &[&'static CStr]) -> Result<Self> {
         // SAFETY: loading the system Vulkan loader runs its initialisers; it is the
         // library this program is meant to call.
         let entry =
@@ -83,6 +85,15 @@ impl Instance {
         let portability = has_extension(ash::khr::portability_enumeration::NAME);
 
         let mut extension_names: Vec<*const c_char> = Vec::new();
+        for &name in surface_extensions {
+            if !has_extension(name) {
+                return Err(Error::NoPresentation(format!(
+                    "the Vulkan drivers installed lack {}",
+                    name.to_string_lossy()
+                )));
+            }
+            extension_names.push(name.as_ptr());
+        }
         if debug_utils {
             extension_names.push(ash::ext::debug_utils::NAME.as_ptr());
         }
@@ -157,6 +168,12 @@ impl Instance {
     /// The ash instance: function pointers and handle.
     pub(crate) fn raw(&self) -> &ash::Instance {
         &self.raw
+    }
+
+    /// The loaded library's entry points (what surfaces are created through).
+    #[cfg_attr(not(feature = "window"), allow(dead_code))]
+    pub(crate) fn entry(&self) -> &ash::Entry {
+        &self.entry
     }
 
     /// Whether the validation layer is active on this instance.

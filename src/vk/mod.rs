@@ -7,7 +7,9 @@
 //! devices and the choice among them), [`context`] (logical device, queue, memory
 //! allocator), [`buffer`] and [`image`] (memory-backed resources), [`descriptors`]
 //! and [`pipeline`] (what shaders see and run as, graphics and compute), [`commands`] (recording,
-//! submission, barriers), [`query`] (GPU timestamps and pipeline statistics).
+//! submission, barriers), [`query`] (GPU timestamps and pipeline statistics), and,
+//! with the `window` feature, `swapchain` (a window's surface, its swapchain,
+//! acquiring and presenting).
 
 pub mod adapter;
 pub mod buffer;
@@ -22,10 +24,14 @@ mod manifest;
 pub mod pipeline;
 pub mod query;
 pub mod sampler;
+#[cfg(feature = "window")]
+pub mod swapchain;
 
 pub use adapter::{AdapterInfo, DeviceSelector};
 pub use buffer::{GpuBuffer, IndexedGeometry};
 pub use commands::{ColorTarget, InUse, Recorder, SubmissionRing};
+#[cfg(feature = "window")]
+pub use commands::{Semaphore, Semaphores};
 pub use context::{Context, DeviceMemoryStats};
 pub use debug::{ValidationLog, ValidationReport};
 pub use descriptors::{Binding, DescriptorPool, DescriptorSetLayout, Write};
@@ -82,6 +88,7 @@ pub(crate) mod tests {
         Context::new(&ContextOptions {
             device: DeviceSelector::default(),
             validation,
+            ..ContextOptions::default()
         })
         .expect("a Vulkan device (lavapipe in CI)")
     }

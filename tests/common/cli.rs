@@ -40,6 +40,15 @@ pub fn shadelab_with_file_size_limit(dir: &Path, args: &[&str], kib: u32) -> Out
     run(command, dir, args, &[])
 }
 
+/// `program args` in `dir`, with the environment `shadelab` gets here (validation,
+/// the cache folder) and `$SHADELAB` naming the binary: a script that runs it under
+/// another program (a virtual X server).
+pub fn wrapped(dir: &Path, program: &str, args: &[&str]) -> Output {
+    let mut command = Command::new(program);
+    command.env("SHADELAB", env!("CARGO_BIN_EXE_shadelab"));
+    run(command, dir, args, &[])
+}
+
 fn run(mut command: Command, dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
     command
         .current_dir(dir)
