@@ -9,6 +9,12 @@
 //! snapped to 1/256 of a pixel (llvmpipe's subpixel precision), the top-left fill
 //! convention (a centre exactly on a left or top edge is inside, on a right or bottom
 //! edge outside) and counter-clockwise front faces with Y pointing down.
+//!
+//! [`scan`] is the algorithm itself: it reports each row's [`Span`] to an observer.
+//! [`draw_triangle`] is the observer that turns every span into fragments; the
+//! rasterization figure (`crate::raster_figure`) is another, which draws them.
+
+use std::ops::Range;
 
 use glam::{DVec2, Vec4};
 
@@ -44,12 +50,29 @@ pub struct Fragment<const N: usize> {
 const SUBPIXEL_STEPS: f64 = 256.0;
 
 /// Rasterizes one triangle into a `width`×`height` target, calling `fragment` for
-/// every covered pixel (no depth test: that is the caller's).
+/// every covered pixel (no depth test: that is the caller's): [`scan`], each span's
+/// pixels turned into fragments.
 pub fn draw_triangle<const N: usize>(
     triangle: [ClipVertex<N>; 3],
     width: u32,
     height: u32,
     mut fragment: impl FnMut(Fragment<N>),
+) {
+    scan(triangle, width, height, |span| {
+        span.fragments().for_each(&mut fragment)
+    });
+}
+
+/// The scanline algorithm over one triangle in a `width`×`height` target: clipped to
+/// the depth range, projected to the screen and snapped to the subpixel grid, then
+/// walked row by row, calling `span` for every row whose centre lies within it (top to
+/// bottom; a clipped triangle is a polygon, walked as a fan of triangles). Rows and
+/// columns outside the target are cut off.
+pub fn scan<const N: usize>(
+    triangle: [ClipVertex<N>; 3],
+    width: u32,
+    height: u32,
+    mut span: impl FnMut(&Span<'_, N>),
 ) {
     let polygon = clip_to_depth_range(&triangle);
     if polygon.len() < 3 {
@@ -78,9 +101,87 @@ pub fn draw_triangle<const N: usize>(
             width,
             height,
             front_facing,
-            &mut fragment,
+            &mut span,
         );
     }
+}
+
+/// Where a clip-space position lands in a `width`×`height` target: the viewport
+/// transform (NDC −1..1 to 0..width and 0..height, Y already down), snapped to the
+/// subpixel grid as the rasterizer sees it.
+pub fn screen_position(clip: Vec4, width: u32, height: u32) -> DVec2 {
+    let w = f64::from(clip.w);
+    let snap = |x: f64| (x * SUBPIXEL_STEPS).round() / SUBPIXEL_STEPS;
+    let x = (f64::from(clip.x) / w + 1.0) * 0.5 * f64::from(width);
+    let y = (f64::from(clip.y) / w + 1.0) * 0.5 * f64::from(height);
+    DVec2::new(snap(x), snap(y))
+}
+
+/// One row of a triangle as the scanline algorithm walks it (the lecture's span): the
+/// row's centre line y = row + ½ crosses the triangle's left edge at `left` and its
+/// right edge at `right`, and the pixels whose centres lie in [left, right) (a centre
+/// exactly on the left edge is in, one on the right edge out: the top-left rule) are
+/// `columns`, cut to the target; it may be empty.
+#[derive(Debug, Clone)]
+pub struct Span<'a, const N: usize> {
+    /// The row, 0 at the top; its centre is at y = row + 0.5.
+    pub row: u32,
+    /// Where the left edge crosses the row's centre line, in pixels.
+    pub left: f64,
+    /// Where the right edge crosses it.
+    pub right: f64,
+    /// The left edge, its upper end first, in framebuffer coordinates (snapped).
+    pub left_edge: [DVec2; 2],
+    /// The right edge, its upper end first.
+    pub right_edge: [DVec2; 2],
+    /// The pixels of the row whose centres lie in [left, right), within the target.
+    pub columns: Range<u32>,
+    /// Whether the triangle is front-facing (counter-clockwise on screen).
+    pub front_facing: bool,
+    left_values: Interpolants<N>,
+    right_values: Interpolants<N>,
+    gradients: &'a Gradients<N>,
+}
+
+impl<const N: usize> Span<'_, N> {
+    /// The span's pixels, left to right, with the attributes interpolated
+    /// perspective-correctly at their centres: a/w and 1/w linearly between the edges,
+    /// a = (a/w)/(1/w).
+    pub fn fragments(&self) -> impl Iterator<Item = Fragment<N>> + '_ {
+        let width = self.right - self.left;
+        self.columns.clone().map(move |col| {
+            let xc = f64::from(col) + 0.5;
+            let t = if width > 0.0 {
+                (xc - self.left) / width
+            } else {
+                0.0
+            };
+            let at = self.left_values.lerp(&self.right_values, t);
+            let w = 1.0 / at.inv_w;
+            let attributes = at.over_w.map(|a| a * w);
+            let derivative = |k: usize, axis: usize| {
+                let (g, gw) = (self.gradients.over_w[k], self.gradients.inv_w);
+                let (g, gw) = if axis == 0 { (g.x, gw.x) } else { (g.y, gw.y) };
+                ((g - attributes[k] * gw) * w) as f32
+            };
+            Fragment {
+                x: col,
+                y: self.row,
+                depth: at.depth as f32,
+                attributes: attributes.map(|a| a as f32),
+                dx: std::array::from_fn(|k| derivative(k, 0)),
+                dy: std::array::from_fn(|k| derivative(k, 1)),
+                front_facing: self.front_facing,
+            }
+        })
+    }
+}
+
+/// Screen-space gradients of 1/w and of each a/w: constant over a triangle.
+#[derive(Debug, Clone)]
+struct Gradients<const N: usize> {
+    inv_w: DVec2,
+    over_w: [DVec2; N],
 }
 
 /// A vertex in framebuffer coordinates, with what is interpolated linearly there:
@@ -115,14 +216,9 @@ impl<const N: usize> Interpolants<N> {
 
 impl<const N: usize> ScreenVertex<N> {
     fn new(v: &ClipVertex<N>, width: u32, height: u32) -> Self {
-        let w = f64::from(v.clip.w);
-        let snap = |x: f64| (x * SUBPIXEL_STEPS).round() / SUBPIXEL_STEPS;
-        // The viewport transform: NDC −1..1 to 0..width and 0..height (Y already down).
-        let x = (f64::from(v.clip.x) / w + 1.0) * 0.5 * f64::from(width);
-        let y = (f64::from(v.clip.y) / w + 1.0) * 0.5 * f64::from(height);
-        let inv_w = 1.0 / w;
+        let inv_w = 1.0 / f64::from(v.clip.w);
         ScreenVertex {
-            position: DVec2::new(snap(x), snap(y)),
+            position: screen_position(v.clip, width, height),
             linear: Interpolants {
                 depth: f64::from(v.clip.z) * inv_w,
                 inv_w,
@@ -166,13 +262,13 @@ fn clip_to_depth_range<const N: usize>(triangle: &[ClipVertex<N>; 3]) -> Vec<Cli
     polygon
 }
 
-/// Fills one screen-space triangle row by row.
+/// Walks one screen-space triangle row by row, reporting each row's span.
 fn scan_triangle<const N: usize>(
     vertices: [&ScreenVertex<N>; 3],
     width: u32,
     height: u32,
     front_facing: bool,
-    fragment: &mut impl FnMut(Fragment<N>),
+    span: &mut impl FnMut(&Span<'_, N>),
 ) {
     let mut v = vertices;
     v.sort_by(|a, b| a.position.y.total_cmp(&b.position.y));
@@ -180,8 +276,7 @@ fn scan_triangle<const N: usize>(
     if bottom.position.y == top.position.y {
         return;
     }
-    // Screen-space gradients of 1/w and of each a/w: constant over the triangle. With
-    // a = (a/w)/(1/w), da/dx = (∂(a/w)/∂x − a·∂(1/w)/∂x)/(1/w), and so for y.
+    // With a = (a/w)/(1/w), da/dx = (∂(a/w)/∂x − a·∂(1/w)/∂x)/(1/w), and so for y.
     let gradient = |q: [f64; 3]| {
         let [p0, p1, p2] = [top.position, middle.position, bottom.position];
         let det = (p1.x - p0.x) * (p2.y - p0.y) - (p2.x - p0.x) * (p1.y - p0.y);
@@ -193,63 +288,75 @@ fn scan_triangle<const N: usize>(
             ((q[2] - q[0]) * (p1.x - p0.x) - (q[1] - q[0]) * (p2.x - p0.x)) / det,
         )
     };
-    let inv_w_gradient = gradient([top.linear.inv_w, middle.linear.inv_w, bottom.linear.inv_w]);
-    let over_w_gradients: [DVec2; N] = std::array::from_fn(|k| {
-        gradient([
-            top.linear.over_w[k],
-            middle.linear.over_w[k],
-            bottom.linear.over_w[k],
-        ])
-    });
+    let gradients = Gradients {
+        inv_w: gradient([top.linear.inv_w, middle.linear.inv_w, bottom.linear.inv_w]),
+        over_w: std::array::from_fn(|k| {
+            gradient([
+                top.linear.over_w[k],
+                middle.linear.over_w[k],
+                bottom.linear.over_w[k],
+            ])
+        }),
+    };
     // Rows whose centre y + 0.5 lies in [top, bottom): a centre on the top edge is in.
     let first_row = (top.position.y - 0.5).ceil().max(0.0) as i64;
     let end_row = ((bottom.position.y - 0.5).ceil() as i64).min(i64::from(height));
     for row in first_row..end_row {
         let yc = row as f64 + 0.5;
         // The long edge top→bottom, and the short edge the row crosses.
-        let long = edge_at(top, bottom, yc);
+        let long = [top, bottom];
         let short = if yc < middle.position.y {
-            edge_at(top, middle, yc)
+            [top, middle]
         } else {
-            edge_at(middle, bottom, yc)
+            [middle, bottom]
         };
-        let (left, right) = if long.0 <= short.0 {
-            (long, short)
-        } else {
-            (short, long)
-        };
-        // Pixels whose centre x + 0.5 lies in [left, right): a centre on the left edge is in.
-        let first_col = (left.0 - 0.5).ceil().max(0.0) as i64;
-        let end_col = ((right.0 - 0.5).ceil() as i64).min(i64::from(width));
-        let span = right.0 - left.0;
-        for col in first_col..end_col {
-            let xc = col as f64 + 0.5;
-            let at = left.1.lerp(
-                &right.1,
-                if span > 0.0 {
-                    (xc - left.0) / span
-                } else {
-                    0.0
-                },
-            );
-            let w = 1.0 / at.inv_w;
-            let attributes = at.over_w.map(|a| a * w);
-            let derivative = |k: usize, axis: usize| {
-                let (g, gw) = (over_w_gradients[k], inv_w_gradient);
-                let (g, gw) = if axis == 0 { (g.x, gw.x) } else { (g.y, gw.y) };
-                ((g - attributes[k] * gw) * w) as f32
+        let (long_x, long_values) = edge_at(long[0], long[1], yc);
+        let (short_x, short_values) = edge_at(short[0], short[1], yc);
+        let ((left, left_values, left_edge), (right, right_values, right_edge)) =
+            if long_x <= short_x {
+                ((long_x, long_values, long), (short_x, short_values, short))
+            } else {
+                ((short_x, short_values, short), (long_x, long_values, long))
             };
-            fragment(Fragment {
-                x: col as u32,
-                y: row as u32,
-                depth: at.depth as f32,
-                attributes: attributes.map(|a| a as f32),
-                dx: std::array::from_fn(|k| derivative(k, 0)),
-                dy: std::array::from_fn(|k| derivative(k, 1)),
-                front_facing,
-            });
-        }
+        let [left_edge, right_edge] = [left_edge, right_edge].map(|e| e.map(|v| v.position));
+        // Pixels whose centre x + 0.5 lies in [left, right): a centre on the left edge is in.
+        let first_col = first_column_from(left_edge, yc, left).clamp(0, i64::from(width));
+        let end_col = first_column_from(right_edge, yc, right).clamp(first_col, i64::from(width));
+        span(&Span {
+            row: row as u32,
+            left,
+            right,
+            left_edge,
+            right_edge,
+            columns: first_col as u32..end_col as u32,
+            front_facing,
+            left_values,
+            right_values,
+            gradients: &gradients,
+        });
     }
+}
+
+/// The first column whose centre lies at or right of where `edge` (its upper end
+/// first) crosses the row centre line `yc`, computed there as `x`. The rounding of `x`
+/// could put a centre that lies exactly on the edge on the wrong side, so the answer
+/// is settled by the sign of the edge function at the centres next to it, which is
+/// exact (as the GPU's integer edge functions are): the vertices are on the 1/256
+/// grid, so each product is of numbers with at most 26 significant bits for vertices
+/// within 2^17 pixels, and fits f64's 53.
+fn first_column_from(edge: [DVec2; 2], yc: f64, x: f64) -> i64 {
+    let [a, b] = edge;
+    // ≥ 0 where the centre of column `col` is on or right of a→b (a.y < b.y).
+    let side = |col: f64| (col + 0.5 - a.x) * (b.y - a.y) - (b.x - a.x) * (yc - a.y);
+    let col = (x - 0.5).ceil();
+    let col = if side(col - 1.0) >= 0.0 {
+        col - 1.0
+    } else if side(col) < 0.0 {
+        col + 1.0
+    } else {
+        col
+    };
+    col as i64
 }
 
 /// Where the edge from `a` to `b` crosses the row at `y`, and the interpolants there.
@@ -287,6 +394,145 @@ mod tests {
             draw_triangle(*t, size, size, |f| counts[(f.y * size + f.x) as usize] += 1);
         }
         counts
+    }
+
+    /// A vertex at pixel (x, y) of a `size`×`size` target, with attribute `a`.
+    fn at_pixel(x: f64, y: f64, size: u32, a: f32) -> ClipVertex<1> {
+        let ndc = |p: f64| (p / f64::from(size) * 2.0 - 1.0) as f32;
+        vertex(ndc(x), ndc(y), 0.5, 1.0, a)
+    }
+
+    /// Each span's row, left and right crossings and columns.
+    fn spans(triangle: [ClipVertex<1>; 3], size: u32) -> Vec<(u32, f64, f64, Range<u32>)> {
+        let mut found = Vec::new();
+        scan(triangle, size, size, |s| {
+            found.push((s.row, s.left, s.right, s.columns.clone()))
+        });
+        found
+    }
+
+    /// Twice the signed area of (a, b, c) in 1/256-pixel units, exactly (integers):
+    /// positive where c is right of a→b with Y down and a above b.
+    fn edge_function(a: (f64, f64), b: (f64, f64), c: (f64, f64)) -> i128 {
+        let fixed = |v: f64| (v * 512.0) as i128; // centres are on the 1/512 grid too
+        let (ax, ay, bx, by, cx, cy) = (
+            fixed(a.0),
+            fixed(a.1),
+            fixed(b.0),
+            fixed(b.1),
+            fixed(c.0),
+            fixed(c.1),
+        );
+        (cx - ax) * (by - ay) - (bx - ax) * (cy - ay)
+    }
+
+    #[test]
+    fn spans_run_between_the_analytic_edge_crossings_at_each_row_centre() {
+        let size = 32;
+        let corners = [(3.25, 1.75), (27.5, 9.125), (9.875, 29.5)];
+        let triangle = corners.map(|(x, y)| at_pixel(x, y, size, 0.0));
+        let found = spans(triangle, size);
+        // Rows whose centres lie in [top, bottom): 1.75 → row 2 (2.5), 29.5 → row 28.
+        assert_eq!(
+            found.iter().map(|s| s.0).collect::<Vec<_>>(),
+            (2..29).collect::<Vec<_>>()
+        );
+        let edges = [(0, 1), (1, 2), (2, 0)].map(|(i, j)| {
+            let (a, b) = (corners[i], corners[j]);
+            if a.1 < b.1 { (a, b) } else { (b, a) }
+        });
+        for (row, left, right, columns) in &found {
+            let yc = f64::from(*row) + 0.5;
+            // The crossings of the edges whose [upper, lower) range holds the row.
+            let mut crossings: Vec<(f64, ((f64, f64), (f64, f64)))> = edges
+                .iter()
+                .filter(|(a, b)| a.1 <= yc && yc < b.1)
+                .map(|&(a, b)| (a.0 + (b.0 - a.0) * (yc - a.1) / (b.1 - a.1), (a, b)))
+                .collect();
+            crossings.sort_by(|p, q| p.0.total_cmp(&q.0));
+            assert_eq!(crossings.len(), 2, "row {row}");
+            let [(x0, left_edge), (x1, right_edge)] = [crossings[0], crossings[1]];
+            assert!(
+                (left - x0).abs() < 1e-9 && (right - x1).abs() < 1e-9,
+                "row {row}: [{left}, {right}) vs [{x0}, {x1})"
+            );
+            // Centres on or right of the left edge, strictly left of the right one.
+            let inside: Vec<u32> = (0..size)
+                .filter(|&c| {
+                    let centre = (f64::from(c) + 0.5, yc);
+                    edge_function(left_edge.0, left_edge.1, centre) >= 0
+                        && edge_function(right_edge.0, right_edge.1, centre) < 0
+                })
+                .collect();
+            assert_eq!(columns.clone().collect::<Vec<_>>(), inside, "row {row}");
+        }
+    }
+
+    #[test]
+    fn a_centre_exactly_on_an_edge_is_decided_exactly() {
+        // The edge a→b crosses row 79's centre line exactly at x = 11.5, the centre of
+        // column 11, but a + (b − a)·t computes 11.500000000000004 there. The centre is
+        // on the left edge of the triangle to the right (in) and on the right edge of
+        // the one to the left (out), as the GPU's integer edge functions decide.
+        let size = 128;
+        let (a, b) = ((38.09765625, 74.0), (1.828125, 81.5));
+        assert_eq!(
+            edge_function(a, b, (11.5, 79.5)),
+            0,
+            "the centre is on the edge"
+        );
+        let v = |(x, y): (f64, f64)| at_pixel(x, y, size, 0.0);
+        let covers = |third: (f64, f64)| {
+            let mut covered = false;
+            draw_triangle([v(a), v(b), v(third)], size, size, |f| {
+                covered |= (f.x, f.y) == (11, 79)
+            });
+            covered
+        };
+        assert!(
+            covers((60.0, 78.0)),
+            "on the left edge of the triangle to the right"
+        );
+        assert!(
+            !covers((0.0, 76.0)),
+            "on the right edge of the triangle to the left"
+        );
+    }
+
+    #[test]
+    fn two_triangles_sharing_an_edge_cover_each_pixel_once() {
+        // The shared edge a→b runs through the centres (1.5, 0.5), (2.5, 3.5) and
+        // (3.5, 6.5) at a slope of 1/3 (its crossings are not exact in binary).
+        let size = 12;
+        let (a, b, c, d) = ((1.5, 0.5), (4.5, 9.5), (9.0, 2.0), (0.25, 8.0));
+        let v = |(x, y): (f64, f64)| at_pixel(x, y, size, 0.0);
+        let mut owner = vec![Vec::new(); (size * size) as usize];
+        for (name, triangle) in [("right", [a, b, c]), ("left", [a, d, b])] {
+            draw_triangle(triangle.map(v), size, size, |f| {
+                owner[(f.y * size + f.x) as usize].push(name)
+            });
+        }
+        for y in 0..size {
+            for x in 0..size {
+                let centre = (f64::from(x) + 0.5, f64::from(y) + 0.5);
+                let owners = &owner[(y * size + x) as usize];
+                assert!(owners.len() <= 1, "pixel ({x}, {y}) covered by {owners:?}");
+                // Strictly inside the quad a, c, b, d (clockwise on screen): covered.
+                let strictly_inside = [(a, c), (c, b), (b, d), (d, a)]
+                    .iter()
+                    .all(|&(p, q)| edge_function(p, q, centre) < 0);
+                if strictly_inside {
+                    assert_eq!(owners.len(), 1, "pixel ({x}, {y}) is inside the quad");
+                }
+                // On the shared edge (its upper end a excluded: a top vertex's row has
+                // an empty span): the right triangle's, whose left edge it is.
+                if edge_function(a, b, centre) == 0 && centre.1 > a.1 && centre.1 < b.1 {
+                    assert_eq!(owners, &["right"], "pixel ({x}, {y}) on the shared edge");
+                }
+            }
+        }
+        let on_edge = [(2, 3), (3, 6)];
+        assert!(on_edge.iter().all(|&(x, y)| owner[y * 12 + x] == ["right"]));
     }
 
     #[test]
