@@ -5,7 +5,8 @@
 #   make bench    runs the benchmark's default suite (docs/benchmarks.md)
 #   make soak     10,000 frames rendered and benched; fails if memory, files or
 #                 device allocations grow (docs/soak.md)
-#   make docs-images  renders the pictures of docs/models/ and docs/brdf.md again
+#   make docs-images  renders the pictures of docs/models/, docs/brdf.md and
+#                 docs/rasterization.md again
 #   make fuzz     runs every fuzz target for FUZZ_SECONDS seconds (docs/fuzzing.md; not in CI)
 
 CARGO ?= cargo
@@ -31,6 +32,8 @@ SHADELAB = $(CARGO) run --release --quiet --
 docs-images: deps
 	$(SHADELAB) gallery --only reflection-models --out docs/images/models --size 192x144
 	rm -f docs/images/models/index.html
+	$(SHADELAB) gallery --only rasterization --out docs/images/rasterization
+	rm -f docs/images/rasterization/index.html
 	$(SHADELAB) brdf --plot docs/images/brdf/lobes-45.svg > /dev/null
 	$(SHADELAB) brdf --plot docs/images/brdf/lobes-microfacet-70.svg --plot-incidence 70 \
 		--material cook-torrance:base_color=1:metallic=1:roughness=0.3 \

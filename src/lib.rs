@@ -15,7 +15,8 @@
 //! through the renderer) wraps raw Vulkan in RAII types; [`scene`] holds
 //! what is drawn; [`image`] is the picture on the CPU and its files; [`error`] gathers
 //! their errors; [`render`] turns a scene into an [`Image`], and [`reference`] draws
-//! the same on the CPU to check it; [`resources`] samples what a long run holds (the
+//! the same on the CPU to check it ([`raster_figure`] draws the reference's scanline
+//! algorithm for the gallery); [`resources`] samples what a long run holds (the
 //! process's memory and files, the device's memory); [`sequence`], [`bench`] and
 //! [`brdf_analysis`] are built on them, and [`fuzzing`] hands the fuzzer's input to
 //! all of them. `tests/layers.rs` checks that no module uses one above it.
@@ -31,6 +32,7 @@ pub mod error;
 pub mod fuzzing;
 pub mod image;
 pub mod memory;
+pub mod raster_figure;
 pub mod reference;
 pub mod render;
 pub mod resources;

@@ -68,6 +68,7 @@ fn the_gallery_shows_every_figure_of_the_lecture_in_a_browser() {
 
     // Every figure the lecture has, each with its pictures and their command lines.
     for id in [
+        "rasterization",
         "phong-components",
         "reflection-models",
         "cut-off",
@@ -95,7 +96,21 @@ fn the_gallery_shows_every_figure_of_the_lecture_in_a_browser() {
         .collect();
     assert!(pictures.len() >= 40, "{} pictures", pictures.len());
     assert!(stdout(&output).contains(&format!("wrote {} pictures", pictures.len())));
-    for picture in &pictures {
+    // The rasterization figure keeps its own 16 × 12 pixels, its subject: the
+    // diagram of the reference's spans (an SVG) and the GPU's picture magnified 24×,
+    // a cell and a grid line per pixel.
+    assert_eq!(
+        &pictures[..2],
+        ["rasterization-1.svg", "rasterization-2.png"]
+    );
+    let diagram = std::fs::read_to_string(site.join(pictures[0])).unwrap();
+    assert!(diagram.starts_with("<svg") && diagram.contains(">P4</text>"));
+    let magnified = image::open(site.join(pictures[1])).unwrap();
+    assert_eq!(
+        (magnified.width(), magnified.height()),
+        (16 * 24 + 1, 12 * 24 + 1)
+    );
+    for picture in &pictures[2..] {
         let image = image::open(site.join(picture)).unwrap();
         assert_eq!((image.width(), image.height()), (96, 72), "{picture}");
     }

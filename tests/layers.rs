@@ -31,6 +31,8 @@ const LAYERS: &[(&str, u32)] = &[
     ("reference", 3),
     // What is built on the renderer.
     ("sequence", 4),
+    // The gallery's figure of the reference's scanline algorithm.
+    ("raster_figure", 4),
     ("brdf_analysis", 4),
     ("bench", 5),
     // The fuzzer's entry points, reaching every reader of user input.

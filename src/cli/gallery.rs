@@ -2,7 +2,10 @@
 //! `index.html` that shows each beside its caption, its explanation and the
 //! `shadelab render` command that drew it. The figures are listed in
 //! `assets/gallery/gallery.toml`; each image is one command line over a scene file in
-//! `assets/`, parsed and rendered exactly as `shadelab render` would.
+//! `assets/`, parsed and rendered exactly as `shadelab render` would. A picture may
+//! instead be magnified (each pixel a cell, for a figure about pixels) or be a
+//! diagram of how the CPU reference draws that scene (the rasterization figure, an
+//! SVG drawn from the reference rasterizer's spans).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -10,7 +13,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context as _, Result, bail};
 use clap::Parser;
 use serde::Deserialize;
-use shadelab::{PixelFormat, Renderer, RendererOptions};
+use shadelab::{PixelFormat, Renderer, RendererOptions, Scene};
 
 use super::common::say;
 
@@ -31,7 +34,8 @@ pub struct GalleryArgs {
     #[arg(long, value_name = "DIR")]
     root: Option<PathBuf>,
 
-    /// Render every picture at this size instead of its own (small for a quick look).
+    /// Render every picture at this size instead of its own (small for a quick look);
+    /// the rasterization figure keeps its own, since its pixels are what it shows.
     /// Example: --size 160x120
     #[arg(long, value_name = "WIDTHxHEIGHT", allow_hyphen_values = true, value_parser = super::common::parse_size)]
     size: Option<(u32, u32)>,
@@ -65,6 +69,27 @@ struct Picture {
     caption: String,
     /// `shadelab render` arguments, separated by spaces (no quoting).
     args: String,
+    /// Each pixel drawn as a cell this many pixels wide (with the grid between the
+    /// cells); the picture keeps its scene's size, whatever `--size` says.
+    magnify: Option<u32>,
+    /// Instead of the render, a diagram of how the CPU reference draws the scene
+    /// (each pixel a cell `magnify` wide, `raster_figure::CELL` by default; the scene's
+    /// own size).
+    diagram: Option<Diagram>,
+}
+
+/// The diagrams a picture can be.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum Diagram {
+    /// The scanline algorithm over the scene's triangles (`shadelab::raster_figure`).
+    Rasterization,
+}
+
+/// A picture drawn, ready to be written.
+enum Drawn {
+    Png(shadelab::Image),
+    Svg(shadelab::raster_figure::Svg),
 }
 
 /// `shadelab render ARGS`, parsed as the render command parses its flags.
@@ -135,22 +160,34 @@ pub fn gallery(args: &GalleryArgs, options: RendererOptions) -> Result<()> {
             let mut pictures = Vec::new();
             for (k, picture) in figure.images.iter().enumerate() {
                 bar.set_message(format!("{} {}", figure.id, k + 1));
-                let file = format!("{}-{}.png", figure.id, k + 1);
-                let image = render_picture(&mut renderer, &root, picture, args.size).with_context(
-                    || {
+                let drawn =
+                    draw_picture(&mut renderer, &root, picture, args.size).with_context(|| {
                         format!(
                             "figure `{}`, picture {}: `{}`",
                             figure.id,
                             k + 1,
                             picture.args
                         )
-                    },
-                )?;
-                image.save(dir.join(&file))?;
-                pictures.push(Rendered {
-                    file,
-                    width: image.width(),
-                    height: image.height(),
+                    })?;
+                pictures.push(match drawn {
+                    Drawn::Png(image) => {
+                        let file = format!("{}-{}.png", figure.id, k + 1);
+                        image.save(dir.join(&file))?;
+                        Rendered {
+                            file,
+                            width: image.width(),
+                            height: image.height(),
+                        }
+                    }
+                    Drawn::Svg(svg) => {
+                        let file = format!("{}-{}.svg", figure.id, k + 1);
+                        super::common::write_text(&dir.join(&file), &svg.text)?;
+                        Rendered {
+                            file,
+                            width: svg.width,
+                            height: svg.height,
+                        }
+                    }
                 });
                 bar.inc(1);
             }
@@ -175,7 +212,7 @@ pub fn gallery(args: &GalleryArgs, options: RendererOptions) -> Result<()> {
 }
 
 /// The gallery replaces its folder whole: refuses a folder that holds anything but a
-/// gallery's own files (`index.html`, `FIGURE-N.png`), and a file, before anything is
+/// gallery's own files (`index.html`, `FIGURE-N.png`, `FIGURE-N.svg`), and a file, before anything is
 /// rendered, so that no one's files are removed with an old gallery.
 fn refuse_to_replace_other_files(out: &Path) -> Result<()> {
     let metadata = match std::fs::symlink_metadata(out) {
@@ -193,6 +230,7 @@ fn refuse_to_replace_other_files(out: &Path) -> Result<()> {
         name == "index.html"
             || name
                 .strip_suffix(".png")
+                .or_else(|| name.strip_suffix(".svg"))
                 .and_then(|n| n.rsplit_once('-'))
                 .is_some_and(|(id, k)| {
                     !id.is_empty() && !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit())
@@ -216,13 +254,30 @@ fn refuse_to_replace_other_files(out: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Parses and renders one picture's command line, with paths from `root`.
-fn render_picture(
+/// Draws one picture: its command line rendered (and magnified), or the diagram of
+/// its scene. `size` replaces the size of a plain render only.
+fn draw_picture(
     renderer: &mut Renderer,
     root: &Path,
     picture: &Picture,
     size: Option<(u32, u32)>,
-) -> Result<shadelab::Image> {
+) -> Result<Drawn> {
+    let keeps_its_size = picture.magnify.is_some() || picture.diagram.is_some();
+    let scene = picture_scene(root, picture, size.filter(|_| !keeps_its_size))?;
+    if let Some(Diagram::Rasterization) = picture.diagram {
+        let trace = shadelab::raster_figure::trace(&scene)?;
+        let cell = picture.magnify.unwrap_or(shadelab::raster_figure::CELL);
+        return Ok(Drawn::Svg(shadelab::raster_figure::svg(&trace, cell)));
+    }
+    let image = renderer.render(&scene, PixelFormat::Srgb8)?;
+    Ok(Drawn::Png(match picture.magnify {
+        Some(cell) => shadelab::raster_figure::magnify(&image, cell)?,
+        None => image,
+    }))
+}
+
+/// Parses one picture's command line, with paths from `root`, and loads its scene.
+fn picture_scene(root: &Path, picture: &Picture, size: Option<(u32, u32)>) -> Result<Scene> {
     let mut line = RenderLine::try_parse_from(picture.args.split_whitespace())
         .map_err(|e| anyhow::anyhow!("{}", e.render().to_string().trim()))?;
     let args = &mut line.args;
@@ -248,8 +303,7 @@ fn render_picture(
     if size.is_some() {
         args.size = size;
     }
-    let scene = args.load_scene()?;
-    Ok(renderer.render(&scene, PixelFormat::Srgb8)?)
+    args.load_scene()
 }
 
 /// The index page: every figure with its pictures, captions and commands, and a check
@@ -283,16 +337,29 @@ fn page(manifest: &Manifest, figures: &[&Figure], rendered: &[Vec<Rendered>]) ->
             text = prose(&figure.text),
         );
         for (picture, image) in figure.images.iter().zip(pictures) {
+            let command = format!("<code>shadelab render {}</code>", escape(&picture.args));
+            let how = match (picture.diagram, picture.magnify) {
+                (Some(Diagram::Rasterization), _) => format!(
+                    "the spans <code>reference::raster::scan</code> walks over the triangles of \
+                     {command}"
+                ),
+                (None, Some(cell)) => format!("{command}, each pixel magnified {cell}×"),
+                (None, None) => command,
+            };
             let _ = writeln!(
                 html,
-                "<figure><img src=\"{file}\" width=\"{w}\" height=\"{h}\" data-width=\"{w}\" \
+                "<figure{style}><img src=\"{file}\" width=\"{w}\" height=\"{h}\" data-width=\"{w}\" \
                  data-height=\"{h}\" alt=\"{caption}\"><figcaption>{caption}<br>\
-                 <code>shadelab render {args}</code></figcaption></figure>",
+                 {how}</figcaption></figure>",
+                style = if image.width > WIDEST_FIGURE {
+                    format!(" style=\"max-width:{}px\"", image.width)
+                } else {
+                    String::new()
+                },
                 file = escape(&image.file),
                 w = image.width,
                 h = image.height,
                 caption = escape(&picture.caption),
-                args = escape(&picture.args),
             );
         }
         html.push_str("</div>\n</section>\n");
@@ -323,6 +390,10 @@ fn escape(text: &str) -> String {
         .replace('>', "&gt;")
         .replace('"', "&quot;")
 }
+
+/// The widest picture the style's figures hold; a wider one's figure is as wide as
+/// the picture.
+const WIDEST_FIGURE: u32 = 330;
 
 const STYLE: &str = "body{font-family:sans-serif;max-width:1400px;margin:2em auto;padding:0 1em;\
 color:#222;background:#fafafa}h2{margin-top:2em}p{max-width:60em;line-height:1.45}\
