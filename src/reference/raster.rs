@@ -411,6 +411,9 @@ mod tests {
         found
     }
 
+    /// An edge by its ends in pixels, the upper first.
+    type Edge = ((f64, f64), (f64, f64));
+
     /// Twice the signed area of (a, b, c) in 1/256-pixel units, exactly (integers):
     /// positive where c is right of a→b with Y down and a above b.
     fn edge_function(a: (f64, f64), b: (f64, f64), c: (f64, f64)) -> i128 {
@@ -444,7 +447,7 @@ mod tests {
         for (row, left, right, columns) in &found {
             let yc = f64::from(*row) + 0.5;
             // The crossings of the edges whose [upper, lower) range holds the row.
-            let mut crossings: Vec<(f64, ((f64, f64), (f64, f64)))> = edges
+            let mut crossings: Vec<(f64, Edge)> = edges
                 .iter()
                 .filter(|(a, b)| a.1 <= yc && yc < b.1)
                 .map(|&(a, b)| (a.0 + (b.0 - a.0) * (yc - a.1) / (b.1 - a.1), (a, b)))
