@@ -167,7 +167,7 @@ fn the_figure_in_the_docs_is_the_one_the_reference_draws_now() {
     // `make docs-images` writes it; a change to the rasterizer or to the drawing that
     // is not followed by it fails here.
     let trace = raster_figure::trace(&figure_scene()).unwrap();
-    let drawn = raster_figure::svg(&trace, raster_figure::CELL);
+    let drawn = raster_figure::svg(&trace, raster_figure::CELL).unwrap();
     let path = repo().join("docs/images/rasterization/rasterization-1.svg");
     let committed = std::fs::read_to_string(&path).unwrap_or_default();
     assert!(
@@ -191,4 +191,16 @@ fn the_figure_refuses_a_scene_it_cannot_show() {
     scene.image.width = 640;
     let error = raster_figure::trace(&scene).unwrap_err().to_string();
     assert!(error.contains("too large"), "{error}");
+    let trace = raster_figure::trace(&figure_scene()).unwrap();
+    for cell in [0, 1, 65] {
+        let error = raster_figure::svg(&trace, cell).unwrap_err().to_string();
+        assert!(
+            error.contains(&format!("2 to 64 pixels wide, not {cell}")),
+            "{error}"
+        );
+        let error = raster_figure::magnify(&trace.image(), cell)
+            .unwrap_err()
+            .to_string();
+        assert!(error.contains("2 to 64 pixels wide"), "{error}");
+    }
 }

@@ -212,8 +212,8 @@ pub fn gallery(args: &GalleryArgs, options: RendererOptions) -> Result<()> {
 }
 
 /// The gallery replaces its folder whole: refuses a folder that holds anything but a
-/// gallery's own files (`index.html`, `FIGURE-N.png`, `FIGURE-N.svg`), and a file, before anything is
-/// rendered, so that no one's files are removed with an old gallery.
+/// gallery's own files (`index.html`, `FIGURE-N.png`, `FIGURE-N.svg`), and a file,
+/// before anything is rendered, so that no one's files are removed with an old gallery.
 fn refuse_to_replace_other_files(out: &Path) -> Result<()> {
     let metadata = match std::fs::symlink_metadata(out) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
@@ -267,7 +267,7 @@ fn draw_picture(
     if let Some(Diagram::Rasterization) = picture.diagram {
         let trace = shadelab::raster_figure::trace(&scene)?;
         let cell = picture.magnify.unwrap_or(shadelab::raster_figure::CELL);
-        return Ok(Drawn::Svg(shadelab::raster_figure::svg(&trace, cell)));
+        return Ok(Drawn::Svg(shadelab::raster_figure::svg(&trace, cell)?));
     }
     let image = renderer.render(&scene, PixelFormat::Srgb8)?;
     Ok(Drawn::Png(match picture.magnify {

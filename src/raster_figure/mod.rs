@@ -215,6 +215,22 @@ fn uv_color(uv: [f32; 2]) -> Vec3 {
     Vec3::new(uv[0], uv[1], 0.0)
 }
 
+/// The widths a magnified pixel may have, in pixels: one that shows the grid, up to
+/// one whose picture is still a page's.
+const CELLS: std::ops::RangeInclusive<u32> = 2..=64;
+
+/// Refuses a cell width outside [`CELLS`].
+fn check_cell(cell: u32) -> Result<()> {
+    if CELLS.contains(&cell) {
+        return Ok(());
+    }
+    Err(Error::InvalidSetting(format!(
+        "a magnified pixel is {} to {} pixels wide, not {cell}",
+        CELLS.start(),
+        CELLS.end()
+    )))
+}
+
 /// Grey of the lines between the cells of a magnified picture, as the diagram's.
 const GRID_SRGB: [u8; 3] = [0x80, 0x80, 0x80];
 
@@ -222,11 +238,7 @@ const GRID_SRGB: [u8; 3] = [0x80, 0x80, 0x80];
 /// square with a one-pixel grey line along its top and left sides (and the picture's
 /// right and bottom edges), so that it can be laid beside the diagram cell for cell.
 pub fn magnify(image: &Image, cell: u32) -> Result<Image> {
-    if !(2..=64).contains(&cell) {
-        return Err(Error::InvalidSetting(format!(
-            "a magnified pixel is 2 to 64 pixels wide, not {cell}"
-        )));
-    }
+    check_cell(cell)?;
     let (width, height) = (image.width() * cell + 1, image.height() * cell + 1);
     let mut pixels = Vec::with_capacity(4 * width as usize * height as usize);
     for y in 0..height {

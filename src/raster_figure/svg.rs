@@ -10,6 +10,7 @@ use glam::{DVec2, Vec3};
 
 use super::Trace;
 use crate::color;
+use crate::error::Result;
 
 /// Where the grid starts: room for the column numbers above and the row numbers left.
 const LEFT: f64 = 28.0;
@@ -36,8 +37,9 @@ pub struct Svg {
     pub height: u32,
 }
 
-/// The diagram of `trace` with each pixel `cell` units wide.
-pub fn svg(trace: &Trace, cell: u32) -> Svg {
+/// The diagram of `trace` with each pixel `cell` units wide (2 to 64).
+pub fn svg(trace: &Trace, cell: u32) -> Result<Svg> {
+    super::check_cell(cell)?;
     let cell_units = cell;
     let cell = f64::from(cell);
     let (w, h) = (f64::from(trace.width), f64::from(trace.height));
@@ -225,11 +227,11 @@ pub fn svg(trace: &Trace, cell: u32) -> Svg {
         y3 = y + 28.0,
     );
     out.push_str("</svg>\n");
-    Svg {
+    Ok(Svg {
         text: out,
         width,
         height,
-    }
+    })
 }
 
 /// Whether `c` lies exactly on the segment a–b (the edge function is exact for points
