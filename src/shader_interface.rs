@@ -60,6 +60,14 @@ shader_constants! {
     BINDING_DIFFUSE_MAP = 0, Int;
     /// The specular map.
     BINDING_SPECULAR_MAP = 1, Int;
+    /// The tangent-space normal map.
+    BINDING_NORMAL_MAP = 3, Int;
+    /// The emissive map.
+    BINDING_EMISSIVE_MAP = 4, Int;
+    /// The ambient-occlusion map.
+    BINDING_OCCLUSION_MAP = 5, Int;
+    /// The metallic-roughness map.
+    BINDING_METALLIC_ROUGHNESS_MAP = 6, Int;
 
     // Reflection models: `Brdf` in src/scene/material.rs.
     MODEL_LAMBERT = 0, Uint;
@@ -94,6 +102,12 @@ shader_constants! {
     TEXTURE_BLEND_REPLACE = 1, Uint;
     TEXTURE_BLEND_DECAL = 2, Uint;
     TEXTURE_BLEND_ALBEDO = 3, Uint;
+    TEXTURE_BLEND_BASE_COLOR = 4, Uint;
+
+    // How a material's alpha is used: `AlphaMode`.
+    ALPHA_BLEND = 0, Uint;
+    ALPHA_OPAQUE = 1, Uint;
+    ALPHA_MASK = 2, Uint;
 
     // Kinds of light: `LightKind`. Two bits each in `SPEC_LIGHT_KINDS`.
     LIGHT_POINT = 0, Uint;
@@ -137,4 +151,16 @@ shader_constants! {
     SPEC_ATTENUATION_MASK = 11, Int;
     /// 1: the material lets what is behind show through (its opacity is read).
     SPEC_TRANSPARENT = 12, Int;
+    /// The material's `ALPHA_*`.
+    SPEC_ALPHA_MODE = 13, Int;
+    /// 1: the material has a normal map.
+    SPEC_NORMAL_MAP = 14, Int;
+    /// 1: the material gives off light (an emissive colour, maybe with a map).
+    SPEC_EMISSIVE = 15, Int;
+    /// 1: the material has an emissive map.
+    SPEC_EMISSIVE_MAP = 16, Int;
+    /// 1: the material has an ambient-occlusion map.
+    SPEC_OCCLUSION_MAP = 17, Int;
+    /// 1: the material has a metallic-roughness map.
+    SPEC_METALLIC_ROUGHNESS_MAP = 18, Int;
 }

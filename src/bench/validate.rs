@@ -40,10 +40,7 @@ pub fn validate(renderer: &mut Renderer, scene: &Scene) -> Result<Validation> {
     small.image.height = ((WIDTH as f32 * aspect).round() as u32).max(8);
     small.image.msaa = 1;
     for material in &mut small.materials {
-        for map in [&mut material.diffuse_map, &mut material.specular_map]
-            .into_iter()
-            .flatten()
-        {
+        for map in material.maps_mut() {
             map.sampling.anisotropy = 1.0;
         }
     }

@@ -346,7 +346,7 @@ impl Textures {
     fn new(scene: &Scene) -> Self {
         let mut chains = HashMap::new();
         for m in &scene.materials {
-            for map in [&m.diffuse_map, &m.specular_map].into_iter().flatten() {
+            for map in m.maps().into_iter().filter_map(|(_, map)| map) {
                 chains
                     .entry(Arc::as_ptr(&map.texture))
                     .or_insert_with(|| TextureSampler::chain(&map.texture));
@@ -697,6 +697,8 @@ impl ShadeContext<'_> {
             TextureBlend::Replace => (t * exposure).extend(a),
             TextureBlend::Decal => cm.lerp(t * exposure, a).extend(m.opacity),
             TextureBlend::Albedo => (lit.base * t + lit.specular).extend(m.opacity * a),
+            // The colour went into the model (`shade`): only the alpha is left.
+            TextureBlend::BaseColor => cm.extend(m.opacity * a),
         }
     }
 }

@@ -76,10 +76,7 @@ impl GpuTextures {
         )?);
         textures.blank = textures.texture(ctx, &white, false)?;
         for material in &scene.materials {
-            for map in [&material.diffuse_map, &material.specular_map]
-                .into_iter()
-                .flatten()
-            {
+            for map in material.maps().into_iter().filter_map(|(_, map)| map) {
                 textures.slot(ctx, &map.texture, map.sampling)?;
             }
         }

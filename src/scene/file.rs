@@ -13,7 +13,7 @@ use super::camera::{Camera, DEFAULT_FOV_Y_DEGREES};
 use super::environment::{Background, EnvironmentMap, Sky};
 use super::error::{InvalidValue, Result, SceneError};
 use super::light::{Attenuation, Light, LightKind};
-use super::material::{Brdf, Material, ParamValue};
+use super::material::{AlphaMode, Brdf, Material, NormalMap, OcclusionMap, ParamValue};
 use super::mesh::Mesh;
 use super::normals::Normals;
 use super::texture::{ColorSpace, Sampling, Texture, TextureMap};
@@ -188,6 +188,15 @@ struct MaterialTable {
     double_sided: Option<bool>,
     diffuse_map: Option<String>,
     specular_map: Option<String>,
+    normal_map: Option<String>,
+    normal_scale: Option<f32>,
+    emissive: Option<Triple>,
+    emissive_map: Option<String>,
+    occlusion_map: Option<String>,
+    occlusion_strength: Option<f32>,
+    metallic_roughness_map: Option<String>,
+    alpha_mode: Option<String>,
+    alpha_cutoff: Option<f32>,
     blend: Option<String>,
     texture_filter: Option<String>,
     texture_wrap: Option<String>,
@@ -273,17 +282,69 @@ impl MaterialTable {
             }
             sampling.anisotropy = anisotropy;
         }
-        let map = |file: &Option<String>| -> std::result::Result<Option<TextureMap>, String> {
+        // Colours are sRGB-encoded; normals, occlusion, metalness and roughness are data.
+        let map = |file: &Option<String>,
+                   space: ColorSpace|
+         -> std::result::Result<Option<TextureMap>, String> {
             file.as_ref()
                 .map(|f| {
-                    (sources.read_texture)(f, ColorSpace::Srgb)
+                    (sources.read_texture)(f, space)
                         .map(|texture| TextureMap { texture, sampling })
                         .map_err(|e| e.to_string())
                 })
                 .transpose()
         };
-        material.diffuse_map = map(&self.diffuse_map)?;
-        material.specular_map = map(&self.specular_map)?;
+        material.diffuse_map = map(&self.diffuse_map, ColorSpace::Srgb)?;
+        material.specular_map = map(&self.specular_map, ColorSpace::Srgb)?;
+        material.emissive_map = map(&self.emissive_map, ColorSpace::Srgb)?;
+        material.metallic_roughness_map = map(&self.metallic_roughness_map, ColorSpace::Linear)?;
+        material.normal_map = map(&self.normal_map, ColorSpace::Linear)?.map(|map| NormalMap {
+            map,
+            scale: self.normal_scale.unwrap_or(1.0),
+        });
+        material.occlusion_map =
+            map(&self.occlusion_map, ColorSpace::Linear)?.map(|map| OcclusionMap {
+                map,
+                strength: self.occlusion_strength.unwrap_or(1.0),
+            });
+        let lonely = [
+            (
+                "normal_scale",
+                self.normal_scale.is_some() && self.normal_map.is_none(),
+                "normal_map",
+            ),
+            (
+                "occlusion_strength",
+                self.occlusion_strength.is_some() && self.occlusion_map.is_none(),
+                "occlusion_map",
+            ),
+        ];
+        if let Some((key, _, needs)) = lonely.iter().find(|(_, alone, _)| *alone) {
+            return Err(named(format!("`{key}` is given without the `{needs}` it scales")).into());
+        }
+        if let Some(emissive) = self.emissive {
+            material.emissive = Vec3::from(emissive);
+        }
+        material.alpha_mode = match (self.alpha_mode.as_deref(), self.alpha_cutoff) {
+            (None | Some("blend"), None) => AlphaMode::Blend,
+            (Some("opaque"), None) => AlphaMode::Opaque,
+            (Some("mask"), cutoff) => AlphaMode::Mask {
+                cutoff: cutoff.unwrap_or(0.5),
+            },
+            (mode @ (None | Some("blend" | "opaque")), Some(_)) => {
+                let mode = mode.unwrap_or("blend");
+                return Err(named(format!(
+                    "`alpha_cutoff` is for alpha_mode = \"mask\", not \"{mode}\""
+                ))
+                .into());
+            }
+            (Some(other), _) => {
+                return Err(named(format!(
+                    "unknown alpha_mode `{other}`; use blend, opaque or mask"
+                ))
+                .into());
+            }
+        };
         Ok(material)
     }
 }

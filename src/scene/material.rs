@@ -385,9 +385,66 @@ pub enum TextureBlend {
     /// Cf = (ambient + diffuse) ⊙ Ct + specular, αf = αm·αt (GL_SEPARATE_SPECULAR_COLOR;
     /// an albedo map).
     Albedo = si::TEXTURE_BLEND_ALBEDO,
+    /// The texture scales the material's diffuse colour (the base colour of the
+    /// metallic/roughness models, so also a metal's F0) before the model is evaluated,
+    /// αf = αm·αt: glTF's `baseColorTexture`. Flat and Gouraud shading sample it where
+    /// they evaluate the model, at the face's first vertex or at each vertex.
+    BaseColor = si::TEXTURE_BLEND_BASE_COLOR,
 }
 
-named!(TextureBlend, "texture blend", Modulate => "modulate", Replace => "replace", Decal => "decal", Albedo => "albedo");
+named!(TextureBlend, "texture blend", Modulate => "modulate", Replace => "replace", Decal => "decal", Albedo => "albedo", BaseColor => "base-color");
+
+/// How a material's alpha — its opacity times its diffuse map's alpha — is used. The
+/// discriminant is the `ALPHA_*` constant of the shaders.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum AlphaMode {
+    /// Laid over what is behind by its alpha (the over operator) wherever the alpha
+    /// can be below 1: glTF's BLEND, and OBJ's and the scene file's default.
+    #[default]
+    Blend,
+    /// Alpha ignored: fully opaque (glTF's OPAQUE).
+    Opaque,
+    /// Drawn, opaque, where the alpha is at least the cutoff, and not at all elsewhere
+    /// (glTF's MASK with its `alphaCutoff`, in [0, 1]).
+    Mask {
+        /// The least alpha drawn.
+        cutoff: f32,
+    },
+}
+
+impl AlphaMode {
+    /// The `ALPHA_MODE` specialization constant.
+    pub fn id(self) -> u32 {
+        match self {
+            AlphaMode::Blend => si::ALPHA_BLEND,
+            AlphaMode::Opaque => si::ALPHA_OPAQUE,
+            AlphaMode::Mask { .. } => si::ALPHA_MASK,
+        }
+    }
+}
+
+/// A tangent-space normal map: the texture (linear) holds, per texel, the normal in the
+/// frame of the tangent (red), the bitangent (green) and the vertex normal (blue),
+/// each mapped from −1..1 to 0..1 — glTF's (and OpenGL's, "green up") convention.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NormalMap {
+    /// The texture.
+    pub map: TextureMap,
+    /// Scales the red and green components before renormalising: 0 flattens the map
+    /// away, 1 is the map as stored (glTF's `normalTexture.scale`).
+    pub scale: f32,
+}
+
+/// An ambient-occlusion map: the red channel (linear) says how much of the ambient
+/// light reaches the point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OcclusionMap {
+    /// The texture.
+    pub map: TextureMap,
+    /// How much of it applies: the ambient term is scaled by 1 + strength·(occlusion − 1)
+    /// (glTF's `occlusionTexture.strength`, in [0, 1]).
+    pub strength: f32,
+}
 
 /// A surface: its reflection model, where it is evaluated, and the parameters. Every
 /// field has a value; each model reads only those `Brdf::params` names.
@@ -434,6 +491,22 @@ pub struct Material {
     pub specular_map: Option<TextureMap>,
     /// How `diffuse_map` joins the lit colour.
     pub blend: TextureBlend,
+    /// How the alpha is used: blended, ignored or a cutout.
+    pub alpha_mode: AlphaMode,
+    /// A tangent-space normal map, which bends the normal the model sees per fragment
+    /// (Phong shading; flat and Gouraud shading evaluate the model at the vertices,
+    /// with the vertex normals).
+    pub normal_map: Option<NormalMap>,
+    /// Light the surface gives off itself, linear RGB radiance added to what the
+    /// lighting gives, unlit (glTF's `emissiveFactor` times its emissive strength).
+    pub emissive: Vec3,
+    /// A texture (sRGB) that scales `emissive`.
+    pub emissive_map: Option<TextureMap>,
+    /// An ambient-occlusion map, which scales the ambient term.
+    pub occlusion_map: Option<OcclusionMap>,
+    /// glTF's metallic-roughness texture (linear): its green channel scales the
+    /// roughness, its blue channel the metalness.
+    pub metallic_roughness_map: Option<TextureMap>,
 }
 
 impl Default for Material {
@@ -472,16 +545,52 @@ impl Material {
             diffuse_map: None,
             specular_map: None,
             blend: TextureBlend::Modulate,
+            alpha_mode: AlphaMode::Blend,
+            normal_map: None,
+            emissive: Vec3::ZERO,
+            emissive_map: None,
+            occlusion_map: None,
+            metallic_roughness_map: None,
         }
     }
 
-    /// True when the material can let what is behind it show through.
+    /// True when the material can let what is behind it show through: it blends, and
+    /// its opacity or its diffuse map's alpha can be below 1.
     pub fn is_transparent(&self) -> bool {
-        self.opacity < 1.0
-            || self
-                .diffuse_map
-                .as_ref()
-                .is_some_and(|m| m.texture.has_transparency() && self.blend != TextureBlend::Decal)
+        self.alpha_mode == AlphaMode::Blend
+            && (self.opacity < 1.0
+                || self.diffuse_map.as_ref().is_some_and(|m| {
+                    m.texture.has_transparency() && self.blend != TextureBlend::Decal
+                }))
+    }
+
+    /// Every texture map the material has, each with what it is for.
+    pub fn maps(&self) -> [(&'static str, Option<&TextureMap>); 6] {
+        [
+            ("diffuse_map", self.diffuse_map.as_ref()),
+            ("specular_map", self.specular_map.as_ref()),
+            ("normal_map", self.normal_map.as_ref().map(|n| &n.map)),
+            ("emissive_map", self.emissive_map.as_ref()),
+            ("occlusion_map", self.occlusion_map.as_ref().map(|o| &o.map)),
+            (
+                "metallic_roughness_map",
+                self.metallic_roughness_map.as_ref(),
+            ),
+        ]
+    }
+
+    /// The texture maps the material has, to change how they are sampled.
+    pub fn maps_mut(&mut self) -> impl Iterator<Item = &mut TextureMap> {
+        [
+            self.diffuse_map.as_mut(),
+            self.specular_map.as_mut(),
+            self.normal_map.as_mut().map(|n| &mut n.map),
+            self.emissive_map.as_mut(),
+            self.occlusion_map.as_mut().map(|o| &mut o.map),
+            self.metallic_roughness_map.as_mut(),
+        ]
+        .into_iter()
+        .flatten()
     }
 
     /// Sets parameter `key`, which must be one of the model's.
@@ -549,11 +658,36 @@ impl Material {
                 _ => {}
             }
         }
-        let opacity = ParamRange::Closed(0.0, 1.0);
-        if !opacity.contains(self.opacity) {
+        let unit = ParamRange::Closed(0.0, 1.0);
+        let mut scalars = vec![("opacity", self.opacity, unit)];
+        if let AlphaMode::Mask { cutoff } = self.alpha_mode {
+            scalars.push(("alpha_cutoff", cutoff, unit));
+        }
+        if let Some(normal) = &self.normal_map {
+            // glTF allows any scale; a finite one keeps the normal a direction.
+            scalars.push(("normal_scale", normal.scale, ParamRange::Closed(-1e6, 1e6)));
+        }
+        if let Some(occlusion) = &self.occlusion_map {
+            scalars.push(("occlusion_strength", occlusion.strength, unit));
+        }
+        for (key, value, range) in scalars {
+            if !range.contains(value) {
+                return fail(format!(
+                    "`{key}` must be {range}, not {}",
+                    Number::from(value)
+                ));
+            }
+        }
+        if !self
+            .emissive
+            .to_array()
+            .iter()
+            .all(|&x| ParamRange::NotNegative.contains(x))
+        {
             return fail(format!(
-                "`opacity` must be {opacity}, not {}",
-                Number::from(self.opacity)
+                "`emissive` must be {} in each channel, not {}",
+                ParamRange::NotNegative,
+                Number::vector(self.emissive)
             ));
         }
         Ok(())

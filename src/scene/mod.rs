@@ -65,7 +65,10 @@ pub use error::{InvalidValue, Number, SceneError};
 pub const MAX_WORLD_COORDINATE: f32 = camera::MAX_COORDINATE / 1000.0;
 use file::{MeshPart, MeshRef, Sources};
 pub use light::{Attenuation, Light, LightKind, MAX_LIGHTS};
-pub use material::{Brdf, Family, Material, Param, ParamRange, ParamValue, Shading, TextureBlend};
+pub use material::{
+    AlphaMode, Brdf, Family, Material, NormalMap, OcclusionMap, Param, ParamRange, ParamValue,
+    Shading, TextureBlend,
+};
 pub use mesh::{Aabb, Mesh, MeshError, Vertex};
 pub use normals::Normals;
 pub use overrides::Overrides;
@@ -458,8 +461,8 @@ impl Scene {
         for map in self
             .materials
             .iter()
-            .flat_map(|m| [&m.diffuse_map, &m.specular_map])
-            .flatten()
+            .flat_map(|m| m.maps())
+            .filter_map(|(_, map)| map)
         {
             if !samplings
                 .iter()
