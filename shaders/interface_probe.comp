@@ -97,6 +97,12 @@ void main() {
     put(material.opacity);
     put(material._pad0);
     put(material._pad1);
+    put(material.emissive);
+    put(material.normal_scale);
+    put(material.occlusion_strength);
+    put(material.alpha_cutoff);
+    put(material._pad2);
+    put(material._pad3);
 
 
     put(draw.object_index);

@@ -31,8 +31,21 @@ void main() {
         vec3 normal = gl_FrontFacing ? in_world_normal : -in_world_normal;
         vec4 tangent = MODEL_USES_TANGENT ? in_world_tangent : vec4(0.0);
         Surface surface = make_surface(in_world_position, normal, tangent, uv);
+        if (NORMAL_MAP) {
+            surface = bend_normal(surface, m.normal_scale);
+        }
         vec3 v = normalize(frame.camera_position - in_world_position);
         lit = shade(m, surface, v);
     }
     out_color = compose(m, lit, uv);
+    // A cutout is drawn, opaque, where its alpha reaches the cutoff; an opaque material
+    // ignores its alpha.
+    if (ALPHA_MODE == ALPHA_MASK) {
+        if (out_color.a < m.alpha_cutoff) {
+            discard;
+        }
+        out_color.a = 1.0;
+    } else if (ALPHA_MODE == ALPHA_OPAQUE) {
+        out_color.a = 1.0;
+    }
 }

@@ -130,7 +130,7 @@ fn normals_modes_parse() {
 /// A white quad (an unlit plane of 2 triangles) filling the middle half of a 64×64
 /// image, its diagonal from the top left to the bottom right.
 fn quad_scene() -> shadelab::Scene {
-    use shadelab::scene::{Background, Brdf, Camera, ImageSettings, Material, SceneObject};
+    use shadelab::scene::{Background, Brdf, Camera, ImageSettings, Material};
     let fov: f32 = 40.0;
     shadelab::Scene {
         image: ImageSettings {
@@ -155,18 +155,7 @@ fn quad_scene() -> shadelab::Scene {
             ambient: Vec3::ONE,
             ..Material::new("white", Brdf::Lambert)
         }],
-        objects: vec![SceneObject {
-            name: "quad".into(),
-            mesh: std::sync::Arc::new(
-                Shape::Plane {
-                    size: 2.0,
-                    segments: 1,
-                }
-                .mesh(),
-            ),
-            transform: glam::Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2),
-            material: 0,
-        }],
+        objects: vec![common::facing_plane()],
     }
 }
 

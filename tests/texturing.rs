@@ -6,11 +6,11 @@ mod common;
 
 use std::sync::Arc;
 
-use common::{gpu, save_failure};
+use common::{facing_quad, gpu, save_failure};
 use glam::{Mat4, Vec3};
 use shadelab::scene::{
-    Background, Brdf, Camera, ColorSpace, EnvironmentMap, Filter, ImageSettings, Material,
-    Sampling, SceneObject, Shape, Sky, Texture, TextureBlend, TextureMap, Wrap,
+    Background, Brdf, Camera, ColorSpace, EnvironmentMap, Filter, Material, Sampling, SceneObject,
+    Shape, Sky, Texture, TextureBlend, TextureMap, Wrap,
 };
 use shadelab::{Image, PixelFormat, Scene};
 
@@ -20,46 +20,6 @@ fn assets() -> std::path::PathBuf {
 
 fn texture(name: &str) -> Arc<Texture> {
     Arc::new(Texture::load(&assets().join(name), ColorSpace::Srgb).unwrap())
-}
-
-/// A plane of edge 2 facing the camera and filling a `size`×`size` image exactly:
-/// texture coordinates run linearly across the picture, u to the right, v down.
-fn facing_quad(size: u32, material: Material) -> Scene {
-    let fov: f32 = 40.0;
-    let distance = 1.0 / (fov.to_radians() / 2.0).tan();
-    Scene {
-        image: ImageSettings {
-            width: size,
-            height: size,
-            background: Background::Color(Vec3::new(0.1, 0.2, 0.3)),
-            msaa: 1,
-            ..ImageSettings::default()
-        },
-        camera: Some(Camera {
-            position: Vec3::new(0.0, 0.0, distance),
-            target: Vec3::ZERO,
-            up: Vec3::Y,
-            fov_y_degrees: fov,
-            near: 0.1,
-            far: 10.0,
-        }),
-        ambient_light: Vec3::ONE,
-        lights: Some(vec![]),
-        materials: vec![material],
-        objects: vec![SceneObject {
-            name: "quad".into(),
-            mesh: Arc::new(
-                Shape::Plane {
-                    size: 2.0,
-                    segments: 1,
-                }
-                .mesh(),
-            ),
-            // The plane faces +Y with v along +Z: turned to face +Z, v runs down.
-            transform: Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2),
-            material: 0,
-        }],
-    }
 }
 
 /// An unlit surface showing its texture: ambient light 1 on ka = 1.

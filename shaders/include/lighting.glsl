@@ -40,16 +40,21 @@ struct Shaded {
 // A surface from interpolated or per-vertex attributes: the normal renormalised, the
 // tangent made orthogonal to it, the bitangent w·(n × t). The tangent frame only for
 // the models that read it.
+// `t` made orthogonal to the unit normal `n` and unit; a tangent parallel to the
+// normal gives no direction: any orthogonal one then.
+vec3 orthogonal_tangent(vec3 n, vec3 t) {
+    t -= n * dot(n, t);
+    float t_length = length(t);
+    return t_length > 1e-6 ? t / t_length
+                           : normalize(abs(n.x) < 0.9 ? cross(n, vec3(1, 0, 0)) : cross(n, vec3(0, 1, 0)));
+}
+
 Surface make_surface(vec3 position, vec3 normal, vec4 tangent, vec2 uv) {
     vec3 n = normalize(normal);
     if (!MODEL_USES_TANGENT) {
         return Surface(position, n, vec3(0.0), vec3(0.0), uv);
     }
-    vec3 t = tangent.xyz - n * dot(n, tangent.xyz);
-    float t_length = length(t);
-    // A tangent parallel to the normal gives no direction: take any orthogonal one.
-    t = t_length > 1e-6 ? t / t_length
-                        : normalize(abs(n.x) < 0.9 ? cross(n, vec3(1, 0, 0)) : cross(n, vec3(0, 1, 0)));
+    vec3 t = orthogonal_tangent(n, tangent.xyz);
     vec3 b = (tangent.w < 0.0 ? -1.0 : 1.0) * cross(n, t);
     return Surface(position, n, t, b, uv);
 }
@@ -61,6 +66,27 @@ vec4 sample_map(sampler2D map, vec2 uv) {
 #else
     return textureLod(map, uv, 0.0);
 #endif
+}
+
+// The surface with its normal bent by the material's tangent-space normal map:
+// c = 2·texel − 1 with its x and y scaled by normal_scale, n' = normalize(cx·t − cy·b +
+// cz·n). Red is along the tangent (increasing u); green is up the image, as glTF's and
+// OpenGL's maps have it, which is against the bitangent (increasing v, down the image
+// in Vulkan's convention). The tangent is made orthogonal to n' again and the
+// bitangent n' × t' with the frame's handedness, for the models that read them. A
+// texel that gives no direction leaves the normal as it was.
+Surface bend_normal(Surface s, float scale) {
+    vec3 c = sample_map(normal_map, s.uv).xyz * 2.0 - 1.0;
+    c.xy *= scale;
+    vec3 bent = c.x * s.tangent - c.y * s.bitangent + c.z * s.normal;
+    float bent_length = length(bent);
+    if (bent_length < 1e-6) {
+        return s;
+    }
+    vec3 n = bent / bent_length;
+    float handedness = dot(cross(s.normal, s.tangent), s.bitangent) < 0.0 ? -1.0 : 1.0;
+    vec3 t = orthogonal_tangent(n, s.tangent);
+    return Surface(s.position, n, t, handedness * cross(n, t), s.uv);
 }
 
 // A depth comparison filtered bilinearly, as a LINEAR comparison sampler does: the
@@ -184,10 +210,25 @@ Shaded shade(Material m, Surface surface, vec3 v) {
     if (SPECULAR_MAP) {
         m.specular *= sample_map(specular_map, surface.uv).rgb;
     }
-    vec3 n = surface.normal;
     // Folded on the host, as the lights' radiance is already scaled by the exposure:
     // on lavapipe every uniform a fragment reads costs a load per block it shades.
     vec3 ambient = m.ambient_term;
+    if (BASE_COLOR_MAP) {
+        // The base colour, and with it what the ambient light reflects.
+        vec3 base = sample_map(diffuse_map, surface.uv).rgb;
+        m.diffuse *= base;
+        ambient *= base;
+    }
+    if (METALLIC_ROUGHNESS_MAP) {
+        vec4 mr = sample_map(metallic_roughness_map, surface.uv);
+        m.roughness *= mr.g;
+        m.metallic *= mr.b;
+    }
+    if (OCCLUSION_MAP) {
+        float occlusion = sample_map(occlusion_map, surface.uv).r;
+        ambient *= 1.0 + m.occlusion_strength * (occlusion - 1.0);
+    }
+    vec3 n = surface.normal;
     Lobes total = Lobes(vec3(0.0), vec3(0.0));
     if (MODEL == MODEL_MIRROR) {
         // The environment is not exposed on the host: scaled here.
@@ -219,11 +260,11 @@ Shaded shade(Material m, Surface surface, vec3 v) {
 // The lecture's Cf = F2(Cm, Ct): the lit colour joined with the material's diffuse
 // texture as its blend mode says (OpenGL's texture environment modes), and the
 // fragment's alpha. A debug view ignores the texture.
-vec4 compose(Material m, Shaded lit, vec2 uv) {
+vec4 compose_texture(Material m, Shaded lit, vec2 uv) {
     vec3 cm = lit.base + lit.specular;
     // An opaque material's opacity is 1 (and so is its texture's alpha, or the blend
-    // ignores it): not read.
-    float opacity = TRANSPARENT ? m.opacity : 1.0;
+    // ignores it): not read. A cutout reads it.
+    float opacity = TRANSPARENT || ALPHA_MODE == ALPHA_MASK ? m.opacity : 1.0;
     if (!DIFFUSE_MAP || COMPONENT >= COMPONENT_NORMAL) {
         return vec4(cm, opacity);
     }
@@ -232,8 +273,24 @@ vec4 compose(Material m, Shaded lit, vec2 uv) {
         case TEXTURE_BLEND_REPLACE: return vec4(t.rgb * frame.exposure, t.a);
         case TEXTURE_BLEND_DECAL: return vec4(mix(cm, t.rgb * frame.exposure, t.a), opacity);
         case TEXTURE_BLEND_ALBEDO: return vec4(lit.base * t.rgb + lit.specular, opacity * t.a);
+        // The colour went into the model (shade): only its alpha is left.
+        case TEXTURE_BLEND_BASE_COLOR: return vec4(cm, opacity * t.a);
         default: return vec4(cm * t.rgb, opacity * t.a);
     }
+}
+
+// compose_texture, and the light the surface gives off itself (in the full picture
+// only, scaled by the exposure as the lights are).
+vec4 compose(Material m, Shaded lit, vec2 uv) {
+    vec4 c = compose_texture(m, lit, uv);
+    if (EMISSIVE && COMPONENT == COMPONENT_ALL) {
+        vec3 emitted = m.emissive;
+        if (EMISSIVE_MAP) {
+            emitted *= sample_map(emissive_map, uv).rgb;
+        }
+        c.rgb += emitted * frame.exposure;
+    }
+    return c;
 }
 
 #if MAX_LIGHTS != 8

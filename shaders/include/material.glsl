@@ -21,6 +21,12 @@ struct Material {
     float opacity;         // αm
     float _pad0;
     float _pad1;
+    vec3 emissive;         // radiance given off, added unlit (× exposure in compose)
+    float normal_scale;    // scales the normal map's x and y
+    float occlusion_strength;  // how much of the occlusion map applies
+    float alpha_cutoff;    // ALPHA_MASK: the least alpha drawn
+    float _pad2;
+    float _pad3;
 };
 
 #endif

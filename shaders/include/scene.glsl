@@ -61,6 +61,10 @@ layout(set = SET_MATERIAL, binding = BINDING_MATERIAL, std140) uniform MaterialB
 };
 layout(set = SET_MATERIAL, binding = BINDING_DIFFUSE_MAP) uniform sampler2D diffuse_map;
 layout(set = SET_MATERIAL, binding = BINDING_SPECULAR_MAP) uniform sampler2D specular_map;
+layout(set = SET_MATERIAL, binding = BINDING_NORMAL_MAP) uniform sampler2D normal_map;
+layout(set = SET_MATERIAL, binding = BINDING_EMISSIVE_MAP) uniform sampler2D emissive_map;
+layout(set = SET_MATERIAL, binding = BINDING_OCCLUSION_MAP) uniform sampler2D occlusion_map;
+layout(set = SET_MATERIAL, binding = BINDING_METALLIC_ROUGHNESS_MAP) uniform sampler2D metallic_roughness_map;
 
 layout(push_constant) uniform DrawConstants {
     uint object_index;

@@ -22,6 +22,13 @@ layout(constant_id = SPEC_ATTENUATION_MASK) const uint ATTENUATION_MASK = 0u;
 layout(constant_id = SPEC_DIFFUSE_MAP) const bool DIFFUSE_MAP = false;
 layout(constant_id = SPEC_SPECULAR_MAP) const bool SPECULAR_MAP = false;
 layout(constant_id = SPEC_BLEND) const uint BLEND = TEXTURE_BLEND_MODULATE;
+layout(constant_id = SPEC_NORMAL_MAP) const bool NORMAL_MAP = false;
+layout(constant_id = SPEC_EMISSIVE) const bool EMISSIVE = false;
+layout(constant_id = SPEC_EMISSIVE_MAP) const bool EMISSIVE_MAP = false;
+layout(constant_id = SPEC_OCCLUSION_MAP) const bool OCCLUSION_MAP = false;
+layout(constant_id = SPEC_METALLIC_ROUGHNESS_MAP) const bool METALLIC_ROUGHNESS_MAP = false;
+// How the alpha is used: blended (with TRANSPARENT), ignored, or a cutout.
+layout(constant_id = SPEC_ALPHA_MODE) const uint ALPHA_MODE = ALPHA_BLEND;
 // Whether the material lets what is behind show through; an opaque one's alpha is 1.
 layout(constant_id = SPEC_TRANSPARENT) const bool TRANSPARENT = false;
 // What the environment is (BACKGROUND_COLOR, _SKY or _MAP; _BACKDROP in the sky pass).
@@ -41,14 +48,18 @@ bool attenuated(uint j) {
     return ((ATTENUATION_MASK >> j) & 1u) != 0u;
 }
 
-// Whether the model reads the tangent frame (the anisotropic ones).
-const bool MODEL_USES_TANGENT = MODEL == MODEL_ANISO_GGX || MODEL == MODEL_WARD;
+// Whether the model reads the tangent frame (the anisotropic ones), or a normal map
+// bends the normal within it.
+const bool MODEL_USES_TANGENT = MODEL == MODEL_ANISO_GGX || MODEL == MODEL_WARD || NORMAL_MAP;
+// Whether the diffuse map scales the base colour before the model is evaluated.
+const bool BASE_COLOR_MAP = DIFFUSE_MAP && BLEND == TEXTURE_BLEND_BASE_COLOR;
 // Whether the model sees the environment instead of the lights.
 const bool MODEL_SEES_ENVIRONMENT = MODEL == MODEL_MIRROR || MODEL == MODEL_GLASS;
 // Whether the specular light travels apart from the ambient and diffuse light: only an
 // albedo map colours the one and not the other.
 const bool SEPARATE_SPECULAR = DIFFUSE_MAP && BLEND == TEXTURE_BLEND_ALBEDO;
 // Whether anything samples a material's texture maps or shows the coordinates.
-const bool USES_UV = DIFFUSE_MAP || SPECULAR_MAP || COMPONENT == COMPONENT_UV;
+const bool USES_UV = DIFFUSE_MAP || SPECULAR_MAP || NORMAL_MAP || EMISSIVE_MAP
+    || OCCLUSION_MAP || METALLIC_ROUGHNESS_MAP || COMPONENT == COMPONENT_UV;
 
 #endif

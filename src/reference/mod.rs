@@ -25,7 +25,8 @@ use crate::error::{Result, SceneError};
 use crate::image::{Image, PixelFormat, Pixels};
 use crate::scene::texture::{MipLevel, Texture, TextureMap, Wrap};
 use crate::scene::{
-    Aabb, Brdf, Camera, Component, Light, LightKind, Material, Mesh, Scene, Shading, TextureBlend,
+    Aabb, AlphaMode, Brdf, Camera, Component, Light, LightKind, Material, Mesh, Scene, Shading,
+    TextureBlend,
 };
 use brdf::{Frame, Lobes};
 use raster::{ClipVertex, Fragment, draw_triangle};
@@ -179,13 +180,16 @@ impl Target {
         &mut self,
         fragment: &Fragment<N>,
         blend: bool,
-        color: impl FnOnce() -> Vec4,
+        color: impl FnOnce() -> Option<Vec4>,
     ) {
         let i = (fragment.y * self.width + fragment.x) as usize;
         if fragment.depth >= self.depth[i] {
             return;
         }
-        let c = color();
+        // A cutout's fragment below its cutoff is discarded: no colour, no depth.
+        let Some(c) = color() else {
+            return;
+        };
         if blend {
             self.color[i] = c.truncate() * c.w + self.color[i] * (1.0 - c.w);
         } else {
@@ -430,8 +434,13 @@ fn draw_phong(
                 let normal = if f.front_facing { normal } else { -normal };
                 let uv = TexCoords::at(&f, 6);
                 let tangent = Vec4::new(a[8], a[9], a[10], a[11]);
-                let surface = Surface::new(position, normal, tangent, uv.uv);
-                let lit = context.shade(material, &surface, Some((uv.dx, uv.dy)));
+                let mut surface = Surface::new(position, normal, tangent, uv.uv);
+                let derivatives = Some((uv.dx, uv.dy));
+                if let Some(normal_map) = &material.normal_map {
+                    let [x, y, z, _] = context.sample(&normal_map.map, surface.uv, derivatives);
+                    surface.bend(Vec3::new(x, y, z), normal_map.scale);
+                }
+                let lit = context.shade(material, &surface, derivatives);
                 context.compose(material, lit, &uv)
             })
         });
@@ -534,20 +543,49 @@ impl Surface {
     /// direction when it has none), the bitangent w·(n × t).
     fn new(position: Vec3, normal: Vec3, tangent: Vec4, uv: Vec2) -> Self {
         let n = normal.normalize();
-        let t = tangent.truncate() - n * n.dot(tangent.truncate());
-        let t = if t.length() > 1e-6 {
-            t.normalize()
-        } else if n.x.abs() < 0.9 {
-            n.cross(Vec3::X).normalize()
-        } else {
-            n.cross(Vec3::Y).normalize()
-        };
+        let t = orthogonal_tangent(n, tangent.truncate());
         let b = n.cross(t) * if tangent.w < 0.0 { -1.0 } else { 1.0 };
         Surface {
             position,
             frame: Frame { n, t, b },
             uv,
         }
+    }
+
+    /// Bends the normal by a tangent-space normal map's `texel` (`bend_normal` in
+    /// shaders/include/lighting.glsl): c = 2·texel − 1 with x and y scaled by `scale`,
+    /// n' = normalize(cx·t − cy·b + cz·n) — green is up the image, against the
+    /// bitangent of increasing v; t made orthogonal to n' again, b = ±n' × t' with the
+    /// frame's handedness. A texel that gives no direction changes nothing.
+    fn bend(&mut self, texel: Vec3, scale: f32) {
+        let c = texel * 2.0 - Vec3::ONE;
+        let Frame { n, t, b } = self.frame;
+        let bent = c.x * scale * t - c.y * scale * b + c.z * n;
+        let length = bent.length();
+        if length < 1e-6 {
+            return;
+        }
+        let n2 = bent / length;
+        let handedness = if n.cross(t).dot(b) < 0.0 { -1.0 } else { 1.0 };
+        let t2 = orthogonal_tangent(n2, t);
+        self.frame = Frame {
+            n: n2,
+            t: t2,
+            b: handedness * n2.cross(t2),
+        };
+    }
+}
+
+/// `t` made orthogonal to the unit normal `n` and unit; any direction orthogonal to `n`
+/// where `t` has none (`orthogonal_tangent` in shaders/include/lighting.glsl).
+fn orthogonal_tangent(n: Vec3, t: Vec3) -> Vec3 {
+    let t = t - n * n.dot(t);
+    if t.length() > 1e-6 {
+        t.normalize()
+    } else if n.x.abs() < 0.9 {
+        n.cross(Vec3::X).normalize()
+    } else {
+        n.cross(Vec3::Y).normalize()
     }
 }
 
@@ -623,15 +661,33 @@ impl ShadeContext<'_> {
             _ => {}
         }
         let mut m = material.clone();
+        let rgb = |map: &TextureMap| {
+            let [r, g, b, _] = self.sample(map, surface.uv, derivatives);
+            Vec3::new(r, g, b)
+        };
         if let Some(map) = &material.specular_map {
-            let sampler = self.textures.sampler(map);
-            let [r, g, b, _] = match derivatives {
-                Some((dx, dy)) => sampler.sample(surface.uv, dx, dy),
-                None => sampler.sample_level_zero(surface.uv),
-            };
-            m.specular *= Vec3::new(r, g, b);
+            m.specular *= rgb(map);
         }
-        let ambient = m.ambient * self.scene.ambient_light;
+        let mut ambient = m.ambient * self.scene.ambient_light;
+        if let Some(map) = material
+            .diffuse_map
+            .as_ref()
+            .filter(|_| material.blend == TextureBlend::BaseColor)
+        {
+            // The base colour, and with it what the ambient light reflects.
+            let base = rgb(map);
+            m.diffuse *= base;
+            ambient *= base;
+        }
+        if let Some(map) = &material.metallic_roughness_map {
+            let mr = rgb(map);
+            m.roughness *= mr.y;
+            m.metallic *= mr.z;
+        }
+        if let Some(occlusion) = &material.occlusion_map {
+            let ao = rgb(&occlusion.map).x;
+            ambient *= 1.0 + occlusion.strength * (ao - 1.0);
+        }
         let mut total = Lobes::default();
         let environment = |d: Vec3| settings.background.radiance(d);
         match m.brdf {
@@ -678,9 +734,41 @@ impl ShadeContext<'_> {
         }
     }
 
-    /// The lecture's Cf = F2(Cm, Ct) and the fragment's alpha, as `compose` in
+    /// `map` at `uv`: filtered by the derivatives of the fragment stage, or at level 0
+    /// without them, as a vertex shader reads it.
+    fn sample(&self, map: &TextureMap, uv: Vec2, derivatives: Option<(Vec2, Vec2)>) -> [f32; 4] {
+        let sampler = self.textures.sampler(map);
+        match derivatives {
+            Some((dx, dy)) => sampler.sample(uv, dx, dy),
+            None => sampler.sample_level_zero(uv),
+        }
+    }
+
+    /// The fragment's colour and alpha (`compose` and the alpha test of
+    /// shaders/mesh.frag): the texture joined, the light given off added, and the
+    /// alpha used as the material's mode says; `None` for a cutout's fragment below its
+    /// cutoff.
+    fn compose(&self, m: &Material, lit: Shaded, uv: &TexCoords) -> Option<Vec4> {
+        let mut c = self.compose_texture(m, lit, uv);
+        let settings = &self.scene.image;
+        if m.emissive != Vec3::ZERO && settings.component == Component::All {
+            let mut emitted = m.emissive;
+            if let Some(map) = &m.emissive_map {
+                let [r, g, b, _] = self.sample(map, uv.uv, Some((uv.dx, uv.dy)));
+                emitted *= Vec3::new(r, g, b);
+            }
+            c += (emitted * settings.exposure).extend(0.0);
+        }
+        match m.alpha_mode {
+            AlphaMode::Blend => Some(c),
+            AlphaMode::Opaque => Some(c.truncate().extend(1.0)),
+            AlphaMode::Mask { cutoff } => (c.w >= cutoff).then(|| c.truncate().extend(1.0)),
+        }
+    }
+
+    /// The lecture's Cf = F2(Cm, Ct) and the fragment's alpha, as `compose_texture` in
     /// shaders/include/lighting.glsl.
-    fn compose(&self, m: &Material, lit: Shaded, uv: &TexCoords) -> Vec4 {
+    fn compose_texture(&self, m: &Material, lit: Shaded, uv: &TexCoords) -> Vec4 {
         let cm = lit.base + lit.specular;
         let Some(map) = m
             .diffuse_map

@@ -35,11 +35,18 @@ pub const SCENE_BINDINGS: [Binding; 5] = [
 
 /// The bindings of descriptor set `SET_MATERIAL`, one per material: its maps and its
 /// parameters.
-pub const MATERIAL_BINDINGS: [Binding; 3] = [
+pub const MATERIAL_BINDINGS: [Binding; 7] = [
     binding(si::BINDING_DIFFUSE_MAP, IMAGE),
     binding(si::BINDING_SPECULAR_MAP, IMAGE),
+    binding(si::BINDING_NORMAL_MAP, IMAGE),
+    binding(si::BINDING_EMISSIVE_MAP, IMAGE),
+    binding(si::BINDING_OCCLUSION_MAP, IMAGE),
+    binding(si::BINDING_METALLIC_ROUGHNESS_MAP, IMAGE),
     binding(si::BINDING_MATERIAL, vk::DescriptorType::UNIFORM_BUFFER),
 ];
+
+/// The image bindings of a material's set: every binding but its uniform block.
+const MATERIAL_IMAGES: u32 = MATERIAL_BINDINGS.len() as u32 - 1;
 
 const IMAGE: vk::DescriptorType = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
 
@@ -129,7 +136,7 @@ impl GpuScene {
             &[
                 (uniform, sets + material_sets),
                 (vk::DescriptorType::STORAGE_BUFFER, sets),
-                (IMAGE, 3 * sets + 2 * material_sets),
+                (IMAGE, 3 * sets + MATERIAL_IMAGES * material_sets),
             ],
         )?;
         let mut descriptor_sets = Vec::with_capacity(slots);

@@ -168,6 +168,11 @@ pub struct GpuMaterial {
     ior: f32,
     opacity: f32,
     _pad0: [f32; 2],
+    emissive: [f32; 3],
+    normal_scale: f32,
+    occlusion_strength: f32,
+    alpha_cutoff: f32,
+    _pad1: [f32; 2],
 }
 
 impl GpuMaterial {
@@ -189,6 +194,14 @@ impl GpuMaterial {
             ior: m.ior,
             opacity: m.opacity,
             _pad0: [0.0; 2],
+            emissive: m.emissive.to_array(),
+            normal_scale: m.normal_map.as_ref().map_or(1.0, |n| n.scale),
+            occlusion_strength: m.occlusion_map.as_ref().map_or(0.0, |o| o.strength),
+            alpha_cutoff: match m.alpha_mode {
+                crate::scene::AlphaMode::Mask { cutoff } => cutoff,
+                _ => 0.0,
+            },
+            _pad1: [0.0; 2],
         }
     }
 }
@@ -217,7 +230,7 @@ mod tests {
             2 * 64 + 6 * 16 + 128 * MAX_LIGHTS
         );
         assert_eq!(std::mem::size_of::<GpuObject>(), 128);
-        assert_eq!(std::mem::size_of::<GpuMaterial>(), 80);
+        assert_eq!(std::mem::size_of::<GpuMaterial>(), 112);
         assert_eq!(std::mem::size_of::<DrawConstants>(), 12);
     }
 }

@@ -16,8 +16,8 @@ use std::sync::Arc;
 use crate::render::gpu_types::{DrawConstants, FrameUniforms, GpuLight, GpuMaterial, GpuObject};
 use crate::render::shadows::{ShadowLayout, ShadowSlot};
 use crate::scene::{
-    Attenuation, Background, Brdf, Camera, ColorSpace, EnvironmentMap, ImageSettings, Light,
-    LightKind, MAX_LIGHTS, Material, Sky, Texture,
+    AlphaMode, Attenuation, Background, Brdf, Camera, ColorSpace, EnvironmentMap, ImageSettings,
+    Light, LightKind, MAX_LIGHTS, Material, NormalMap, OcclusionMap, Sky, Texture, TextureMap,
 };
 use crate::shader_interface as si;
 use crate::vk::{
@@ -200,7 +200,36 @@ fn material_fields(m: &Material, ambient_light: Vec3) -> Fields {
         ("opacity", Value::Float(m.opacity)),
         ("_pad0", Value::Float(0.0)),
         ("_pad1", Value::Float(0.0)),
+        ("emissive", Value::Vec3(m.emissive)),
+        (
+            "normal_scale",
+            Value::Float(m.normal_map.as_ref().map_or(1.0, |n| n.scale)),
+        ),
+        (
+            "occlusion_strength",
+            Value::Float(m.occlusion_map.as_ref().map_or(0.0, |o| o.strength)),
+        ),
+        (
+            "alpha_cutoff",
+            Value::Float(match m.alpha_mode {
+                AlphaMode::Mask { cutoff } => cutoff,
+                _ => 0.0,
+            }),
+        ),
+        ("_pad2", Value::Float(0.0)),
+        ("_pad3", Value::Float(0.0)),
     ]
+}
+
+/// A 1×1 map, for the parameters that come with one (only the parameters reach the
+/// uniform block the probe reads).
+fn probe_map() -> TextureMap {
+    TextureMap {
+        texture: std::sync::Arc::new(
+            Texture::from_rgba8("probe", 1, 1, vec![128; 4], ColorSpace::Linear).unwrap(),
+        ),
+        sampling: Default::default(),
+    }
 }
 
 /// `DrawConstants` of scene.glsl.
@@ -337,6 +366,18 @@ fn case(name: &'static str, background: Background, light_count: usize, s: &mut 
             alpha_y: s.float() / 3.0,
             ior: 1.0 + s.float(),
             opacity: s.float() * 0.9,
+            emissive: s.vec3() / 5.0,
+            alpha_mode: AlphaMode::Mask {
+                cutoff: s.float() * 0.9,
+            },
+            normal_map: Some(NormalMap {
+                map: probe_map(),
+                scale: s.float() * 2.0,
+            }),
+            occlusion_map: Some(OcclusionMap {
+                map: probe_map(),
+                strength: s.float() * 0.9,
+            }),
             ..Material::new(format!("probe {i}"), Brdf::AnisoGgx)
         })
         .collect();

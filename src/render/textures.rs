@@ -223,12 +223,11 @@ impl GpuTextures {
         ]
     }
 
-    /// The bindings of a material's descriptor set: its diffuse and specular maps, the
-    /// blank image for a map it does not have (the variant then never samples it).
-    pub fn material_writes(&self, material: &Material) -> [Write<'_>; 2] {
-        let map = |binding: u32, map: &Option<TextureMap>| {
+    /// The bindings of a material's descriptor set: each of its maps, the blank image
+    /// for a map it does not have (the variant then never samples it).
+    pub fn material_writes(&self, material: &Material) -> [Write<'_>; 6] {
+        let map = |binding: u32, map: Option<&TextureMap>| {
             let sampled = map
-                .as_ref()
                 .and_then(|m| self.slot_of(&m.texture, m.sampling))
                 .map(|i| self.slots[i]);
             let (image, sampler) = match sampled {
@@ -240,10 +239,17 @@ impl GpuTextures {
                 images: vec![(image, sampler)],
             }
         };
-        [
-            map(si::BINDING_DIFFUSE_MAP, &material.diffuse_map),
-            map(si::BINDING_SPECULAR_MAP, &material.specular_map),
-        ]
+        let maps = material.maps();
+        // In the order of `Material::maps`.
+        let bindings = [
+            si::BINDING_DIFFUSE_MAP,
+            si::BINDING_SPECULAR_MAP,
+            si::BINDING_NORMAL_MAP,
+            si::BINDING_EMISSIVE_MAP,
+            si::BINDING_OCCLUSION_MAP,
+            si::BINDING_METALLIC_ROUGHNESS_MAP,
+        ];
+        std::array::from_fn(|i| map(bindings[i], maps[i].1))
     }
 
     fn blank(&self) -> &GpuImage {

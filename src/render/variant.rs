@@ -77,6 +77,18 @@ pub struct DrawVariant {
     pub specular_map: bool,
     /// How the diffuse map joins the lit colour (`Modulate` without one).
     pub blend: TextureBlend,
+    /// How the alpha is used (`ALPHA_*`).
+    pub alpha_mode: u32,
+    /// Whether the material has a normal map (read in Phong shading only).
+    pub normal_map: bool,
+    /// Whether the material gives off light.
+    pub emissive: bool,
+    /// Whether that light has a map.
+    pub emissive_map: bool,
+    /// Whether the material has an ambient-occlusion map.
+    pub occlusion_map: bool,
+    /// Whether the material has a metallic-roughness map.
+    pub metallic_roughness_map: bool,
     /// Whether back faces are culled: see [`culls_back_faces`].
     pub cull_back_faces: bool,
 }
@@ -99,6 +111,13 @@ impl DrawVariant {
             } else {
                 TextureBlend::Modulate
             },
+            alpha_mode: material.alpha_mode.id(),
+            // A normal map bends the normal where the model is evaluated per fragment.
+            normal_map: material.normal_map.is_some() && material.shading == Shading::Phong,
+            emissive: material.emissive != glam::Vec3::ZERO,
+            emissive_map: material.emissive_map.is_some() && material.emissive != glam::Vec3::ZERO,
+            occlusion_map: material.occlusion_map.is_some(),
+            metallic_roughness_map: material.metallic_roughness_map.is_some(),
             cull_back_faces: culls_back_faces(material, determinant, closed),
         }
     }
@@ -143,6 +162,15 @@ impl MeshVariant {
             (si::SPEC_DIFFUSE_MAP, u32::from(draw.diffuse_map)),
             (si::SPEC_SPECULAR_MAP, u32::from(draw.specular_map)),
             (si::SPEC_BLEND, draw.blend as u32),
+            (si::SPEC_ALPHA_MODE, draw.alpha_mode),
+            (si::SPEC_NORMAL_MAP, u32::from(draw.normal_map)),
+            (si::SPEC_EMISSIVE, u32::from(draw.emissive)),
+            (si::SPEC_EMISSIVE_MAP, u32::from(draw.emissive_map)),
+            (si::SPEC_OCCLUSION_MAP, u32::from(draw.occlusion_map)),
+            (
+                si::SPEC_METALLIC_ROUGHNESS_MAP,
+                u32::from(draw.metallic_roughness_map),
+            ),
             (si::SPEC_BACKGROUND, scene.environment),
             (
                 si::SPEC_CLAMP_VERTEX_COLOR,

@@ -424,8 +424,9 @@ impl AlphaMode {
 }
 
 /// A tangent-space normal map: the texture (linear) holds, per texel, the normal in the
-/// frame of the tangent (red), the bitangent (green) and the vertex normal (blue),
-/// each mapped from −1..1 to 0..1 — glTF's (and OpenGL's, "green up") convention.
+/// frame of the tangent (red, increasing u), up the image (green: decreasing v, against
+/// the bitangent) and the vertex normal (blue), each mapped from −1..1 to 0..1 —
+/// glTF's and OpenGL's "green up" convention.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NormalMap {
     /// The texture.

@@ -10,7 +10,7 @@ use glam::Vec3;
 
 use super::error::{Result, SceneError};
 use super::input::ReadFile;
-use super::material::{Brdf, Material, TextureBlend};
+use super::material::{Brdf, Material, NormalMap, TextureBlend};
 use super::obj_syntax;
 use super::texture::{ColorSpace, Sampling, Texture, TextureMap};
 
@@ -35,7 +35,7 @@ impl Library {
 }
 
 /// Textures already decoded, by file, so materials sharing one share its texels.
-pub type Textures = HashMap<PathBuf, Arc<Texture>>;
+pub type Textures = HashMap<(PathBuf, ColorSpace), Arc<Texture>>;
 
 /// What tobj's reader of a library returns: the materials, and their index by name.
 pub type TobjMaterials = (Vec<tobj::Material>, HashMap<String, usize>);
@@ -65,8 +65,11 @@ pub fn read(file: &Path, obj: &Path, read: ReadFile<'_>) -> Result<(Library, Tob
 /// An MTL material as a classic Blinn-Phong material (the model of the OpenGL era the
 /// format comes from): Ka → ambient (Kd when absent), Kd → diffuse, Ks → specular,
 /// Ns → shininess, d → opacity, map_Kd → a diffuse map that scales Kd (the format's
-/// meaning, `albedo`), map_Ks → a specular map. `library` is the file that defines it,
-/// whose folder its textures' paths are relative to.
+/// meaning, `albedo`), map_Ks → a specular map, Ke → emissive and map_Ke its map, and
+/// `norm` or `map_Bump`/`bump` → a tangent-space normal map (what exporters such as
+/// Blender write there; a height map read as one would bend the normal wrongly).
+/// `library` is the file that defines it, whose folder its textures' paths are
+/// relative to.
 pub fn convert(
     mtl: &tobj::Material,
     library: Option<&Library>,
@@ -85,7 +88,10 @@ pub fn convert(
     m.specular = Vec3::from(mtl.specular.unwrap_or([0.0; 3]));
     m.shininess = mtl.shininess.unwrap_or(0.0);
     m.opacity = mtl.dissolve.unwrap_or(1.0);
-    let mut map = |keyword: &str, statement: &Option<String>| -> Result<Option<TextureMap>> {
+    let mut map = |keyword: &str,
+                   statement: Option<&String>,
+                   space: ColorSpace|
+     -> Result<Option<TextureMap>> {
         let Some(statement) = statement else {
             return Ok(None);
         };
@@ -100,19 +106,19 @@ pub fn convert(
             );
         }
         let file = dir.join(statement.file);
-        let texture = match textures.get(&file) {
+        let texture = match textures.get(&(file.clone(), space)) {
             Some(t) => Arc::clone(t),
             None => {
                 // The library is fine; its material names a texture that is not.
                 let texture = read(&file, super::input::MAX_IMAGE_FILE_BYTES)
                     .map_err(|e| SceneError::io(&file, e))
-                    .and_then(|bytes| Texture::decode(&bytes, &file, ColorSpace::Srgb))
+                    .and_then(|bytes| Texture::decode(&bytes, &file, space))
                     .map_err(|e| SceneError::File {
                         path: library_path.to_owned(),
                         message: format!("material `{}`: `{keyword}`: {e}", mtl.name),
                     })?;
                 let t = Arc::new(texture);
-                textures.insert(file, Arc::clone(&t));
+                textures.insert((file, space), Arc::clone(&t));
                 t
             }
         };
@@ -121,9 +127,23 @@ pub fn convert(
             sampling: Sampling::default(),
         }))
     };
-    m.diffuse_map = map("map_Kd", &mtl.diffuse_texture)?;
-    m.specular_map = map("map_Ks", &mtl.specular_texture)?;
+    m.diffuse_map = map("map_Kd", mtl.diffuse_texture.as_ref(), ColorSpace::Srgb)?;
+    m.specular_map = map("map_Ks", mtl.specular_texture.as_ref(), ColorSpace::Srgb)?;
     m.blend = TextureBlend::Albedo;
+    let (normal_keyword, normal) = match mtl.unknown_param.get("norm") {
+        Some(norm) => ("norm", Some(norm)),
+        None => ("map_Bump", mtl.normal_texture.as_ref()),
+    };
+    m.normal_map =
+        map(normal_keyword, normal, ColorSpace::Linear)?.map(|map| NormalMap { map, scale: 1.0 });
+    let emissive_map = map("map_Ke", mtl.unknown_param.get("map_Ke"), ColorSpace::Srgb)?;
+    // A map alone gives the colour itself; Ke scales it.
+    m.emissive = match (mtl.emissive, &emissive_map) {
+        (Some(ke), _) => Vec3::from(ke),
+        (None, Some(_)) => Vec3::ONE,
+        (None, None) => Vec3::ZERO,
+    };
+    m.emissive_map = emissive_map;
     // The statements were checked line by line; this holds what no line says alone.
     m.check().map_err(|e| invalid(e.0))?;
     Ok(m)

@@ -311,9 +311,10 @@ pub fn texture_statement(arguments: &str) -> Result<TextureStatement<'_>, String
 
 /// The colour statements of MTL, each `r g b` (or one value for all three).
 const MTL_COLOURS: [&str; 5] = ["Ka", "Kd", "Ks", "Ke", "Tf"];
-/// The texture statements tobj reads (each must name a file).
-const MTL_TEXTURES: [&str; 8] = [
-    "map_Ka", "map_Kd", "map_Ks", "map_Ns", "map_ns", "map_NS", "map_d", "bump",
+/// The texture statements tobj reads, and the two shadelab reads from what tobj leaves
+/// (`norm`, a normal map; `map_Ke`, an emissive map): each must name a file.
+const MTL_TEXTURES: [&str; 10] = [
+    "map_Ka", "map_Kd", "map_Ks", "map_Ns", "map_ns", "map_NS", "map_d", "bump", "norm", "map_Ke",
 ];
 
 /// Checks every statement of an MTL file that tobj reads; returns the text tobj can

@@ -157,6 +157,51 @@ pub fn sphere_scene(size: u32, lights: Vec<Light>) -> Scene {
     }
 }
 
+/// A plane of edge 2 facing the camera and filling a `size`×`size` image exactly:
+/// texture coordinates run linearly across the picture, u to the right, v down.
+pub fn facing_quad(size: u32, material: Material) -> Scene {
+    let fov: f32 = 40.0;
+    let distance = 1.0 / (fov.to_radians() / 2.0).tan();
+    Scene {
+        image: ImageSettings {
+            width: size,
+            height: size,
+            background: Background::Color(Vec3::new(0.1, 0.2, 0.3)),
+            msaa: 1,
+            ..ImageSettings::default()
+        },
+        camera: Some(Camera {
+            position: Vec3::new(0.0, 0.0, distance),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            fov_y_degrees: fov,
+            near: 0.1,
+            far: 10.0,
+        }),
+        ambient_light: Vec3::ONE,
+        lights: Some(vec![]),
+        materials: vec![material],
+        objects: vec![facing_plane()],
+    }
+}
+
+/// A plane of edge 2 at the origin facing +Z, u to the right and v down, of material 0.
+pub fn facing_plane() -> SceneObject {
+    SceneObject {
+        name: "quad".into(),
+        mesh: Arc::new(
+            Shape::Plane {
+                size: 2.0,
+                segments: 1,
+            }
+            .mesh(),
+        ),
+        // The plane faces +Y with v along +Z: turned to face +Z, v runs down.
+        transform: glam::Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2),
+        material: 0,
+    }
+}
+
 /// Where the ray through the centre of pixel (x, y) meets the unit sphere at the
 /// origin, if it does: the point and how far the ray passes inside the silhouette
 /// (the cosine between the normal there and the direction to the eye).
@@ -252,4 +297,5 @@ pub fn difference(a: &Image, b: &Image, gain: f32) -> Image {
     }
     Image::new(w, h, Pixels::LinearF32(pixels)).expect("sizes match")
 }
+pub mod agreement;
 pub mod cli;
