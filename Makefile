@@ -8,10 +8,12 @@
 #                 device allocations grow (docs/soak.md)
 #   make docs-images  renders the pictures of docs/models/ and docs/brdf.md again
 #   make fuzz     runs every fuzz target for FUZZ_SECONDS seconds (docs/fuzzing.md; not in CI)
+#   make dependent  builds and runs examples/dependent, a crate outside the workspace that
+#                 depends on shadelab with no configuration, as a user's would (in CI)
 
 CARGO ?= cargo
 
-.PHONY: render test bench view soak docs-images fuzz deps test-deps check clean
+.PHONY: render test bench view soak docs-images fuzz dependent deps test-deps check clean
 
 deps:
 	@./scripts/install-deps.sh
@@ -54,6 +56,16 @@ fuzz: test-deps
 		LP_NUM_THREADS=1 $(CARGO) +nightly fuzz run $$target target/corpus/$$target corpus/$$target -- \
 			-max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=2048 -timeout=10 || exit 1; \
 	done
+
+# examples/dependent is built in a copy under target/, with the repository's Cargo.lock
+# (so the same versions) and target/ (so only shadelab and the dependent are compiled):
+# nothing is written next to the sources. From target/dependent, its `path = "../.."`
+# is the repository as from examples/dependent.
+DEPENDENT = target/dependent
+dependent: deps
+	rm -rf $(DEPENDENT) && mkdir -p $(DEPENDENT)
+	cp -r examples/dependent/Cargo.toml examples/dependent/src Cargo.lock $(DEPENDENT)/
+	cd $(DEPENDENT) && CARGO_TARGET_DIR="$(CURDIR)/target" $(CARGO) run --quiet -- "$(CURDIR)/$(DEPENDENT)/dependent.png"
 
 # CI sets nothing else: SHADELAB_REQUIRE_VALIDATION=1 makes a missing validation layer
 # an error instead of a note, SHADELAB_REQUIRE_BROWSER=1 a missing chromium and

@@ -1,5 +1,5 @@
 //! Compiles every GLSL shader under `shaders/` to SPIR-V with shaderc (the system
-//! libshaderc; see `.cargo/config.toml` for how it is linked) and writes
+//! libshaderc; see `crates/shaderc-link/build.rs` for how it is linked) and writes
 //! `$OUT_DIR/shaders.rs`, which `src/shaders.rs` includes: one `&[u32]` constant per
 //! shader, named after its file (`mesh.vert` becomes `MESH_VERT`).
 //!
@@ -15,6 +15,10 @@ use std::collections::BTreeSet;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::{env, fs};
+
+// Nothing to call: naming the crate puts Debian's static glslang and SPIRV-Tools, which
+// its build script emits, on this build script's link line.
+use shadelab_shaderc_link as _;
 
 // The constants the Rust side and the GLSL share, defined once (src/shader_interface.rs).
 #[path = "src/shader_interface.rs"]
