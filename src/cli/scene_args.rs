@@ -97,7 +97,8 @@ pub struct SceneArgs {
     #[arg(long, value_name = "FILE")]
     pub(super) texture: Option<PathBuf>,
 
-    /// How the texture joins the lit colour: modulate, replace, decal or albedo.
+    /// How the texture joins the lit colour: modulate, replace, decal, albedo or
+    /// base-color (it scales the base colour before the model, as glTF's does).
     /// Example: --blend decal
     #[arg(long, value_name = "MODE")]
     pub(super) blend: Option<TextureBlend>,
