@@ -1,5 +1,5 @@
 //! What reading or checking a scene can fail with: a file that cannot be read, an
-//! OBJ, texture or scene file that does not parse, a mesh or setting that cannot be
+//! OBJ, glTF, texture or scene file that does not parse, a mesh or setting that cannot be
 //! drawn.
 
 use std::path::PathBuf;
@@ -92,6 +92,15 @@ pub enum SceneError {
         /// The file.
         path: PathBuf,
         /// What is wrong, with the line.
+        message: String,
+    },
+
+    /// A glTF file could not be read, or holds something shadelab does not draw.
+    #[error("{}: {message}", path.display())]
+    Gltf {
+        /// The `.gltf` or `.glb` file.
+        path: PathBuf,
+        /// What is wrong, naming the element (`mesh 2 (`wheel`) primitive 0: ...`).
         message: String,
     },
 

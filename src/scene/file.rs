@@ -12,6 +12,7 @@ use serde::{Deserialize, Deserializer};
 use super::camera::{Camera, DEFAULT_FOV_Y_DEGREES};
 use super::environment::{Background, EnvironmentMap, Sky};
 use super::error::{InvalidValue, Result, SceneError};
+use super::gltf::GltfCamera;
 use super::light::{Attenuation, Light, LightKind};
 use super::material::{AlphaMode, Brdf, Material, NormalMap, OcclusionMap, ParamValue};
 use super::mesh::Mesh;
@@ -374,18 +375,51 @@ enum Scale {
     PerAxis(Triple),
 }
 
-/// One mesh a `[[mesh]]` table brings: a whole shape, or one object (or material
-/// group) of an OBJ file with the material its MTL library gives it.
+/// One mesh a `[[mesh]]` table brings: a whole shape, one object (or material group)
+/// of an OBJ file with the material its MTL library gives it, or one primitive of a
+/// glTF file as a node places it.
 pub(crate) struct MeshPart {
     pub name: String,
-    pub mesh: Mesh,
+    pub mesh: Arc<Mesh>,
+    /// Where the file places it, before the table's own transform.
+    pub transform: Mat4,
     pub material: Option<Material>,
+}
+
+impl MeshPart {
+    /// A part at the file's origin.
+    pub fn unplaced(name: String, mesh: Mesh, material: Option<Material>) -> MeshPart {
+        MeshPart {
+            name,
+            mesh: Arc::new(mesh),
+            transform: Mat4::IDENTITY,
+            material,
+        }
+    }
+}
+
+/// What a `[[mesh]]` table's file or shape brings: its parts, and the lights and the
+/// camera a glTF file places (in the file's space).
+pub(crate) struct MeshFile {
+    pub parts: Vec<MeshPart>,
+    pub lights: Vec<Light>,
+    pub camera: Option<GltfCamera>,
+}
+
+impl From<Vec<MeshPart>> for MeshFile {
+    fn from(parts: Vec<MeshPart>) -> Self {
+        MeshFile {
+            parts,
+            lights: Vec::new(),
+            camera: None,
+        }
+    }
 }
 
 /// Where a scene file's meshes and images come from.
 pub(crate) struct Sources<'a> {
     /// A mesh table's `file` or `shape`, as parts.
-    pub read_mesh: &'a dyn Fn(&MeshRef<'_>) -> Result<Vec<MeshPart>>,
+    pub read_mesh: &'a dyn Fn(&MeshRef<'_>) -> Result<MeshFile>,
     /// An image the file names.
     pub read_texture: &'a dyn Fn(&str, ColorSpace) -> Result<Arc<Texture>>,
 }
@@ -408,18 +442,24 @@ pub(crate) fn parse_scene(text: &str, path: &Path, sources: &Sources<'_>) -> Res
         );
     }
 
-    let objects = objects(&file.mesh, &mut materials, path, sources)?;
-    let lights = file
-        .light
-        .map(|lights| lights.into_iter().map(light_from_table).collect());
+    let placed = objects(&file.mesh, &mut materials, path, sources)?;
+    // A glTF file's lights light the scene when the scene file gives none.
+    let lights = match file.light {
+        Some(lights) => Some(lights.into_iter().map(light_from_table).collect()),
+        None if !placed.lights.is_empty() => Some(placed.lights),
+        None => None,
+    };
     let mut scene = Scene {
         image,
         camera: None,
         ambient_light: Vec3::from(file.ambient.map_or([0.0; 3], |t| t.0)),
         lights,
         materials,
-        objects,
+        objects: placed.objects,
     };
+    if let (None, Some(camera)) = (&file.camera, placed.camera) {
+        scene.camera = Some(scene.camera_from_gltf(&camera));
+    }
     if let Some(c) = file.camera {
         let position = Vec3::from(c.position);
         let target = Vec3::from(c.target);
@@ -538,16 +578,28 @@ fn image_settings(
     Ok(image)
 }
 
+/// What the `[[mesh]]` tables place in the world.
+struct Placed {
+    objects: Vec<SceneObject>,
+    /// The lights of their glTF files.
+    lights: Vec<Light>,
+    /// The first camera of their glTF files.
+    camera: Option<GltfCamera>,
+}
+
 /// The objects of the `[[mesh]]` tables, in the scene's `materials` (to which the
-/// materials of an OBJ's library are added).
+/// materials of an OBJ's library or a glTF file are added), with the lights and the
+/// camera of their glTF files, each moved by its table's transform.
 fn objects(
     tables: &[MeshTable],
     materials: &mut Vec<Material>,
     path: &Path,
     sources: &Sources<'_>,
-) -> Result<Vec<SceneObject>> {
+) -> Result<Placed> {
     let file_error = |message: String| file_error(path, message);
     let mut objects = Vec::with_capacity(tables.len());
+    let mut lights = Vec::new();
+    let mut camera = None;
     for (i, table) in tables.iter().enumerate() {
         let source = match (&table.file, &table.shape) {
             (Some(file), None) => MeshRef::File(file),
@@ -578,10 +630,13 @@ fn objects(
             None => None,
         };
         let transform = transform(table);
-        for part in (sources.read_mesh)(&source)? {
+        let file = (sources.read_mesh)(&source)?;
+        lights.extend(file.lights.iter().map(|l| l.transformed(&transform)));
+        camera = camera.or(file.camera.map(|c| c.transformed(&transform)));
+        for part in file.parts {
             let mut mesh = part.mesh;
             if let Some(mode) = normals {
-                mesh.recompute_normals(mode);
+                Arc::make_mut(&mut mesh).recompute_normals(mode);
             }
             // The table's material, else the one the OBJ's library gives, else the default.
             let material = match (named_material, part.material) {
@@ -600,8 +655,8 @@ fn objects(
             };
             objects.push(SceneObject {
                 name: part.name,
-                mesh: Arc::new(mesh),
-                transform,
+                mesh,
+                transform: transform * part.transform,
                 material,
             });
         }
@@ -609,7 +664,11 @@ fn objects(
     if objects.is_empty() {
         return Err(file_error("the scene has no [[mesh]]".into()));
     }
-    Ok(objects)
+    Ok(Placed {
+        objects,
+        lights,
+        camera,
+    })
 }
 
 /// Scale, then rotation about X, Y and Z in turn, then translation.
@@ -704,7 +763,7 @@ fn light_from_table(table: LightTable) -> Light {
 /// What a `[[mesh]]` table names.
 #[derive(Debug, Clone, Copy)]
 pub(crate) enum MeshRef<'a> {
-    /// An OBJ file, relative to the scene file.
+    /// An OBJ or glTF file, relative to the scene file.
     File(&'a str),
     /// A procedural shape, e.g. `sphere:stacks=64,slices=128`.
     Shape(&'a str),

@@ -92,6 +92,32 @@ impl Light {
         }
     }
 
+    /// The light moved by `transform`: its position as a point, its direction as a
+    /// direction (renormalised; a spot's cone keeps its angle).
+    pub fn transformed(&self, transform: &Mat4) -> Light {
+        let direction = |d: Vec3| transform.transform_vector3(d).normalize_or(d);
+        let kind = match self.kind {
+            LightKind::Point { position } => LightKind::Point {
+                position: transform.transform_point3(position),
+            },
+            LightKind::Directional { direction: d } => LightKind::Directional {
+                direction: direction(d),
+            },
+            LightKind::Spot {
+                position,
+                direction: d,
+                cutoff_degrees,
+                exponent,
+            } => LightKind::Spot {
+                position: transform.transform_point3(position),
+                direction: direction(d),
+                cutoff_degrees,
+                exponent,
+            },
+        };
+        Light { kind, ..*self }
+    }
+
     /// Lj: colour times intensity.
     pub fn radiance(&self) -> Vec3 {
         self.color * self.intensity

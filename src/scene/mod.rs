@@ -36,6 +36,7 @@ pub mod camera;
 pub mod environment;
 pub mod error;
 mod file;
+pub mod gltf;
 pub mod input;
 pub mod light;
 pub mod material;
@@ -63,7 +64,7 @@ pub use error::{InvalidValue, Number, SceneError};
 /// The largest coordinate an object may reach in the world, a thousandth of the
 /// camera's [`camera::MAX_COORDINATE`]: the camera that frames it stays within that.
 pub const MAX_WORLD_COORDINATE: f32 = camera::MAX_COORDINATE / 1000.0;
-use file::{MeshPart, MeshRef, Sources};
+use file::{MeshFile, MeshPart, MeshRef, Sources};
 pub use light::{Attenuation, Light, LightKind, MAX_LIGHTS};
 pub use material::{
     AlphaMode, Brdf, Family, Material, NormalMap, OcclusionMap, Param, ParamRange, ParamValue,
@@ -226,11 +227,11 @@ impl Scene {
     pub fn default_scene() -> Result<Scene> {
         let read_mesh = |source: &MeshRef<'_>| match source {
             // The file names the bunny as it lies in the repository, next to scenes/.
-            MeshRef::File("../bunny.obj") => Ok(vec![MeshPart {
-                name: "bunny".into(),
-                mesh: obj::parse_obj(BUNNY_OBJ, Path::new("bunny.obj"))?,
-                material: None,
-            }]),
+            MeshRef::File("../bunny.obj") => Ok(MeshFile::from(vec![MeshPart::unplaced(
+                "bunny".into(),
+                obj::parse_obj(BUNNY_OBJ, Path::new("bunny.obj"))?,
+                None,
+            )])),
             other => Err(SceneError::Invalid(format!(
                 "the default scene names `{other}`, which is not embedded"
             ))),
@@ -272,17 +273,17 @@ impl Scene {
         };
         let read_mesh = |source: &MeshRef<'_>| match source {
             MeshRef::File(file) => mesh_parts(&base.join(file)).map_err(named_here),
-            MeshRef::Shape(spec) => Ok(vec![MeshPart {
-                name: spec.to_string(),
-                mesh: shape_mesh(spec).map_err(|e| match e {
+            MeshRef::Shape(spec) => Ok(MeshFile::from(vec![MeshPart::unplaced(
+                spec.to_string(),
+                shape_mesh(spec).map_err(|e| match e {
                     SceneError::InvalidSetting(message) => SceneError::File {
                         path: path.to_owned(),
                         message,
                     },
                     other => other,
                 })?,
-                material: None,
-            }]),
+                None,
+            )])),
         };
         // A file named twice is loaded once.
         let textures: RefCell<HashMap<(PathBuf, ColorSpace), Arc<Texture>>> = RefCell::default();
@@ -305,9 +306,11 @@ impl Scene {
     }
 
     /// This scene with its objects replaced by what `spec` names: a shape, in the
-    /// scene's first material, or an OBJ file's objects, in the materials of its MTL
-    /// library (the scene's first where it has none). Framed anew unless the scene sets
-    /// a camera.
+    /// scene's first material, an OBJ file's objects, in the materials of its MTL
+    /// library (the scene's first where it has none), or a glTF file's primitives, in
+    /// its materials and placed by its nodes. A glTF file's lights are used when the
+    /// scene has none (`lights` is `None`: the key light), its camera when the scene
+    /// sets none; otherwise the scene is framed anew unless it sets a camera.
     pub fn with_mesh_file(self, spec: &str) -> Result<Scene> {
         if Shape::parse(spec)
             .map_err(|e| SceneError::InvalidSetting(e.0))?
@@ -315,25 +318,43 @@ impl Scene {
         {
             return Ok(self.with_mesh(spec, load_mesh(spec)?));
         }
-        let parts = mesh_parts(Path::new(spec))?;
+        let file = mesh_parts(Path::new(spec))?;
         let mut scene = self.with_mesh(spec, Mesh::default());
         scene.objects.clear();
-        for part in parts {
+        for part in file.parts {
             let material = match part.material {
-                Some(m) => {
-                    scene.materials.push(m);
-                    scene.materials.len() - 1
-                }
+                // Parts that share a material (a glTF file's primitives) share it here.
+                Some(m) => match scene.materials.iter().position(|own| *own == m) {
+                    Some(index) => index,
+                    None => {
+                        scene.materials.push(m);
+                        scene.materials.len() - 1
+                    }
+                },
                 None => 0,
             };
             scene.objects.push(SceneObject {
                 name: part.name,
-                mesh: Arc::new(part.mesh),
-                transform: Mat4::IDENTITY,
+                mesh: part.mesh,
+                transform: part.transform,
                 material,
             });
         }
+        if scene.lights.is_none() && !file.lights.is_empty() {
+            scene.lights = Some(file.lights);
+        }
+        if let (None, Some(camera)) = (scene.camera, file.camera) {
+            scene.camera = Some(scene.camera_from_gltf(&camera));
+        }
         Ok(scene)
+    }
+
+    /// The camera a glTF file places, looking at the scene's middle where its view
+    /// passes it, with the far plane from the scene's bounds where the file gives none.
+    fn camera_from_gltf(&self, camera: &gltf::GltfCamera) -> Camera {
+        camera.camera(self.bounds_or_unit_box().center(), |eye| {
+            self.depth_range_from(eye).1
+        })
     }
 
     /// This scene with its objects replaced by `mesh` alone, in the first material,
@@ -520,27 +541,54 @@ impl Scene {
 }
 
 /// Loads what `--mesh` or a scene's `shape` names: a procedural shape
-/// (`sphere:stacks=32`) or an OBJ file (all its objects merged, without materials).
+/// (`sphere:stacks=32`), an OBJ file (all its objects merged, without materials) or a
+/// glTF file (every primitive placed by its nodes and merged, without materials).
 pub fn load_mesh(spec: &str) -> Result<Mesh> {
     match Shape::parse(spec) {
         Ok(Some(shape)) => Ok(shape.build(spec)?),
+        Ok(None) if gltf::is_gltf_path(Path::new(spec)) => {
+            Ok(gltf::load_gltf(Path::new(spec))?.merged_mesh())
+        }
         Ok(None) => obj::load_obj(&PathBuf::from(spec)),
         Err(e) => Err(SceneError::InvalidSetting(e.0)),
     }
 }
 
-/// The objects of an OBJ file, each with the material its MTL library gives it.
-fn mesh_parts(file: &Path) -> Result<Vec<MeshPart>> {
+/// What a mesh file brings: an OBJ file's objects, each with the material its MTL
+/// library gives it; a glTF file's primitives with their materials and placements,
+/// and its lights and camera.
+fn mesh_parts(file: &Path) -> Result<MeshFile> {
+    if gltf::is_gltf_path(file) {
+        let model = gltf::load_gltf(file)?;
+        return Ok(MeshFile {
+            parts: model
+                .objects
+                .into_iter()
+                .map(|object| MeshPart {
+                    name: object.name,
+                    mesh: object.mesh,
+                    transform: object.transform,
+                    material: Some(model.materials[object.material].clone()),
+                })
+                .collect(),
+            lights: model.lights,
+            camera: model.camera,
+        });
+    }
     let model = obj::load_obj_model(file)?;
-    Ok(model
-        .parts
-        .into_iter()
-        .map(|part| MeshPart {
-            name: format!("{}/{}", file.display(), part.name),
-            mesh: part.mesh,
-            material: part.material.map(|i| model.materials[i].clone()),
-        })
-        .collect())
+    Ok(MeshFile::from(
+        model
+            .parts
+            .into_iter()
+            .map(|part| {
+                MeshPart::unplaced(
+                    format!("{}/{}", file.display(), part.name),
+                    part.mesh,
+                    part.material.map(|i| model.materials[i].clone()),
+                )
+            })
+            .collect::<Vec<_>>(),
+    ))
 }
 
 fn shape_mesh(spec: &str) -> Result<Mesh> {
