@@ -16,6 +16,7 @@ use std::sync::{Arc, OnceLock};
 
 use crate::bench::scenes::{SceneSpec, parse_count};
 use crate::brdf_analysis::Subject;
+use crate::scene::gltf::parse_gltf;
 use crate::scene::obj::{parse_obj, parse_obj_model};
 use crate::scene::{Background, ColorSpace, EnvironmentMap, Material, ParamValue, Scene};
 use crate::scene::{Shape, Texture};
@@ -75,6 +76,40 @@ pub fn obj_mtl(data: &[u8]) {
     };
     let _ = parse_obj(obj, path);
     let _ = parse_obj_model(obj, path, &read);
+}
+
+/// A glTF file and the buffer and image it names: a GLB file alone when the input
+/// starts with GLB's magic `glTF` (its binary chunk may hold any byte); otherwise
+/// the JSON up to the first NUL byte, then the bytes every buffer URI naming a file
+/// reads (up to the second), then those every image URI reads. A model that loads is
+/// also merged, as `--mesh` draws it.
+pub fn gltf(data: &[u8]) {
+    limit_memory();
+    let (document, buffer, image) = if data.starts_with(b"glTF") {
+        (data, &[][..], &[][..])
+    } else {
+        let mut parts = data.splitn(3, |&b| b == PART_SEPARATOR);
+        (
+            parts.next().unwrap_or_default(),
+            parts.next().unwrap_or_default(),
+            parts.next().unwrap_or_default(),
+        )
+    };
+    let read = |file: &Path, limit: u64| {
+        let is_image = file.extension().is_some_and(|e| {
+            ["png", "jpg", "jpeg"]
+                .iter()
+                .any(|x| e.eq_ignore_ascii_case(x))
+        });
+        let bytes = if is_image { image } else { buffer };
+        if bytes.len() as u64 > limit {
+            return Err(std::io::Error::other("over the limit"));
+        }
+        Ok(bytes.to_vec())
+    };
+    if let Ok(model) = parse_gltf(document, Path::new("fuzz.gltf"), &read) {
+        let _ = model.merged_mesh().validate();
+    }
 }
 
 /// One line of text through each parser of the command line's specs: a shape

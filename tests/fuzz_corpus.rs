@@ -59,7 +59,7 @@ macro_rules! replay_tests {
     };
 }
 
-replay_tests!(scene_file, obj_mtl, specs, texture, pipeline_cache);
+replay_tests!(scene_file, obj_mtl, gltf, specs, texture, pipeline_cache);
 
 #[test]
 fn every_fuzz_target_is_replayed_here() {
@@ -79,6 +79,7 @@ fn every_fuzz_target_is_replayed_here() {
     assert_eq!(
         targets,
         [
+            "gltf",
             "obj_mtl",
             "pipeline_cache",
             "scene_file",

@@ -872,3 +872,74 @@ fn a_gltf_material_renders_as_the_same_scene_written_as_obj_and_toml() {
         );
     }
 }
+
+/// `render --mesh` and `bench --mesh` take a glTF file as they take an OBJ; a broken
+/// one fails the command with its message, not a panic.
+#[test]
+fn the_commands_draw_and_measure_gltf_files() {
+    let dir = common::cli::scratch("gltf-commands");
+    let showcase = repo().join("assets/gltf/showcase.gltf");
+    let out = dir.join("showcase.png");
+    let output = common::cli::shadelab(
+        &dir,
+        &[
+            "render",
+            "--mesh",
+            showcase.to_str().unwrap(),
+            "--size",
+            "48x32",
+            "--backend",
+            "cpu",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(output.status.success(), "{}", common::cli::stderr(&output));
+    assert_eq!(image::open(&out).unwrap().width(), 48);
+
+    let glb = repo().join("assets/gltf/crate.glb");
+    let output = common::cli::shadelab(
+        &dir,
+        &[
+            "bench",
+            "-b",
+            "shading",
+            "--mesh",
+            glb.to_str().unwrap(),
+            "--frames",
+            "2",
+            "--warmup",
+            "1",
+            "--size",
+            "32x32",
+            "--no-floor",
+        ],
+    );
+    assert!(output.status.success(), "{}", common::cli::stderr(&output));
+    assert!(
+        common::cli::stdout(&output).contains("mesh"),
+        "{}",
+        common::cli::stdout(&output)
+    );
+
+    let broken = dir.join("broken.glb");
+    std::fs::write(&broken, b"glTF\x02\0\0\0\x04\0\0\0").unwrap();
+    let output = common::cli::shadelab(
+        &dir,
+        &[
+            "render",
+            "--mesh",
+            broken.to_str().unwrap(),
+            "--backend",
+            "cpu",
+            "-o",
+            "x.png",
+        ],
+    );
+    let stderr = common::cli::stderr(&output);
+    assert!(!output.status.success());
+    assert!(
+        stderr.contains("broken.glb: not a valid GLB file") && !stderr.contains("panicked"),
+        "{stderr}"
+    );
+}
