@@ -69,7 +69,7 @@ pub struct BenchArgs {
     msaa: Option<String>,
 
     /// The mesh of the mesh scenes (shading, shadows, offscreen) instead of the bunny: an
-    /// OBJ file or a shape. Example: --mesh assets/models/crate.obj
+    /// OBJ or glTF file, or a shape. Example: --mesh assets/models/crate.obj
     #[arg(long, value_name = "FILE|SHAPE")]
     mesh: Option<String>,
 

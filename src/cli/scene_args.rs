@@ -36,8 +36,9 @@ pub struct SceneArgs {
     #[arg(long = "scene", value_name = "FILE")]
     pub(super) file: Option<PathBuf>,
 
-    /// Render this mesh instead of the scene's meshes: an OBJ file, or a shape (sphere,
-    /// icosphere, plane, cube, torus, cylinder, with parameters as in
+    /// Render this mesh instead of the scene's meshes: an OBJ file, a glTF file (.gltf or
+    /// .glb, with its materials, and its lights and camera where the scene has none), or
+    /// a shape (sphere, icosphere, plane, cube, torus, cylinder, with parameters as in
     /// sphere:stacks=16,slices=32). Example: --mesh cylinder:segments=12
     #[arg(long, value_name = "FILE|SHAPE")]
     pub(super) mesh: Option<String>,

@@ -147,7 +147,7 @@ pub enum SceneError {
     },
 
     /// A mesh asked for by name (`--mesh`) could not be loaded.
-    #[error("cannot load mesh `{spec}` (an OBJ file, or one of the shapes {shapes})")]
+    #[error("cannot load mesh `{spec}` (an OBJ or glTF file, or one of the shapes {shapes})")]
     MeshSpec {
         /// What was asked for.
         spec: String,

@@ -17,8 +17,8 @@ use super::{
 /// What to change in a scene; `None` (or `false`, or empty) leaves it as it is.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Overrides {
-    /// Draw this instead of the scene's meshes: an OBJ file or a shape spec
-    /// (`sphere:stacks=16`), in the scene's materials.
+    /// Draw this instead of the scene's meshes: an OBJ or glTF file, or a shape spec
+    /// (`sphere:stacks=16`), as [`Scene::with_mesh_file`] places them.
     pub mesh: Option<String>,
     /// Recompute every mesh's vertex normals this way.
     pub normals: Option<Normals>,
