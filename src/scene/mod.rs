@@ -321,16 +321,15 @@ impl Scene {
         let file = mesh_parts(Path::new(spec))?;
         let mut scene = self.with_mesh(spec, Mesh::default());
         scene.objects.clear();
+        // Parts that share a material (a glTF file's primitives, whose materials' names
+        // are unique in the file) share it here.
+        let mut added: HashMap<String, usize> = HashMap::new();
         for part in file.parts {
             let material = match part.material {
-                // Parts that share a material (a glTF file's primitives) share it here.
-                Some(m) => match scene.materials.iter().position(|own| *own == m) {
-                    Some(index) => index,
-                    None => {
-                        scene.materials.push(m);
-                        scene.materials.len() - 1
-                    }
-                },
+                Some(m) => *added.entry(m.name.clone()).or_insert_with(|| {
+                    scene.materials.push(m);
+                    scene.materials.len() - 1
+                }),
                 None => 0,
             };
             scene.objects.push(SceneObject {

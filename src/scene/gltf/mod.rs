@@ -32,10 +32,6 @@ pub const SUPPORTED_REQUIRED_EXTENSIONS: [&str; 4] = [
     "KHR_texture_transform",
 ];
 
-/// The most nodes a scene's hierarchy may have (each visited once: glTF's nodes form
-/// trees), so that a file of a few bytes cannot ask for millions of objects.
-pub const MAX_NODES: usize = 1 << 20;
-
 /// What a glTF file holds, in shadelab's terms, in the file's own space.
 #[derive(Debug, Clone)]
 pub struct GltfModel {
