@@ -1,5 +1,5 @@
 //! What reading or checking a scene can fail with: a file that cannot be read, an
-//! OBJ, texture or scene file that does not parse, a mesh or setting that cannot be
+//! OBJ, glTF, texture or scene file that does not parse, a mesh or setting that cannot be
 //! drawn.
 
 use std::path::PathBuf;
@@ -95,6 +95,15 @@ pub enum SceneError {
         message: String,
     },
 
+    /// A glTF file could not be read, or holds something shadelab does not draw.
+    #[error("{}: {message}", path.display())]
+    Gltf {
+        /// The `.gltf` or `.glb` file.
+        path: PathBuf,
+        /// What is wrong, naming the element (`mesh 2 (`wheel`) primitive 0: ...`).
+        message: String,
+    },
+
     /// A mesh is unusable: empty, out-of-range indices, non-finite coordinates.
     #[error("{source_name}: {error}")]
     Mesh {
@@ -138,7 +147,7 @@ pub enum SceneError {
     },
 
     /// A mesh asked for by name (`--mesh`) could not be loaded.
-    #[error("cannot load mesh `{spec}` (an OBJ file, or one of the shapes {shapes})")]
+    #[error("cannot load mesh `{spec}` (an OBJ or glTF file, or one of the shapes {shapes})")]
     MeshSpec {
         /// What was asked for.
         spec: String,
