@@ -70,6 +70,7 @@ fn the_gallery_shows_every_figure_of_the_lecture_in_a_browser() {
     for id in [
         "rasterization",
         "phong-components",
+        "gltf-models",
         "reflection-models",
         "cut-off",
         "phong-blinn",

@@ -873,6 +873,49 @@ fn a_gltf_material_renders_as_the_same_scene_written_as_obj_and_toml() {
     }
 }
 
+/// Every map of the glTF material model, from the files, on the GPU as the CPU
+/// reference draws them: the showcase (normal, emissive, occlusion and
+/// metallic-roughness maps, an alpha cutout, KHR_lights_punctual lights) and the crate
+/// (its base colour texture, trilinearly filtered), 8-bit, every pixel. Bounds: at most
+/// `worst` codes apart, and no more than `spread` of the pixels more than one code
+/// apart (seen: the showcase within 1 code everywhere; the crate 45 of 6,912 pixels up
+/// to 4 codes, where its checker's edges are filtered with the GPU's 8-bit weights).
+#[test]
+fn the_files_maps_draw_on_the_gpu_as_the_cpu_reference_draws_them() {
+    let mut gpu = common::gpu();
+    for (scene_file, worst_allowed, spread) in [
+        ("assets/gltf/showcase.toml", 2u8, 0.005),
+        ("assets/gallery/gltf-crate.toml", 6, 0.015),
+    ] {
+        let mut scene = Scene::load(repo().join(scene_file)).unwrap();
+        scene.image.width = 96;
+        scene.image.height = 72;
+        scene.image.msaa = 1;
+        let a = gpu.render(&scene, PixelFormat::Srgb8);
+        let b = shadelab::reference::render(&scene, PixelFormat::Srgb8).unwrap();
+        let (mut worst, mut apart) = (0u8, 0usize);
+        for y in 0..a.height() {
+            for x in 0..a.width() {
+                let (pa, pb) = (a.srgb8(x, y), b.srgb8(x, y));
+                let d = (0..3).map(|c| pa[c].abs_diff(pb[c])).max().unwrap();
+                worst = worst.max(d);
+                apart += usize::from(d > 1);
+            }
+        }
+        let share = apart as f32 / (a.width() * a.height()) as f32;
+        assert!(
+            worst <= worst_allowed && share <= spread,
+            "{scene_file}: up to {worst} codes apart, {apart} pixels more than one; {}",
+            common::save_failure(
+                &format!("gltf-{}", scene_file.replace('/', "-")),
+                &a,
+                Some(&b)
+            )
+        );
+    }
+    gpu.assert_clean();
+}
+
 /// `render --mesh` and `bench --mesh` take a glTF file as they take an OBJ; a broken
 /// one fails the command with its message, not a panic.
 #[test]
