@@ -199,6 +199,25 @@ fn indices_of_every_width_and_none_give_one_triangle() {
     }
 }
 
+/// The triangle as a strip and as a fan of its three corners (mode 5 and 6): the same
+/// mesh as the list, wound the same way.
+#[test]
+fn a_strip_and_a_fan_give_the_lists_triangle() {
+    let mesh = |mode: Option<u32>| {
+        let mut builder = Builder::default();
+        let mut primitive = json!({"attributes": {}});
+        if let Some(mode) = mode {
+            primitive["mode"] = json!(mode);
+        }
+        let doc = triangle_file(&mut builder, primitive, json!({}));
+        parse(&doc).unwrap().objects[0].mesh.clone()
+    };
+    let list = mesh(None);
+    for mode in [5, 6] {
+        assert_eq!(*mesh(Some(mode)), *list, "mode {mode}");
+    }
+}
+
 #[test]
 fn missing_normals_are_computed_flat_and_given_ones_kept() {
     let mut builder = Builder::default();
@@ -573,7 +592,8 @@ fn modes_other_than_triangles_are_refused_naming_the_primitive() {
     let err = refused(&doc);
     assert!(
         err.contains(
-            "test.gltf: mesh 0 (`tri`) primitive 0: mode LINES is not drawn; only TRIANGLES"
+            "test.gltf: mesh 0 (`tri`) primitive 0: mode LINES is not drawn; only TRIANGLES, \
+             TRIANGLE_STRIP and TRIANGLE_FAN"
         ),
         "{err}"
     );

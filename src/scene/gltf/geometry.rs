@@ -73,10 +73,14 @@ fn primitive_mesh(
     buffers: &Buffers,
     name: &str,
 ) -> Result<Mesh, String> {
-    if primitive.mode() != Mode::Triangles {
+    let mode = primitive.mode();
+    if !matches!(
+        mode,
+        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+    ) {
         return Err(format!(
-            "mode {} is not drawn; only TRIANGLES",
-            mode_name(primitive.mode())
+            "mode {} is not drawn; only TRIANGLES, TRIANGLE_STRIP and TRIANGLE_FAN",
+            mode_name(mode)
         ));
     }
     let attribute = |semantic: Semantic, components: usize| {
@@ -130,6 +134,7 @@ fn primitive_mesh(
         }
         None => (0..count as u32).collect(),
     };
+    let indices = triangle_list(mode, indices);
     let vertices = (0..count)
         .map(|i| Vertex {
             position: [positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]],
@@ -157,6 +162,27 @@ fn primitive_mesh(
     }
     mesh.validate().map_err(|e| e.to_string())?;
     Ok(mesh)
+}
+
+/// A primitive's indices (in the order its mode walks its vertices) as a list of
+/// triangles, three indices each, every triangle wound as the mode means it: a strip's
+/// triangle i is (i, i + 1, i + 2) for even i and (i + 1, i, i + 2) for odd i, a fan's
+/// (0, i + 1, i + 2), as the glTF specification (3.7.2.1) gives them.
+fn triangle_list(mode: Mode, indices: Vec<u32>) -> Vec<u32> {
+    let n = indices.len();
+    match mode {
+        Mode::TriangleStrip => (0..n.saturating_sub(2))
+            .flat_map(|i| {
+                let (a, b) = if i % 2 == 0 { (i, i + 1) } else { (i + 1, i) };
+                [indices[a], indices[b], indices[i + 2]]
+            })
+            .collect(),
+        Mode::TriangleFan => (1..n.saturating_sub(1))
+            .flat_map(|i| [indices[0], indices[i], indices[i + 1]])
+            .collect(),
+        // A list whose count is no multiple of three is the mesh check's to refuse.
+        _ => indices,
+    }
 }
 
 /// The file's tangents in shadelab's convention. glTF's bitangent, w·(normal ×
@@ -281,6 +307,23 @@ pub(super) fn transform_mesh(mesh: &mut Mesh, transform: &Mat4) {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn strips_and_fans_become_triangles_wound_as_the_mode_means() {
+        let walk: Vec<u32> = vec![10, 11, 12, 13, 14];
+        assert_eq!(
+            triangle_list(Mode::TriangleStrip, walk.clone()),
+            [10, 11, 12, 12, 11, 13, 12, 13, 14]
+        );
+        assert_eq!(
+            triangle_list(Mode::TriangleFan, walk.clone()),
+            [10, 11, 12, 10, 12, 13, 10, 13, 14]
+        );
+        assert_eq!(triangle_list(Mode::Triangles, walk.clone()), walk);
+        assert!(triangle_list(Mode::TriangleStrip, vec![1, 2]).is_empty());
+        assert!(triangle_list(Mode::TriangleFan, vec![]).is_empty());
+    }
+
     use super::*;
 
     /// A unit quad in the XY plane facing +Z, u along +X and v down the image (−Y).
