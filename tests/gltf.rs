@@ -936,6 +936,81 @@ fn the_files_maps_draw_on_the_gpu_as_the_cpu_reference_draws_them() {
     gpu.assert_clean();
 }
 
+/// A quad facing the eye whose glTF material has a normal map of one tilted texel (its
+/// image in a buffer view, no tangents in the file: MikkTSpace makes them): both
+/// backends show, in the normal view, the texel's normal in the quad's frame — red
+/// along +X (increasing u), green up the picture (glTF's "green up"), blue towards
+/// the eye — which a wrong tangent handedness would turn upside down.
+#[test]
+fn a_gltf_normal_map_of_one_tilt_shows_the_tilted_normal() {
+    let texel = [150u8, 200, 220, 255];
+    let mut png = Vec::new();
+    image::RgbaImage::from_pixel(4, 4, image::Rgba(texel))
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    let mut builder = Builder::default();
+    let position = builder.floats(
+        &[
+            -1.0, -1.0, 0.0, 1.0, -1.0, 0.0, 1.0, 1.0, 0.0, -1.0, 1.0, 0.0,
+        ],
+        "VEC3",
+        3,
+    );
+    let normal = builder.floats(&[0.0, 0.0, 1.0].repeat(4), "VEC3", 3);
+    // glTF's texture coordinates start at the top left.
+    let uv = builder.floats(&[0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0], "VEC2", 2);
+    let indices: Vec<u8> = [0u16, 1, 2, 0, 2, 3]
+        .iter()
+        .flat_map(|i| i.to_le_bytes())
+        .collect();
+    let indices = builder.accessor(&indices, 5123, 6, "SCALAR");
+    let image_view = builder.view(&png);
+    let doc = builder.document(json!({
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"name": "quad", "primitives": [{
+            "attributes": {"POSITION": position, "NORMAL": normal, "TEXCOORD_0": uv},
+            "indices": indices,
+            "material": 0,
+        }]}],
+        "materials": [{"name": "tilted", "normalTexture": {"index": 0}}],
+        "textures": [{"source": 0}],
+        "images": [{"bufferView": image_view, "mimeType": "image/png"}],
+    }));
+    let dir = std::env::temp_dir().join(format!("shadelab-gltf-tilt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("quad.gltf"), doc.to_string()).unwrap();
+    let scene = Scene::from_toml(
+        "[image]\nwidth = 16\nheight = 16\nmsaa = 1\ncomponent = \"normal\"\n\
+         [camera]\nposition = [0.0, 0.0, 2.7474774]\ntarget = [0.0, 0.0, 0.0]\nfov = 40\n\
+         [[mesh]]\nfile = \"quad.gltf\"\n",
+        dir.join("scene.toml"),
+    )
+    .unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    let unit = |q: u8| 2.0 * f32::from(q) / 255.0 - 1.0;
+    let want = Vec3::splat(0.5)
+        + 0.5 * Vec3::new(unit(texel[0]), unit(texel[1]), unit(texel[2])).normalize();
+    let mut gpu = common::gpu();
+    for (backend, image) in [
+        ("gpu", gpu.render(&scene, PixelFormat::LinearF32)),
+        (
+            "cpu",
+            shadelab::reference::render(&scene, PixelFormat::LinearF32).unwrap(),
+        ),
+    ] {
+        for (x, y) in [(3, 3), (8, 8), (12, 5)] {
+            let shown = Vec3::from_slice(&image.linear(x, y)[..3]);
+            assert!(
+                (shown - want).abs().max_element() < 1e-3,
+                "{backend} ({x}, {y}): {shown} ≠ {want}; {}",
+                common::save_failure(&format!("gltf-tilt-{backend}"), &image, None)
+            );
+        }
+    }
+    gpu.assert_clean();
+}
+
 /// `render --mesh` and `bench --mesh` take a glTF file as they take an OBJ; a broken
 /// one fails the command with its message, not a panic.
 #[test]
