@@ -257,6 +257,13 @@ fn scripted_runs_are_checked_before_a_window_opens() {
     );
     common::cli::assert_refused(
         &dir,
+        &["view", "--size", "70000x100"],
+        &[],
+        &[],
+        &["larger than X11 windows can be (at most 32767 pixels a side)"],
+    );
+    common::cli::assert_refused(
+        &dir,
         &["view", "--screenshot", "shot.exr"],
         &[],
         &[],

@@ -63,6 +63,9 @@ pub struct ViewArgs {
     renderer: common::RendererArgs,
 }
 
+/// The longest side of an X11 window: the protocol's coordinates are 16-bit signed.
+const MAX_WINDOW_SIDE: u32 = i16::MAX as u32;
+
 fn present_mode(text: &str) -> Result<PresentMode, String> {
     text.parse()
 }
@@ -90,6 +93,13 @@ pub fn view(global: &GlobalArgs, args: &ViewArgs) -> Result<()> {
         );
     }
     let scene = args.scene.load_scene()?;
+    let (width, height) = (scene.image.width, scene.image.height);
+    if width > MAX_WINDOW_SIDE || height > MAX_WINDOW_SIDE {
+        bail!(
+            "a {width}x{height} window is larger than X11 windows can be (at most \
+             {MAX_WINDOW_SIDE} pixels a side); give a smaller --size"
+        );
+    }
     let options = args.renderer.options(global)?;
     let event_loop = open_display()?;
     let mut app = App {
