@@ -553,7 +553,13 @@ fn models_shading_modes_components_and_parameters_from_the_command_line() {
         ),
         (
             &["--brdf", "cook-torrance", "--param", "roughness=2"],
-            &["roughness", "[0, 1]"],
+            &["--param roughness: `roughness` must be in [0, 1], not 2"],
+        ),
+        (
+            &["--param", "base_color=1,-1,0"],
+            &[
+                "--param base_color: `base_color` must be a finite number ≥ 0 in each channel, not -1",
+            ],
         ),
         (
             &["--brdf", "velvet"],

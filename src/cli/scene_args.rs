@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::{Result, bail};
 use shadelab::Scene;
 use shadelab::scene::{
-    Brdf, Component, Filter, Normals, Overrides, ParamValue, Shading, TextureBlend,
+    Brdf, Component, Filter, Normals, Overrides, Param, ParamValue, Shading, TextureBlend,
 };
 
 use super::common;
@@ -144,9 +144,29 @@ impl SceneArgs {
     /// override applied, checked.
     pub fn load_scene(&self) -> Result<Scene> {
         // Two values for one parameter: which was meant?
-        for (i, (key, _)) in self.params.iter().enumerate() {
+        for (i, (key, value)) in self.params.iter().enumerate() {
             if self.params[..i].iter().any(|(k, _)| k == key) {
                 bail!("--param {key} is given twice");
+            }
+            // A value out of its range is the flag's fault, not the scene's: say so
+            // before any material is changed.
+            if let Some(param) = Param::ALL.into_iter().find(|p| p.key() == key) {
+                let range = param.range();
+                let values = match *value {
+                    ParamValue::Scalar(x) => vec![x],
+                    ParamValue::Color(c) => c.to_array().to_vec(),
+                };
+                if let Some(&bad) = values.iter().find(|&&x| !range.contains(x)) {
+                    bail!(
+                        "--param {key}: `{key}` must be {range}{}, not {}",
+                        if values.len() > 1 {
+                            " in each channel"
+                        } else {
+                            ""
+                        },
+                        shadelab::scene::Number::from(bad)
+                    );
+                }
             }
         }
         let mut scene = match &self.file {
