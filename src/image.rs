@@ -19,7 +19,7 @@ use crate::color;
 pub enum OutputError {
     /// A file could not be written. (The reason is in the message, and not also
     /// offered as a `source`, so that a report of the error chain says it once.)
-    #[error("{}: {reason}", path.display())]
+    #[error("{}: {}", path.display(), crate::text::io_reason(reason))]
     Io {
         /// The file.
         path: PathBuf,

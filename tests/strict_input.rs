@@ -658,3 +658,17 @@ fn texels_a_half_float_cannot_hold_are_refused() {
         );
     }
 }
+
+/// A file that is not there is said in the system's words, without Rust's "(os error N)".
+#[test]
+fn a_missing_file_is_said_without_the_os_error_number() {
+    let dir = scratch("missing-file-words");
+    let message = assert_refused(
+        &dir,
+        &["render", "--scene", "missing.toml"],
+        &[],
+        &[],
+        &["missing.toml: No such file or directory"],
+    );
+    assert!(!message.contains("os error"), "{message}");
+}

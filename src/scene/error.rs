@@ -69,7 +69,7 @@ impl std::fmt::Display for Number {
 pub enum SceneError {
     /// A file could not be read. (The reason is in the message, and not also offered
     /// as a `source`, so that a report of the error chain says it once.)
-    #[error("{}: {reason}", path.display())]
+    #[error("{}: {}", path.display(), crate::text::io_reason(reason))]
     Io {
         /// The file.
         path: PathBuf,
