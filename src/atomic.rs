@@ -69,6 +69,8 @@ pub fn write_file<E>(
     if path.file_name().is_none() {
         return Err(io_error(std::io::Error::other("not a file name")));
     }
+    let target = replaceable(path).map_err(&io_error)?;
+    let path = target.as_path();
     sweep(path.parent());
     let temp = temporary_path(path);
     let mut live = Live::new(temp.clone());
@@ -85,6 +87,40 @@ pub fn write_file<E>(
     })();
     live.placed = result.is_ok();
     result
+}
+
+/// The file a write to `path` replaces: `path`, or where it points when it is a
+/// symbolic link (the link is kept, and what it names is written in place, as an
+/// editor's save would). Refused, before anything is written, when what is there is
+/// not a regular file (a FIFO, a device, a socket: a rename would put a file in its
+/// place) or is read-only (its owner said it is not to be changed).
+fn replaceable(path: &Path) -> std::io::Result<std::path::PathBuf> {
+    let mut target = path.to_path_buf();
+    // A chain of links is followed to its end, a few dozen at most (as the kernel does).
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&target) {
+            Ok(meta) if meta.file_type().is_symlink() => {
+                let points_at = std::fs::read_link(&target)?;
+                target = match target.parent() {
+                    Some(dir) if points_at.is_relative() => dir.join(points_at),
+                    _ => points_at,
+                };
+            }
+            Ok(meta) if !meta.is_file() => {
+                return Err(std::io::Error::other(
+                    "is not a regular file (a FIFO, a device or a socket); not replaced",
+                ));
+            }
+            Ok(meta) if meta.permissions().readonly() => {
+                return Err(std::io::Error::other("is read-only; not replaced"));
+            }
+            // There, and writable; or not there yet.
+            _ => return Ok(target),
+        }
+    }
+    Err(std::io::Error::other(
+        "is a chain of too many symbolic links",
+    ))
 }
 
 /// Builds a folder with `build` under a temporary name beside `dir` and puts it in

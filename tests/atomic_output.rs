@@ -272,3 +272,47 @@ fn a_sequence_of_four_billion_frames_starts_at_once() {
         files_in(&dir)
     );
 }
+
+/// An output that is a symbolic link writes the file it points at and keeps the link;
+/// one that is a FIFO or read-only is refused, left as it was, and nothing is written
+/// beside it (a rename would have put a new file in its place).
+#[test]
+fn links_are_written_through_and_fifos_and_read_only_files_are_not_replaced() {
+    use std::os::unix::fs::{FileTypeExt, PermissionsExt};
+    let dir = scratch("atomic-special-outputs");
+    std::fs::create_dir(dir.join("real")).unwrap();
+    std::fs::write(dir.join("real/picture.png"), b"old").unwrap();
+    std::os::unix::fs::symlink("real/picture.png", dir.join("link.png")).unwrap();
+    let output = shadelab(&dir, &["render", "--size", "16x12", "--out", "link.png"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let link = std::fs::symlink_metadata(dir.join("link.png")).unwrap();
+    assert!(
+        link.file_type().is_symlink(),
+        "the link was replaced by a file"
+    );
+    let written = image::open(dir.join("real/picture.png")).unwrap();
+    assert_eq!((written.width(), written.height()), (16, 12));
+
+    let fifo = dir.join("pipe.png");
+    let made = Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(made.success());
+    std::fs::write(dir.join("locked.png"), b"keep").unwrap();
+    std::fs::set_permissions(
+        dir.join("locked.png"),
+        std::fs::Permissions::from_mode(0o444),
+    )
+    .unwrap();
+    for (name, reason) in [
+        ("pipe.png", "is not a regular file"),
+        ("locked.png", "is read-only; not replaced"),
+    ] {
+        let output = shadelab(&dir, &["render", "--size", "16x12", "--out", name]);
+        let err = stderr(&output);
+        assert_eq!(output.status.code(), Some(1), "{name}: {err}");
+        assert!(err.contains(&format!("{name}: {reason}")), "{name}: {err}");
+    }
+    let pipe = std::fs::symlink_metadata(&fifo).unwrap();
+    assert!(pipe.file_type().is_fifo(), "the FIFO was replaced");
+    assert_eq!(std::fs::read(dir.join("locked.png")).unwrap(), b"keep");
+    assert!(temporaries(&dir).is_empty(), "{:?}", files_in(&dir));
+}
