@@ -672,3 +672,27 @@ fn a_missing_file_is_said_without_the_os_error_number() {
     );
     assert!(!message.contains("os error"), "{message}");
 }
+
+/// `--resource-log` naming one of the frames `--frames` writes is refused before
+/// anything is drawn: one file would overwrite the other.
+#[test]
+fn a_resource_log_named_as_a_frame_is_refused() {
+    let dir = scratch("resource-log-frame");
+    assert_refused(
+        &dir,
+        &[
+            "render",
+            "--size",
+            "8x8",
+            "--frames",
+            "3",
+            "--out",
+            "f.png",
+            "--resource-log",
+            "f-0002.png",
+        ],
+        &[],
+        &[],
+        &["--resource-log f-0002.png is frame 2 of the sequence --out f.png names"],
+    );
+}

@@ -1,7 +1,7 @@
 //! `shadelab render`: one scene to a PNG or OpenEXR file, on the GPU or with the CPU
 //! reference, or a camera orbit to numbered files (`--frames`).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Result, bail};
@@ -88,6 +88,16 @@ pub fn render(global: &GlobalArgs, args: &RenderArgs) -> Result<()> {
     if args.resources.resource_log.is_some() && args.frames.is_none() {
         bail!("--resource-log samples the frames of --frames N; give it with --frames");
     }
+    if let (Some(log), Some(frames)) = (&args.resources.resource_log, args.frames)
+        && let Some(frame) = frame_named(&args.out, log, frames)
+    {
+        bail!(
+            "--resource-log {} is frame {frame} of the sequence --out {} names: one would \
+             overwrite the other",
+            log.display(),
+            args.out.display()
+        );
+    }
     let log = args.resources.log()?;
     if args.backend == Backend::Cpu {
         if args.frames.is_some() {
@@ -128,6 +138,16 @@ pub fn render(global: &GlobalArgs, args: &RenderArgs) -> Result<()> {
         elapsed.as_secs_f64()
     );
     validation_verdict(&renderer.validation_log())
+}
+
+/// The frame of the `frames`-long sequence named after `out` whose file `path` is, if
+/// it is one.
+fn frame_named(out: &Path, path: &Path, frames: u32) -> Option<u32> {
+    let stem = path.file_stem()?.to_str()?;
+    let digits = stem.rsplit_once('-')?.1;
+    let frame: u32 = digits.parse().ok().filter(|&k| k < frames)?;
+    let same = |a: &Path, b: &Path| std::path::absolute(a).ok() == std::path::absolute(b).ok();
+    same(&shadelab::sequence::frame_path(out, frame, frames), path).then_some(frame)
 }
 
 /// `--brdf list`: every model, its family and its parameters.
