@@ -60,7 +60,8 @@ pub struct EnvironmentMap {
 impl EnvironmentMap {
     /// An environment from an equirectangular texture.
     pub fn new(texture: Arc<Texture>, intensity: f32) -> Self {
-        let level = Arc::new(texture.mip_chain().swap_remove(0));
+        // Only level 0 is sampled on the CPU: the rest of a chain would be built for nothing.
+        let level = Arc::new(texture.level_zero());
         EnvironmentMap {
             texture,
             intensity,

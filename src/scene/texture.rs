@@ -213,21 +213,25 @@ impl Texture {
         }
     }
 
-    /// The full mip chain, level 0 first, as the GPU makes it: each level from the one
-    /// before by a linear blit (every texel the bilinear sample of the larger level at
-    /// the point its centre maps to, clamped at the edges), in linear space, and stored
-    /// in the texture's own format, so 8-bit levels are rounded (and sRGB re-encoded)
-    /// before the next is made from them.
-    pub fn mip_chain(&self) -> Vec<MipLevel> {
-        let base = MipLevel {
+    /// The full-size image as linear texels: level 0 of [`Texture::mip_chain`], alone.
+    pub fn level_zero(&self) -> MipLevel {
+        MipLevel {
             width: self.width,
             height: self.height,
             texels: (0..self.height)
                 .flat_map(|y| (0..self.width).map(move |x| (x, y)))
                 .map(|(x, y)| self.texel(x, y))
                 .collect(),
-        };
-        let mut chain = vec![base];
+        }
+    }
+
+    /// The full mip chain, level 0 first, as the GPU makes it: each level from the one
+    /// before by a linear blit (every texel the bilinear sample of the larger level at
+    /// the point its centre maps to, clamped at the edges), in linear space, and stored
+    /// in the texture's own format, so 8-bit levels are rounded (and sRGB re-encoded)
+    /// before the next is made from them.
+    pub fn mip_chain(&self) -> Vec<MipLevel> {
+        let mut chain = vec![self.level_zero()];
         while let Some(last) = chain.last().filter(|l| l.width > 1 || l.height > 1) {
             let (w, h) = ((last.width / 2).max(1), (last.height / 2).max(1));
             let (sx, sy) = (last.width as f32 / w as f32, last.height as f32 / h as f32);
