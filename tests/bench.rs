@@ -236,6 +236,10 @@ fn the_scenes_are_listed_and_bad_specs_refused() {
             &["no option `colour`", "brdf"],
         ),
         (&["bench", "--sweep", "pixels=1..4"], &["triangles or size"]),
+        (
+            &["bench", "--sweep", "triangles=1k..1e9"],
+            &["--sweep", "16 to 67108864 triangles, not 1000000000"],
+        ),
         (&["bench", "--frames", "0"], &["--frames"]),
         (
             &["bench", "--scene", "a.toml:colour=red"],

@@ -130,6 +130,36 @@ fn requests_bigger_than_the_memory_are_refused_before_allocating() {
 }
 
 #[test]
+fn a_benchmark_sweep_too_big_for_the_memory_is_refused_before_anything_is_measured() {
+    let dir = scratch("memory-sweep");
+    // Measured first, the scene before the sweep would take a minute; refused up front,
+    // the run ends in the time it takes to open the device.
+    let started = std::time::Instant::now();
+    assert_refused(
+        &dir,
+        &[
+            "bench",
+            "-b",
+            "fragment:duration=60",
+            "--no-floor",
+            "--sweep",
+            "size=256..16384",
+            "--msaa",
+            "4",
+            "--max-memory",
+            "1G",
+        ],
+        &[],
+        &[],
+        &[
+            "a 16384x16384 picture at 4 samples per pixel on",
+            "more than the 1.0 GB that --max-memory allows",
+        ],
+    );
+    assert!(started.elapsed().as_secs() < 30, "{:?}", started.elapsed());
+}
+
+#[test]
 fn a_size_within_the_limit_still_renders() {
     let dir = scratch("memory-within");
     let out = common::cli::shadelab(

@@ -74,6 +74,9 @@ pub enum Pipelines {
     Floor,
 }
 
+/// What every benchmark frame is drawn into: what `render` writes as PNG.
+pub(crate) const FORMAT: PixelFormat = PixelFormat::Srgb8;
+
 /// Draws `built` frame after frame (the camera stepping round the scene, where the
 /// scene orbits) with `pipelines` and measures it. `resources`, when given, is
 /// sampled as frames retire (the frame: how many were drawn, warm-up included) and
@@ -89,7 +92,7 @@ pub fn run_scene(
     let camera = scene.resolved_camera();
     let mut frames = renderer.prepare(
         scene,
-        PixelFormat::Srgb8,
+        FORMAT,
         FrameOptions {
             frames_in_flight: limits.frames_in_flight,
             readback: built.output != Output::None,
@@ -220,7 +223,7 @@ fn startup_in(options: &RendererOptions, scene: &Scene, cache: &Path) -> Result<
     let first_frame = || -> Result<(Duration, usize, usize)> {
         let started = Instant::now();
         let mut renderer = Renderer::new(&options)?;
-        renderer.render(scene, PixelFormat::Srgb8)?;
+        renderer.render(scene, FORMAT)?;
         let elapsed = started.elapsed();
         renderer.save_pipeline_cache()?;
         Ok((

@@ -108,8 +108,16 @@ impl std::str::FromStr for Sweep {
         if from >= to {
             return Err(bad("the range must grow"));
         }
-        if variable == SweepVariable::Size && to > 16384 {
-            return Err(bad("sizes go up to 16384"));
+        // Every point is checked here, before anything is measured, not when the
+        // sweep reaches it after the scenes.
+        match variable {
+            SweepVariable::Size if to > 16384 => return Err(bad("sizes go up to 16384")),
+            SweepVariable::Triangles => {
+                for end in [from, to] {
+                    scenes::check_vertex_triangles(end).map_err(|e| bad(&e))?;
+                }
+            }
+            SweepVariable::Size => {}
         }
         let steps = if steps > 0 {
             steps
@@ -190,6 +198,17 @@ pub fn run(
                 .transpose()
         })
         .collect::<Result<_>>()?;
+
+    // So is the largest frame of each size sweep, which the machine's memory may not
+    // hold (a size sweep's scene is cheap to build; a triangle sweep's range was checked
+    // when it was read).
+    for sweep in &options.sweeps {
+        if let (SweepVariable::Size, Some(&largest)) = (sweep.variable, sweep.values().last()) {
+            let (spec, inputs) = sweep_point(options, sweep, largest)?;
+            let built = scenes::build(&spec, &inputs)?;
+            renderer.check_frame(&built.scene, measure::FORMAT)?;
+        }
+    }
 
     let mut reports = Vec::with_capacity(specs.len());
     for (spec, prebuilt) in specs.iter().zip(&mut scene_files) {
@@ -311,6 +330,27 @@ fn scene_limits(spec: &SceneSpec, run: Limits) -> Result<Limits> {
     })
 }
 
+/// The scene and inputs of `sweep`'s point at `value`.
+fn sweep_point(
+    options: &BenchOptions,
+    sweep: &Sweep,
+    value: u64,
+) -> Result<(SceneSpec, SceneInputs)> {
+    Ok(match sweep.variable {
+        SweepVariable::Triangles => (
+            format!("vertex:triangles={value}").parse()?,
+            options.inputs.clone(),
+        ),
+        SweepVariable::Size => {
+            let inputs = SceneInputs {
+                size: (value as u32, value as u32),
+                ..options.inputs.clone()
+            };
+            ("fragment".parse()?, inputs)
+        }
+    })
+}
+
 fn run_sweep(
     renderer: &mut Renderer,
     options: &BenchOptions,
@@ -321,21 +361,9 @@ fn run_sweep(
     let mut points = Vec::new();
     let mut scene_name = String::new();
     for value in sweep.values() {
-        let (spec, inputs) = match sweep.variable {
-            SweepVariable::Triangles => {
-                (format!("vertex:triangles={value}"), options.inputs.clone())
-            }
-            SweepVariable::Size => {
-                let inputs = SceneInputs {
-                    size: (value as u32, value as u32),
-                    ..options.inputs.clone()
-                };
-                ("fragment".to_owned(), inputs)
-            }
-        };
+        let (spec, inputs) = sweep_point(options, sweep, value)?;
         let label = format!("sweep {spec} at {}x{}", inputs.size.0, inputs.size.1);
         progress(Progress::Step(&label));
-        let spec: SceneSpec = spec.parse()?;
         scene_name = spec.name.clone();
         let built = scenes::build(&spec, &inputs)?;
         let series = resources.as_deref_mut().map(|log| log.series(&label));
@@ -519,5 +547,18 @@ mod tests {
         ] {
             assert!(bad.parse::<Sweep>().is_err(), "{bad}");
         }
+        // Triangle counts the vertex scene cannot draw are refused when the flag is
+        // read, naming the range, not when the sweep reaches them.
+        for (bad, count) in [
+            ("triangles=1..1k", "not 1"),
+            ("triangles=1k..1e9", "not 1000000000"),
+        ] {
+            let why = bad.parse::<Sweep>().unwrap_err().to_string();
+            assert!(
+                why.contains("16 to 67108864 triangles") && why.contains(count),
+                "{why}"
+            );
+        }
+        assert!("triangles=16..67108864".parse::<Sweep>().is_ok());
     }
 }

@@ -437,15 +437,8 @@ pub fn build(spec: &SceneSpec, inputs: &SceneInputs) -> Result<BuiltScene> {
         "vertex" => {
             let triangles = parse_count(spec.option("triangles").unwrap_or("1000000"))
                 .map_err(|e| Error::InvalidSetting(format!("{spec}: {e}")))?;
-            let stacks = sphere_stacks(triangles);
-            if !(MIN_STACKS..=MAX_STACKS).contains(&stacks) {
-                // Measured as asked or not at all: a clamped count would be mislabelled.
-                return Err(Error::InvalidSetting(format!(
-                    "{spec}: the sphere of this scene has {} to {} triangles, not {triangles}",
-                    4 * MIN_STACKS * MIN_STACKS,
-                    4 * MAX_STACKS * MAX_STACKS
-                )));
-            }
+            check_vertex_triangles(triangles)
+                .map_err(|e| Error::InvalidSetting(format!("{spec}: {e}")))?;
             let mut scene = sphere_of(triangles, brdf()?, shading(Shading::Gouraud)?);
             let (w, h) = match spec.option("viewport") {
                 Some(v) => {
@@ -641,6 +634,20 @@ fn object(name: &str, mesh: crate::scene::Mesh, transform: Mat4, material: usize
 /// The stacks of the `vertex` scene's sphere: 2 to 4096 (its shape's limit).
 const MIN_STACKS: u64 = 2;
 const MAX_STACKS: u64 = 4096;
+
+/// Whether the `vertex` scene's sphere can have about `triangles` triangles; the
+/// range it can have when not. Measured as asked or not at all: a clamped count
+/// would be mislabelled.
+pub(crate) fn check_vertex_triangles(triangles: u64) -> std::result::Result<(), String> {
+    if (MIN_STACKS..=MAX_STACKS).contains(&sphere_stacks(triangles)) {
+        return Ok(());
+    }
+    Err(format!(
+        "the sphere of the vertex scene has {} to {} triangles, not {triangles}",
+        4 * MIN_STACKS * MIN_STACKS,
+        4 * MAX_STACKS * MAX_STACKS
+    ))
+}
 
 /// The stacks of a UV sphere of about `triangles` triangles (2·stacks·slices, with
 /// slices = 2·stacks), before any limit.

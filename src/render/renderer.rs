@@ -265,6 +265,12 @@ impl Renderer {
     ) -> Result<Frames> {
         let samples = self.check_for_device(scene, format)?;
         let settings = &scene.image;
+        if samples != settings.msaa {
+            log::warn!(
+                "{}x MSAA is not supported here; rendering with {samples}x",
+                settings.msaa
+            );
+        }
         let camera = scene.resolved_camera();
         camera.check().map_err(SceneError::from)?;
         let lights = scene.resolved_lights(&camera);
@@ -335,14 +341,20 @@ impl Renderer {
             }
             .into());
         }
-        let samples = self.effective_msaa(settings.msaa, format);
-        if samples != settings.msaa {
-            log::warn!(
-                "{}x MSAA is not supported here; rendering with {samples}x",
-                settings.msaa
-            );
-        }
-        Ok(samples)
+        Ok(self.effective_msaa(settings.msaa, format))
+    }
+
+    /// Refuses `scene`, before anything of it is put on the GPU, where this device
+    /// cannot draw it (its size, its settings) or the machine's memory cannot hold its
+    /// frame: what [`Renderer::prepare`] checks first, for a caller that prepares it
+    /// later (a benchmark checks its largest sweep point before measuring the first).
+    pub fn check_frame(&self, scene: &Scene, format: PixelFormat) -> Result<()> {
+        let samples = self.check_for_device(scene, format)?;
+        let extent = vk::Extent2D {
+            width: scene.image.width,
+            height: scene.image.height,
+        };
+        super::targets::reserve_host_memory(&self.ctx, extent, format, samples)
     }
 
     /// The pipelines a prepared scene's frames draw with (built now, or taken from

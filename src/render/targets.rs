@@ -38,7 +38,7 @@ fn texel_size(format: PixelFormat) -> u32 {
 /// the host's (a software rasterizer such as lavapipe, an integrated GPU), and on any
 /// device the picture read back, in its buffer and as an image. (A discrete GPU's own
 /// memory is its driver's to refuse, which the allocation error then names.)
-fn reserve_host_memory(
+pub(crate) fn reserve_host_memory(
     ctx: &Context,
     extent: vk::Extent2D,
     format: PixelFormat,
