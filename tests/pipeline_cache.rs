@@ -40,6 +40,7 @@ fn pipelines_are_built_lazily_and_cached_on_disk() {
     first.render(&scene, PixelFormat::Srgb8).unwrap();
     assert_eq!(first.pipelines_built(), 1, "one variant, built once");
     let log = first.validation_log();
+    let adapter = first.adapter().clone();
     drop(first);
     assert!(log.report().is_clean(), "{:?}", log.report().messages);
 
@@ -48,6 +49,19 @@ fn pipelines_are_built_lazily_and_cached_on_disk() {
         .map(|e| e.unwrap().path())
         .collect();
     assert_eq!(files.len(), 1, "{files:?}");
+    // Named by the driver's cache UUID and its version (another version's data, its
+    // header alike, never reaches the driver).
+    let uuid: String = adapter
+        .pipeline_cache_uuid
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    let name = files[0].file_name().unwrap().to_string_lossy().into_owned();
+    assert_eq!(
+        name.replace('-', ""),
+        format!("pipelines{uuid}{:08x}.bin", adapter.driver_version),
+        "{name}"
+    );
     let data = std::fs::read(&files[0]).unwrap();
     assert!(
         data.len() >= 32,

@@ -81,6 +81,15 @@ pub fn default_cache_dir() -> Option<PathBuf> {
     Some(base.join("shadelab"))
 }
 
+/// The file `adapter`'s pipeline cache is kept in: named by its cache UUID and its
+/// driver's version, since a driver may not change its UUID between versions
+/// (lavapipe's is the same `val-%s` in every Mesa release) and another version's
+/// data, though its header matches, would be handed to a driver that cannot use it.
+fn pipeline_cache_name(adapter: &AdapterInfo) -> String {
+    let uuid = crate::vk::adapter::format_uuid(&adapter.pipeline_cache_uuid);
+    format!("pipelines-{uuid}-{:08x}.bin", adapter.driver_version)
+}
+
 /// What distinguishes one graphics pipeline from another.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 struct PipelineKey {
@@ -154,10 +163,10 @@ impl Renderer {
             size_of::<DrawConstants>() as u32,
             PUSH_STAGES,
         )?;
-        let pipeline_cache_file = options.pipeline_cache_dir.as_ref().map(|dir| {
-            let uuid = crate::vk::adapter::format_uuid(&ctx.adapter().pipeline_cache_uuid);
-            dir.join(format!("pipelines-{uuid}.bin"))
-        });
+        let pipeline_cache_file = options
+            .pipeline_cache_dir
+            .as_ref()
+            .map(|dir| dir.join(pipeline_cache_name(ctx.adapter())));
         // A missing, unreadable or oversized cache only costs compile time; a FIFO or a
         // device in its place is not read (it could block, or never end).
         let cached = match &pipeline_cache_file {
@@ -597,5 +606,28 @@ impl Drop for Renderer {
         {
             log::warn!("the pipeline cache was not saved: {e}");
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vk::adapter::{DeviceKind, tests::adapter};
+
+    #[test]
+    fn each_driver_version_keeps_its_own_pipeline_cache_file() {
+        // lavapipe's UUID, the same in every Mesa release: the bytes of "val-%s".
+        let mut mesa_22 = adapter(0, "llvmpipe", DeviceKind::Cpu, None);
+        mesa_22.pipeline_cache_uuid[..6].copy_from_slice(b"val-%s");
+        mesa_22.driver_version = vk::make_api_version(0, 22, 3, 6);
+        let mesa_23 = AdapterInfo {
+            driver_version: vk::make_api_version(0, 23, 1, 0),
+            ..mesa_22.clone()
+        };
+        assert_eq!(
+            pipeline_cache_name(&mesa_22),
+            "pipelines-76616c2d-2573-0000-0000-000000000000-05803006.bin"
+        );
+        assert_ne!(pipeline_cache_name(&mesa_22), pipeline_cache_name(&mesa_23));
     }
 }

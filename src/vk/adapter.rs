@@ -107,6 +107,8 @@ pub struct AdapterInfo {
     /// Identifies the driver's pipeline cache format; cache data from elsewhere is
     /// not reused.
     pub pipeline_cache_uuid: [u8; 16],
+    /// The driver's version number, in its vendor's encoding.
+    pub driver_version: u32,
     /// Limits the renderer consults.
     pub limits: AdapterLimits,
     /// Why the renderer cannot use this device, if it cannot.
@@ -298,6 +300,7 @@ fn describe(instance: &ash::Instance, index: usize, handle: vk::PhysicalDevice) 
         device_id: props.device_id,
         uuid: id.device_uuid,
         pipeline_cache_uuid: props.pipeline_cache_uuid,
+        driver_version: props.driver_version,
         limits: AdapterLimits {
             max_image_dimension_2d: props.limits.max_image_dimension2_d,
             color_sample_counts: props.limits.framebuffer_color_sample_counts,
@@ -385,6 +388,7 @@ pub(crate) mod tests {
             device_id: 0,
             uuid: [index as u8; 16],
             pipeline_cache_uuid: [0; 16],
+            driver_version: 0,
             limits: AdapterLimits {
                 max_image_dimension_2d: 4096,
                 color_sample_counts: vk::SampleCountFlags::TYPE_1,
