@@ -1,4 +1,5 @@
-//! The CPU-side hot paths, measured with criterion: loading the bunny from OBJ,
+//! The CPU-side hot paths, measured with criterion: loading the bunny from OBJ (and
+//! a file of 20,000 parts under as many materials),
 //! computing vertex normals (smooth, and with a crease angle), the CPU reference
 //! rasterizer drawing the default scene small, and PNG encoding of a 1920×1080 frame
 //! at each compression level × filter of the image crate (docs/png-output.md).
@@ -23,6 +24,31 @@ fn obj_loading(c: &mut Criterion) {
     let text = bunny_text();
     c.bench_function("obj: parse the bunny (3,674 triangles)", |b| {
         b.iter(|| obj::parse_obj(black_box(&text), Path::new("bunny.obj")).expect("parses"))
+    });
+}
+
+/// An OBJ file of `parts` one-triangle parts, each under a material of its own, and
+/// its MTL library: what a CAD export of many small pieces looks like.
+fn many_materials(parts: usize) -> (Vec<u8>, Vec<u8>) {
+    let mut obj = String::from("mtllib parts.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n");
+    let mut mtl = String::new();
+    for i in 0..parts {
+        obj.push_str(&format!("usemtl m{i}\nf 1 2 3\n"));
+        mtl.push_str(&format!("newmtl m{i}\nKd 0.5 0.5 0.5\n"));
+    }
+    (obj.into_bytes(), mtl.into_bytes())
+}
+
+fn obj_many_materials(c: &mut Criterion) {
+    // Each material is looked up by name once per use: linear in the parts, where a
+    // search of every material for every `usemtl` took 14 s for 50,000.
+    let (obj_text, mtl_text) = many_materials(20_000);
+    let read = |_: &Path, _: u64| Ok(mtl_text.clone());
+    c.bench_function("obj: 20,000 parts of 20,000 materials", |b| {
+        b.iter(|| {
+            obj::parse_obj_model(black_box(&obj_text), Path::new("parts.obj"), &read)
+                .expect("parses")
+        })
     });
 }
 
@@ -137,6 +163,7 @@ fn png_encoding(c: &mut Criterion) {
 criterion_group!(
     benches,
     obj_loading,
+    obj_many_materials,
     normal_generation,
     reference_rasterizer,
     png_encoding

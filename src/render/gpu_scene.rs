@@ -3,6 +3,7 @@
 //! set, and the draws, each with the shader variant its material asks for.
 
 use std::borrow::Cow;
+use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
 use ash::vk;
@@ -268,11 +269,13 @@ fn meshes_and_draws(
     scene: &Scene,
     faceted_wireframe: bool,
 ) -> Result<(Vec<IndexedGeometry>, Vec<Draw>)> {
-    let mut unique: Vec<(*const Mesh, bool)> = Vec::new();
+    // By address: a scene of many objects (an OBJ file of 100,000 parts) is not
+    // searched once per object.
+    let mut unique: HashMap<(*const Mesh, bool), usize> = HashMap::new();
     let mut meshes = Vec::new();
     let mut upload = |mesh: &Arc<Mesh>, faceted: bool| -> Result<usize> {
         let key = (Arc::as_ptr(mesh), faceted);
-        if let Some(i) = unique.iter().position(|k| *k == key) {
+        if let Some(&i) = unique.get(&key) {
             return Ok(i);
         }
         let data = if faceted {
@@ -286,11 +289,11 @@ fn meshes_and_draws(
             size_of::<Vertex>(),
             &data.indices,
         )?);
-        unique.push(key);
-        Ok(unique.len() - 1)
+        unique.insert(key, meshes.len() - 1);
+        Ok(meshes.len() - 1)
     };
     let mut draws = Vec::with_capacity(scene.objects.len());
-    let mut closed_meshes: Vec<(*const Mesh, bool)> = Vec::new();
+    let mut closed_meshes: HashMap<*const Mesh, bool> = HashMap::new();
     for (object_index, object) in scene.objects.iter().enumerate() {
         let material = &scene.materials[object.material];
         // Flat shading reads the face normal from each triangle's first vertex.
@@ -305,13 +308,9 @@ fn meshes_and_draws(
         let determinant = glam::Mat3::from_mat4(object.transform).determinant();
         // Whether the mesh is closed, worked out once per mesh the scene shares.
         let closed = || {
-            let key = Arc::as_ptr(&object.mesh);
-            if let Some(&(_, closed)) = closed_meshes.iter().find(|(m, _)| *m == key) {
-                return closed;
-            }
-            let closed = object.mesh.is_closed_outward();
-            closed_meshes.push((key, closed));
-            closed
+            *closed_meshes
+                .entry(Arc::as_ptr(&object.mesh))
+                .or_insert_with(|| object.mesh.is_closed_outward())
         };
         draws.push(Draw {
             variant: DrawVariant::new(material, determinant, closed),

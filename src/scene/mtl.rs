@@ -24,13 +24,17 @@ pub struct Library {
 }
 
 impl Library {
-    /// The library a material of this name comes from: the last one read that defines
-    /// it, as a later definition replaces an earlier one in tobj.
-    pub fn defining<'a>(libraries: &'a [Library], name: &str) -> Option<&'a Library> {
-        libraries
-            .iter()
-            .rev()
-            .find(|l| l.names.iter().any(|n| n == name))
+    /// The library each material name comes from: the last one read that defines it,
+    /// as a later definition replaces an earlier one in tobj. One map for the whole
+    /// file, so a file of many materials is not searched once per `usemtl`.
+    pub fn by_material(libraries: &[Library]) -> HashMap<&str, &Library> {
+        let mut defining = HashMap::new();
+        for library in libraries {
+            for name in &library.names {
+                defining.insert(name.as_str(), library);
+            }
+        }
+        defining
     }
 }
 

@@ -86,9 +86,10 @@ pub fn parse_obj_model(bytes: &[u8], path: &Path, read: ReadFile<'_>) -> Result<
     }
     let parts = parts?;
     let libraries = libraries.into_inner();
+    let defining = mtl::Library::by_material(&libraries);
     // tobj gives a part whose material no library defines none: say so.
     if let Ok(text) = std::str::from_utf8(bytes) {
-        let defined = |name: &str| mtl::Library::defining(&libraries, name).is_some();
+        let defined = |name: &str| defining.contains_key(name);
         for (line, name) in obj_syntax::undefined_materials(text, defined) {
             log::warn!(
                 "{}: line {line}: no material library of the file defines `{name}`; its faces \
@@ -97,29 +98,29 @@ pub fn parse_obj_model(bytes: &[u8], path: &Path, read: ReadFile<'_>) -> Result<
             );
         }
     }
-    let (parts, materials) = parts_and_materials(parts, &libraries, read)?;
+    let (parts, materials) = parts_and_materials(parts, &defining, read)?;
     Ok(ObjModel { parts, materials })
 }
 
-/// The parts with their tobj materials converted; `libraries` are the MTL files read,
-/// in the order the OBJ file names them.
+/// The parts with their tobj materials converted, each material once, in the order
+/// the parts first use them; `defining` says which MTL file defines each name.
 fn parts_and_materials(
     parts: Vec<(ObjPart, Option<tobj::Material>)>,
-    libraries: &[mtl::Library],
+    defining: &HashMap<&str, &mtl::Library>,
     read: ReadFile<'_>,
 ) -> Result<(Vec<ObjPart>, Vec<Material>)> {
     let mut textures = mtl::Textures::default();
     let mut materials: Vec<Material> = Vec::new();
-    let mut names: Vec<String> = Vec::new();
+    let mut index_of: HashMap<String, usize> = HashMap::new();
     let mut result = Vec::with_capacity(parts.len());
     for (mut part, tobj_material) in parts {
         if let Some(tobj_material) = tobj_material {
-            let index = match names.iter().position(|n| *n == tobj_material.name) {
-                Some(i) => i,
+            let index = match index_of.get(&tobj_material.name) {
+                Some(&i) => i,
                 None => {
-                    let library = mtl::Library::defining(libraries, &tobj_material.name);
+                    let library = defining.get(tobj_material.name.as_str()).copied();
                     materials.push(mtl::convert(&tobj_material, library, &mut textures, read)?);
-                    names.push(tobj_material.name.clone());
+                    index_of.insert(tobj_material.name.clone(), materials.len() - 1);
                     materials.len() - 1
                 }
             };

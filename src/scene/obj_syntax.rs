@@ -188,6 +188,7 @@ pub fn check_obj(text: &str) -> Result<(Cow<'_, str>, ObjCounts), InvalidValue> 
 /// number of the first line naming it (from 1).
 pub fn undefined_materials(text: &str, defined: impl Fn(&str) -> bool) -> Vec<(usize, &str)> {
     let mut undefined: Vec<(usize, &str)> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
     for (number, line) in text.lines().enumerate() {
         let line = line.trim();
         let Some(name) = line
@@ -197,7 +198,7 @@ pub fn undefined_materials(text: &str, defined: impl Fn(&str) -> bool) -> Vec<(u
             continue;
         };
         let name = name.trim();
-        if !defined(name) && !undefined.iter().any(|(_, n)| *n == name) {
+        if seen.insert(name) && !defined(name) {
             undefined.push((number + 1, name));
         }
     }
@@ -322,7 +323,7 @@ const MTL_TEXTURES: [&str; 10] = [
 pub fn check_mtl(text: &str) -> Result<Cow<'_, str>, InvalidValue> {
     let mut rewrites = Rewrites::new(text);
     // Each material's name and line: a second definition would silently replace it.
-    let mut materials: Vec<(&str, usize)> = Vec::new();
+    let mut materials: std::collections::HashMap<&str, usize> = Default::default();
     for (number, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
         let Some(keyword) = words.next() else {
@@ -343,13 +344,12 @@ pub fn check_mtl(text: &str) -> Result<Cow<'_, str>, InvalidValue> {
                 return Err(fail("a material needs a name".into()));
             }
             "newmtl" => {
-                if let Some((_, first)) = materials.iter().find(|(name, _)| *name == arguments) {
+                if let Some(first) = materials.insert(arguments, number) {
                     return Err(fail(format!(
                         "material `{arguments}` is defined twice (first on line {})",
                         first + 1
                     )));
                 }
-                materials.push((arguments, number));
             }
             k if MTL_COLOURS.contains(&k) => {
                 if let Some(form @ ("spectral" | "xyz")) = words.clone().next() {
