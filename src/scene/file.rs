@@ -1,7 +1,7 @@
 //! The scene file: TOML, described field by field in `docs/scene-format.md`.
 //! Every table refuses keys it does not know, and errors name the file.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -600,6 +600,11 @@ fn objects(
     let mut objects = Vec::with_capacity(tables.len());
     let mut lights = Vec::new();
     let mut camera = None;
+    // By name, once: a file of many meshes is not searched once per mesh.
+    let mut material_index: HashMap<String, usize> = HashMap::new();
+    for (i, material) in materials.iter().enumerate() {
+        material_index.entry(material.name.clone()).or_insert(i);
+    }
     for (i, table) in tables.iter().enumerate() {
         let source = match (&table.file, &table.shape) {
             (Some(file), None) => MeshRef::File(file),
@@ -619,14 +624,12 @@ fn objects(
             None => None,
         };
         let named_material = match &table.material {
-            Some(name) => Some(materials.iter().position(|m| &m.name == name).ok_or_else(
-                || {
-                    file_error(format!(
-                        "mesh {} uses material `{name}`, which no [material.{name}] defines",
-                        i + 1
-                    ))
-                },
-            )?),
+            Some(name) => Some(material_index.get(name.as_str()).copied().ok_or_else(|| {
+                file_error(format!(
+                    "mesh {} uses material `{name}`, which no [material.{name}] defines",
+                    i + 1
+                ))
+            })?),
             None => None,
         };
         let transform = transform(table);
