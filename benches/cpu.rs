@@ -12,6 +12,9 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+
+#[path = "../tests/common/fan.rs"]
+mod fan;
 use shadelab::scene::{Normals, obj};
 use shadelab::{PixelFormat, Scene};
 
@@ -54,14 +57,31 @@ fn obj_many_materials(c: &mut Criterion) {
 
 fn normal_generation(c: &mut Criterion) {
     let bunny = obj::parse_obj(&bunny_text(), Path::new("bunny.obj")).expect("parses");
-    for (name, mode) in [
-        ("normals: smooth, angle-weighted (bunny)", Normals::Smooth),
-        ("normals: crease at 30° (bunny)", Normals::Crease(30.0)),
-        ("normals: faces (bunny)", Normals::Faces),
+    let fan =
+        obj::parse_obj(fan::fan_obj(30_000).as_bytes(), Path::new("fan.obj")).expect("parses");
+    for (name, mesh, mode) in [
+        (
+            "normals: smooth, angle-weighted (bunny)",
+            &bunny,
+            Normals::Smooth,
+        ),
+        (
+            "normals: crease at 30° (bunny)",
+            &bunny,
+            Normals::Crease(30.0),
+        ),
+        ("normals: faces (bunny)", &bunny, Normals::Faces),
+        // 30,000 normals at one position: k² crease tests face by face (about a
+        // second), a tree of them instead (src/scene/crease.rs).
+        (
+            "normals: crease at 30° (a fan of 30,000 faces)",
+            &fan,
+            Normals::Crease(30.0),
+        ),
     ] {
         c.bench_function(name, |b| {
             b.iter_batched(
-                || bunny.clone(),
+                || mesh.clone(),
                 |mut mesh| {
                     mesh.recompute_normals(mode);
                     mesh

@@ -115,6 +115,49 @@ fn a_cylinder_keeps_one_normal_for_its_side_and_another_for_its_ends() {
 }
 
 #[test]
+fn a_fans_centre_is_creased_face_by_face_however_many_faces_meet_there() {
+    // A cone's side as one fan of 360 faces round its apex: far more than a vertex
+    // usually joins, so the crease test there goes through the tree of normals.
+    let faces = 360;
+    let text = common::fan::fan_obj(faces);
+    let mut mesh = parse_obj(text.as_bytes(), Path::new("fan.obj")).unwrap();
+    mesh.recompute_normals(Normals::Crease(30.0));
+    // Each apex corner, worked out here face by face: the angle-weighted average of the
+    // normals of the faces within 30° of its own.
+    let apex = Vec3::Z;
+    let triangles: Vec<[Vec3; 3]> = mesh
+        .indices
+        .chunks_exact(3)
+        .map(|t| [0, 1, 2].map(|k| Vec3::from(mesh.vertices[t[k] as usize].position)))
+        .collect();
+    let normal = |[a, b, c]: [Vec3; 3]| (b - a).cross(c - a).normalize();
+    let angle_at_apex = |t: [Vec3; 3]| {
+        let k = t.iter().position(|p| *p == apex).unwrap();
+        let (e1, e2) = (t[(k + 1) % 3] - apex, t[(k + 2) % 3] - apex);
+        e1.normalize().dot(e2.normalize()).acos()
+    };
+    let min_cos = 30f32.to_radians().cos();
+    let mut checked = 0;
+    for (t, corners) in triangles.iter().zip(mesh.indices.chunks_exact(3)) {
+        let own = normal(*t);
+        let expected: Vec3 = triangles
+            .iter()
+            .filter(|other| normal(**other).dot(own) >= min_cos)
+            .map(|other| normal(*other) * angle_at_apex(*other))
+            .sum::<Vec3>()
+            .normalize();
+        let k = t.iter().position(|p| *p == apex).unwrap();
+        let got = Vec3::from(mesh.vertices[corners[k] as usize].normal);
+        assert!((got - expected).length() < 1e-5, "{got} against {expected}");
+        checked += 1;
+    }
+    assert_eq!(checked, faces);
+    // Each face sees only its neighbours within the crease (about 85 of the 360: their
+    // normals lean 45° out), so the apex keeps a normal per face, not one for all.
+    assert_eq!(normals_at(&mesh, apex).len(), faces);
+}
+
+#[test]
 fn normals_modes_parse() {
     assert_eq!("smooth".parse(), Ok(Normals::Smooth));
     assert_eq!("crease=30".parse(), Ok(Normals::Crease(30.0)));

@@ -7,6 +7,7 @@ use std::str::FromStr;
 
 use glam::Vec3;
 
+use super::crease::CreaseTree;
 use super::mesh::Mesh;
 
 /// Where a mesh's vertex normals come from.
@@ -125,6 +126,9 @@ impl Mesh {
         // vertex would otherwise sum 100,000 faces for each of its corners), once per
         // position and face normal at a crease; faces need no sum.
         let mut sums: HashMap<(usize, Option<[u32; 3]>), Vec3> = HashMap::new();
+        // Where many faces of many normals meet (a fan's centre), a tree of them, so
+        // the crease test does not compare every face with every other.
+        let mut trees: HashMap<usize, CreaseTree> = HashMap::new();
         for (face, t) in triangles.iter().enumerate() {
             for &i in t {
                 let own = unit[face];
@@ -135,10 +139,25 @@ impl Mesh {
                 let sum = match mode {
                     Normals::Faces => own.unwrap_or(Vec3::ZERO),
                     _ => *sums.entry((position_of[i], group)).or_insert_with(|| {
-                        faces_at[position_of[i]]
+                        let faces = &faces_at[position_of[i]];
+                        let Some(own) = own else {
+                            return Vec3::ZERO;
+                        };
+                        if mode != Normals::Smooth && faces.len() >= CreaseTree::MIN_FACES {
+                            let tree = trees.entry(position_of[i]).or_insert_with(|| {
+                                CreaseTree::new(
+                                    faces
+                                        .iter()
+                                        .filter_map(|&(g, angle)| unit[g].map(|b| (b, b * angle)))
+                                        .collect(),
+                                )
+                            });
+                            return tree.sum_within(own, min_cos);
+                        }
+                        faces
                             .iter()
-                            .filter_map(|&(g, angle)| match (own, unit[g]) {
-                                (Some(a), Some(b)) if a.dot(b) >= min_cos => Some(b * angle),
+                            .filter_map(|&(g, angle)| match unit[g] {
+                                Some(b) if own.dot(b) >= min_cos => Some(b * angle),
                                 _ => None,
                             })
                             .sum()

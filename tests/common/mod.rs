@@ -3,6 +3,8 @@
 //! that save `-actual`/`-expected`/`-diff` images on failure.
 #![allow(dead_code)] // each test binary uses a different part of this module
 
+pub mod fan;
+
 use std::path::PathBuf;
 use std::sync::{Arc, Once};
 
