@@ -14,7 +14,7 @@
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
 
-use crate::bench::scenes::{SceneSpec, parse_count};
+use crate::bench::scenes::{SceneInputs, SceneSpec, build, parse_count};
 use crate::brdf_analysis::Subject;
 use crate::scene::gltf::parse_gltf;
 use crate::scene::obj::{parse_obj, parse_obj_model};
@@ -125,6 +125,11 @@ pub fn specs(data: &[u8]) {
     }
     if let Ok(spec) = text.parse::<SceneSpec>() {
         let _ = (spec.duration(), spec.frames(), spec.to_string());
+        // Built as `bench` builds it (a scene file's spec names no file that exists),
+        // on the default scene, small.
+        if let Ok(base) = bench_base() {
+            let _ = build(&spec, &SceneInputs::new(base.clone(), (16, 16), 1));
+        }
     }
     if let Ok(spec) = SceneSpec::scene_file(text) {
         let _ = (spec.duration(), spec.frames());
@@ -137,6 +142,14 @@ pub fn specs(data: &[u8]) {
         }
     }
     let _ = parse_count(text);
+}
+
+/// The default scene, read once: the base of the benchmark's scenes.
+fn bench_base() -> Result<&'static Scene, ()> {
+    static BASE: OnceLock<Option<Scene>> = OnceLock::new();
+    BASE.get_or_init(|| Scene::default_scene().ok())
+        .as_ref()
+        .ok_or(())
 }
 
 /// An image file decoded as a texture, within the limits; a small one then becomes

@@ -106,6 +106,25 @@ fn requests_bigger_than_the_memory_are_refused_before_allocating() {
             "would take about",
         ],
     );
+    // The benchmark's own meshes: the vertex scene's sphere and the peer's.
+    for (scene, what) in [
+        (
+            "vertex:triangles=10M",
+            "the sphere of `vertex:triangles=10000000` would take about",
+        ),
+        (
+            "sphere-blinn:stacks=2000:slices=2000",
+            "the sphere of `sphere-blinn:stacks=2000:slices=2000` would take about",
+        ),
+    ] {
+        assert_refused(
+            &dir,
+            &["bench", "-b", scene, "--no-floor", "--max-memory", "100M"],
+            &[],
+            &["fans.obj"],
+            &[what, "100.0 MB that --max-memory allows"],
+        );
+    }
     // A texture's texels are counted from its header before it is decoded.
     image::RgbImage::new(2048, 2048)
         .save(dir.join("wide.png"))

@@ -439,7 +439,7 @@ pub fn build(spec: &SceneSpec, inputs: &SceneInputs) -> Result<BuiltScene> {
                 .map_err(|e| Error::InvalidSetting(format!("{spec}: {e}")))?;
             check_vertex_triangles(triangles)
                 .map_err(|e| Error::InvalidSetting(format!("{spec}: {e}")))?;
-            let mut scene = sphere_of(triangles, brdf()?, shading(Shading::Gouraud)?);
+            let mut scene = sphere_of(triangles, brdf()?, shading(Shading::Gouraud)?)?;
             let (w, h) = match spec.option("viewport") {
                 Some(v) => {
                     parse_size(v).map_err(|e| Error::InvalidSetting(format!("{spec}: {e}")))?
@@ -519,6 +519,11 @@ pub fn build(spec: &SceneSpec, inputs: &SceneInputs) -> Result<BuiltScene> {
                     "{spec}: stacks must be 2 to 4096 and slices 3 to 4096"
                 )));
             }
+            // The peer's sphere has Shape::Sphere's counts of vertices and triangles.
+            crate::memory::reserve(
+                || format!("the sphere of `{spec}`"),
+                Shape::Sphere { stacks, slices }.bytes(),
+            )?;
             let mut scene = sphere_blinn(stacks, slices, shading);
             scene.image.width = inputs.size.0;
             scene.image.height = inputs.size.1;
@@ -540,7 +545,12 @@ pub fn build(spec: &SceneSpec, inputs: &SceneInputs) -> Result<BuiltScene> {
             };
             inputs.base.clone()
         }
-        _ => unreachable!("SceneSpec::from_str accepts known names only"),
+        // SceneSpec::from_str accepts known names only; a spec made by hand may not.
+        other => {
+            return Err(Error::InvalidSetting(format!(
+                "`{other}` is no benchmark scene; `shadelab bench --list-scenes` shows them"
+            )));
+        }
     };
     scene.image.width = inputs.size.0;
     scene.image.height = inputs.size.1;
@@ -656,20 +666,25 @@ fn sphere_stacks(triangles: u64) -> u64 {
 }
 
 /// A UV sphere of about `triangles` triangles: 2·stacks·slices with slices = 2·stacks.
-fn sphere_of(triangles: u64, brdf: Brdf, shading: Shading) -> Scene {
+/// Refused up front where the machine's memory (or `--max-memory`) cannot hold it.
+fn sphere_of(triangles: u64, brdf: Brdf, shading: Shading) -> Result<Scene> {
     let stacks = sphere_stacks(triangles).clamp(MIN_STACKS, MAX_STACKS) as u32;
-    let mesh = Shape::Sphere {
+    let shape = Shape::Sphere {
         stacks,
         slices: 2 * stacks,
-    }
-    .mesh();
-    Scene {
+    };
+    crate::memory::reserve(
+        || format!("the sphere of `vertex:triangles={triangles}`"),
+        shape.bytes(),
+    )?;
+    let mesh = shape.mesh();
+    Ok(Scene {
         materials: vec![plain(brdf, shading)],
         objects: vec![object("sphere", mesh, Mat4::IDENTITY, 0)],
         lights: Some(three_lights()),
         ambient_light: Vec3::splat(0.05),
         ..Scene::default()
-    }
+    })
 }
 
 /// The workload of the wgpu-offscreen peer (its README, "Workload (exact)"): the UV
