@@ -57,8 +57,17 @@ pub fn available() -> Option<u64> {
     Some(kib.saturating_mul(1024))
 }
 
+/// Requests up to this size are not checked against the machine's available memory:
+/// none is a danger by itself, and reading `/proc/meminfo` for each one (a glTF file
+/// of 100,000 small meshes) took seconds of system time. `--max-memory` still counts
+/// them, as it costs no read.
+const UNCHECKED_BYTES: u64 = 1 << 20;
+
 /// Refuses `needed` bytes for `what` when they are more than [`limit`].
 pub fn reserve(what: impl FnOnce() -> String, needed: u64) -> Result<(), MemoryError> {
+    if needed <= UNCHECKED_BYTES && LIMIT.load(Ordering::Relaxed) == 0 {
+        return Ok(());
+    }
     match limit() {
         Some((limit, set)) if needed > limit => Err(MemoryError {
             what: what(),
