@@ -4,7 +4,9 @@
 //! available (MemAvailable) or than the limit set with [`set_limit`] (`--max-memory`).
 //! Refusing up front is what keeps a typo from aborting the process mid-allocation.
 
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
 
 /// The limit set by [`set_limit`], in bytes (0: none, the machine's memory decides).
 static LIMIT: AtomicU64 = AtomicU64::new(0);
@@ -40,15 +42,6 @@ pub fn set_limit(bytes: Option<u64>) {
     LIMIT.store(bytes.unwrap_or(0), Ordering::Relaxed);
 }
 
-/// The most bytes one request may take, and whether it was set (else it is the
-/// machine's available memory; `None` where the system does not say).
-pub fn limit() -> Option<(u64, bool)> {
-    match LIMIT.load(Ordering::Relaxed) {
-        0 => available().map(|b| (b, false)),
-        set => Some((set, true)),
-    }
-}
-
 /// The memory the system says it can give without swapping (Linux's MemAvailable).
 pub fn available() -> Option<u64> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;
@@ -57,26 +50,66 @@ pub fn available() -> Option<u64> {
     Some(kib.saturating_mul(1024))
 }
 
-/// Requests up to this size are not checked against the machine's available memory:
-/// none is a danger by itself, and reading `/proc/meminfo` for each one (a glTF file
-/// of 100,000 small meshes) took seconds of system time. `--max-memory` still counts
-/// them, as it costs no read.
-const UNCHECKED_BYTES: u64 = 1 << 20;
-
-/// Refuses `needed` bytes for `what` when they are more than [`limit`].
+/// Refuses `needed` bytes for `what` when they are more than `--max-memory` allows, or
+/// than the machine has available.
 pub fn reserve(what: impl FnOnce() -> String, needed: u64) -> Result<(), MemoryError> {
-    if needed <= UNCHECKED_BYTES && LIMIT.load(Ordering::Relaxed) == 0 {
-        return Ok(());
-    }
-    match limit() {
-        Some((limit, set)) if needed > limit => Err(MemoryError {
+    let (limit, set) = match LIMIT.load(Ordering::Relaxed) {
+        0 => match available_for(needed) {
+            Some(available) => (available, false),
+            None => return Ok(()),
+        },
+        set => (set, true),
+    };
+    if needed > limit {
+        return Err(MemoryError {
             what: what(),
             needed,
             limit,
             set,
-        }),
-        _ => Ok(()),
+        });
     }
+    Ok(())
+}
+
+/// The machine's available memory as last read, and what was reserved since.
+struct Reading {
+    at: Instant,
+    available: u64,
+    reserved_since: u64,
+}
+
+static LAST_READING: Mutex<Option<Reading>> = Mutex::new(None);
+
+/// How long a reading of `/proc/meminfo` stands for requests that fit in it.
+const READING_LASTS: Duration = Duration::from_millis(100);
+
+/// What the machine has available for a request of `needed` bytes: the last reading
+/// less what was reserved since, where that reading is recent, what was reserved since
+/// is under an eighth of it and the request fits; else (and so before any refusal) a
+/// fresh reading. Reading `/proc/meminfo` for each of 100,000 small meshes of a glTF
+/// file took 6 s of system time; counting what was reserved since keeps many small
+/// requests from adding up past the memory unnoticed between readings.
+fn available_for(needed: u64) -> Option<u64> {
+    let mut last = LAST_READING
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
+    if let Some(reading) = last.as_mut() {
+        let left = reading.available.saturating_sub(reading.reserved_since);
+        if reading.at.elapsed() < READING_LASTS
+            && reading.reserved_since <= reading.available / 8
+            && needed <= left
+        {
+            reading.reserved_since += needed;
+            return Some(left);
+        }
+    }
+    let available = available()?;
+    *last = Some(Reading {
+        at: Instant::now(),
+        available,
+        reserved_since: if needed <= available { needed } else { 0 },
+    });
+    Some(available)
 }
 
 /// `bytes` for people: `512 B`, `3.2 MB`, `25.8 GB`, `18.4 EB`.
