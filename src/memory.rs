@@ -93,9 +93,19 @@ fn available_for(needed: u64) -> Option<u64> {
     let mut last = LAST_READING
         .lock()
         .unwrap_or_else(|poisoned| poisoned.into_inner());
+    available_given(&mut last, needed, Instant::now(), available)
+}
+
+/// [`available_for`] with the last reading, the time and the reader given.
+fn available_given(
+    last: &mut Option<Reading>,
+    needed: u64,
+    now: Instant,
+    read: impl FnOnce() -> Option<u64>,
+) -> Option<u64> {
     if let Some(reading) = last.as_mut() {
         let left = reading.available.saturating_sub(reading.reserved_since);
-        if reading.at.elapsed() < READING_LASTS
+        if now.saturating_duration_since(reading.at) < READING_LASTS
             && reading.reserved_since <= reading.available / 8
             && needed <= left
         {
@@ -103,9 +113,9 @@ fn available_for(needed: u64) -> Option<u64> {
             return Some(left);
         }
     }
-    let available = available()?;
+    let available = read()?;
     *last = Some(Reading {
-        at: Instant::now(),
+        at: now,
         available,
         reserved_since: if needed <= available { needed } else { 0 },
     });
@@ -163,6 +173,35 @@ mod tests {
         assert_eq!(human(999), "999 B");
         assert_eq!(human(25_769_803_776), "25.8 GB");
         assert_eq!(human(u64::MAX), "18.4 EB");
+    }
+
+    #[test]
+    fn a_reading_stands_for_requests_that_fit_in_what_is_left_of_it() {
+        const MB: u64 = 1_000_000;
+        let start = Instant::now();
+        let mut last = None;
+        let mut reads = 0;
+        let mut ask = |needed: u64, after_ms: u64, machine: u64| {
+            let now = start + Duration::from_millis(after_ms);
+            available_given(&mut last, needed, now, || {
+                reads += 1;
+                Some(machine)
+            })
+        };
+        // The first request reads; small ones within 100 ms are counted against it.
+        assert_eq!(ask(MB, 0, 800 * MB), Some(800 * MB));
+        assert_eq!(ask(MB, 10, 800 * MB), Some(799 * MB));
+        assert_eq!(ask(MB, 20, 800 * MB), Some(798 * MB));
+        // One that does not fit in what is left is told a fresh reading (here the
+        // machine has freed memory meanwhile): a refusal is never from an old one.
+        assert_eq!(ask(900 * MB, 30, 1000 * MB), Some(1000 * MB));
+        // The 100 ms are over: read again.
+        assert_eq!(ask(MB, 200, 700 * MB), Some(700 * MB));
+        // Once an eighth of the reading is reserved since, read again however soon.
+        assert_eq!(ask(88 * MB, 201, 700 * MB), Some(699 * MB));
+        assert_eq!(ask(MB, 202, 600 * MB), Some(600 * MB));
+        drop(ask);
+        assert_eq!(reads, 4);
     }
 
     #[test]
