@@ -180,11 +180,11 @@ mod tests {
         const MB: u64 = 1_000_000;
         let start = Instant::now();
         let mut last = None;
-        let mut reads = 0;
+        let reads = std::cell::Cell::new(0);
         let mut ask = |needed: u64, after_ms: u64, machine: u64| {
             let now = start + Duration::from_millis(after_ms);
             available_given(&mut last, needed, now, || {
-                reads += 1;
+                reads.set(reads.get() + 1);
                 Some(machine)
             })
         };
@@ -200,8 +200,7 @@ mod tests {
         // Once an eighth of the reading is reserved since, read again however soon.
         assert_eq!(ask(88 * MB, 201, 700 * MB), Some(699 * MB));
         assert_eq!(ask(MB, 202, 600 * MB), Some(600 * MB));
-        drop(ask);
-        assert_eq!(reads, 4);
+        assert_eq!(reads.get(), 4);
     }
 
     #[test]
