@@ -130,7 +130,7 @@ fn bumps() -> Arc<Texture> {
 /// and exactly on the CPU (tests/texturing.rs bounds that), which would blur the
 /// models' agreement this test checks. (`everything, filtered` is the one bilinear case.)
 fn cases() -> Vec<(&'static str, Material)> {
-    let linear = Filter::Nearest;
+    let nearest = Filter::Nearest;
     let base_color = map(
         pattern("base colour", 32, ColorSpace::Srgb, |u, v| {
             if checker(u, v, 8.0) {
@@ -139,7 +139,7 @@ fn cases() -> Vec<(&'static str, Material)> {
                 [60, 120, 200, 255]
             }
         }),
-        linear,
+        nearest,
     );
     let metallic_roughness = map(
         pattern("metallic-roughness", 32, ColorSpace::Linear, |u, v| {
@@ -150,14 +150,14 @@ fn cases() -> Vec<(&'static str, Material)> {
                 255,
             ]
         }),
-        linear,
+        nearest,
     );
     let occlusion = OcclusionMap {
         map: map(
             pattern("occlusion", 32, ColorSpace::Linear, |_, v| {
                 [byte(0.1 + 0.9 * (v * 5.0).fract()), 0, 0, 255]
             }),
-            linear,
+            nearest,
         ),
         strength: 0.8,
     };
@@ -169,7 +169,7 @@ fn cases() -> Vec<(&'static str, Material)> {
                 [0, 0, 0, 255]
             }
         }),
-        linear,
+        nearest,
     );
     // Alpha in large cells, read texel for texel: the cutout's edge is where the cells
     // change, not where a filter crosses the cutoff.
@@ -180,7 +180,7 @@ fn cases() -> Vec<(&'static str, Material)> {
         Filter::Nearest,
     );
     let normal = NormalMap {
-        map: map(bumps(), linear),
+        map: map(bumps(), nearest),
         scale: 1.0,
     };
     let everything = Material {
