@@ -2,39 +2,32 @@
 // Phong shading evaluates the model here, per fragment, with the interpolated normal
 // renormalised; Gouraud and flat shading take the light the vertex shader computed.
 // Either way the texture is applied here, per fragment. Only the inputs the variant
-// reads are read (and so interpolated).
+// reads are declared (and so interpolated): mesh_varyings.glsl.
 #define FRAGMENT_STAGE
 #include "lighting.glsl"
 
-layout(location = 0) in vec3 in_world_position;
-layout(location = 1) in vec3 in_world_normal;
-layout(location = 2) in vec2 in_uv;
-layout(location = 3) in vec4 in_world_tangent;
-layout(location = 4) in vec3 in_vertex_base;
-layout(location = 5) in vec3 in_vertex_specular;
-layout(location = 6) flat in vec3 in_face_base;
-layout(location = 7) flat in vec3 in_face_specular;
+#include "mesh_varyings.glsl"
 
 layout(location = 0) out vec4 out_color;
 
 void main() {
     Material m = material;
-    vec2 uv = USES_UV ? in_uv : vec2(0.0);
+    vec2 uv = USES_UV ? v_uv : vec2(0.0);
     Shaded lit;
     if (SHADING == SHADING_FLAT) {
-        lit = Shaded(in_face_base, SEPARATE_SPECULAR ? in_face_specular : vec3(0.0));
+        lit = Shaded(v_face_base, SEPARATE_SPECULAR ? v_face_specular : vec3(0.0));
     } else if (SHADING == SHADING_GOURAUD) {
-        lit = Shaded(in_vertex_base, SEPARATE_SPECULAR ? in_vertex_specular : vec3(0.0));
+        lit = Shaded(v_vertex_base, SEPARATE_SPECULAR ? v_vertex_specular : vec3(0.0));
     } else {
         // Two-sided lighting: a back face (seen through a hole in an open mesh) is lit
         // as the surface it is, facing the viewer.
-        vec3 normal = gl_FrontFacing ? in_world_normal : -in_world_normal;
-        vec4 tangent = MODEL_USES_TANGENT ? in_world_tangent : vec4(0.0);
-        Surface surface = make_surface(in_world_position, normal, tangent, uv);
+        vec3 normal = gl_FrontFacing ? v_world_normal : -v_world_normal;
+        vec4 tangent = USES_TANGENT ? v_world_tangent : vec4(0.0);
+        Surface surface = make_surface(v_world_position, normal, tangent, uv);
         if (NORMAL_MAP) {
             surface = bend_normal(surface, m.normal_scale);
         }
-        vec3 v = normalize(frame.camera_position - in_world_position);
+        vec3 v = normalize(frame.camera_position - v_world_position);
         lit = shade(m, surface, v);
     }
     out_color = compose(m, lit, uv);

@@ -6,7 +6,7 @@
 // whole triangle (flat; the mesh is faceted so that vertex carries the face normal).
 // The ambient and diffuse light and the specular light travel apart, so an albedo
 // texture can colour the one and not the other. Only the outputs the variant's
-// fragment shader reads are written.
+// fragment shader reads are declared and written: mesh_varyings.glsl.
 #include "lighting.glsl"
 
 layout(location = 0) in vec3 in_position;
@@ -14,14 +14,7 @@ layout(location = 1) in vec3 in_normal;
 layout(location = 2) in vec2 in_uv;
 layout(location = 3) in vec4 in_tangent;
 
-layout(location = 0) out vec3 out_world_position;
-layout(location = 1) out vec3 out_world_normal;
-layout(location = 2) out vec2 out_uv;
-layout(location = 3) out vec4 out_world_tangent;
-layout(location = 4) out vec3 out_vertex_base;
-layout(location = 5) out vec3 out_vertex_specular;
-layout(location = 6) flat out vec3 out_face_base;
-layout(location = 7) flat out vec3 out_face_specular;
+#include "mesh_varyings.glsl"
 
 // The same position as the wireframe pass computes, to the bit, so its depth test can
 // find the surface's own fragments.
@@ -31,18 +24,18 @@ void main() {
     Object object = objects[draw.object_index];
     vec4 world = object.model * vec4(in_position, 1.0);
     vec3 normal = mat3(object.normal_matrix) * in_normal;
-    vec4 tangent = MODEL_USES_TANGENT ? vec4(mat3(object.model) * in_tangent.xyz, in_tangent.w) : vec4(0.0);
+    vec4 tangent = USES_TANGENT ? vec4(mat3(object.model) * in_tangent.xyz, in_tangent.w) : vec4(0.0);
     vec2 uv = USES_UV ? in_uv : vec2(0.0);
     gl_Position = frame.view_proj * world;
 
     if (USES_UV) {
-        out_uv = uv;
+        v_uv = uv;
     }
     if (SHADING == SHADING_PHONG) {
-        out_world_position = world.xyz;
-        out_world_normal = normal;
-        if (MODEL_USES_TANGENT) {
-            out_world_tangent = tangent;
+        v_world_position = world.xyz;
+        v_world_normal = normal;
+        if (USES_TANGENT) {
+            v_world_tangent = tangent;
         }
         return;
     }
@@ -66,14 +59,14 @@ void main() {
         }
     }
     if (SHADING == SHADING_FLAT) {
-        out_face_base = lit.base;
+        v_face_base = lit.base;
         if (SEPARATE_SPECULAR) {
-            out_face_specular = lit.specular;
+            v_face_specular = lit.specular;
         }
     } else {
-        out_vertex_base = lit.base;
+        v_vertex_base = lit.base;
         if (SEPARATE_SPECULAR) {
-            out_vertex_specular = lit.specular;
+            v_vertex_specular = lit.specular;
         }
     }
 }

@@ -163,4 +163,59 @@ shader_constants! {
     SPEC_OCCLUSION_MAP = 17, Int;
     /// 1: the material has a metallic-roughness map.
     SPEC_METALLIC_ROUGHNESS_MAP = 18, Int;
+    /// 1: something samples the material's maps or shows the texture coordinates.
+    SPEC_USES_UV = 19, Int;
+    /// 1: the tangent frame is read (an anisotropic model, or a normal map bending the
+    /// normal in it).
+    SPEC_USES_TANGENT = 20, Int;
+    /// 1: the specular light travels apart from the ambient and diffuse light (an albedo
+    /// map colours the one and not the other).
+    SPEC_SEPARATE_SPECULAR = 21, Int;
+
+    // The mesh shaders' varyings: bit `1 << location` of `VARYINGS`, the macro that
+    // build.rs defines for each compiled pair of `shaders/mesh.vert` and `mesh.frag`
+    // (shaders/include/mesh_varyings.glsl). An input a fragment shader declares costs
+    // its interpolation set-up for every triangle even where the shader never reads
+    // it, and a specialization constant cannot take a declaration away, so each set a
+    // variant can need is a pair of modules of its own (`MESH_VARYING_SETS`).
+    /// World-space position (Phong shading).
+    VARYING_WORLD_POSITION = 1 << 0, Int;
+    /// World-space normal (Phong shading).
+    VARYING_WORLD_NORMAL = 1 << 1, Int;
+    /// Texture coordinates.
+    VARYING_UV = 1 << 2, Int;
+    /// World-space tangent and handedness (Phong shading of a model that reads it).
+    VARYING_WORLD_TANGENT = 1 << 3, Int;
+    /// Per-vertex ambient and diffuse light, or the whole colour (Gouraud shading).
+    VARYING_VERTEX_BASE = 1 << 4, Int;
+    /// Per-vertex specular light kept apart (Gouraud shading under an albedo map).
+    VARYING_VERTEX_SPECULAR = 1 << 5, Int;
+    /// The face's ambient and diffuse light, or its colour (flat shading).
+    VARYING_FACE_BASE = 1 << 6, Int;
+    /// The face's specular light kept apart (flat shading under an albedo map).
+    VARYING_FACE_SPECULAR = 1 << 7, Int;
 }
+
+/// Every set of varyings a mesh variant can ask for, one compiled pair of mesh shaders
+/// each: Phong shading's position and normal with or without the texture coordinates
+/// and the tangent; Gouraud's and flat shading's light, with the coordinates, and with
+/// the specular light apart (only under an albedo map, so only with the coordinates).
+pub const MESH_VARYING_SETS: &[u32] = {
+    const PHONG: u32 = VARYING_WORLD_POSITION | VARYING_WORLD_NORMAL;
+    &[
+        PHONG,
+        PHONG | VARYING_UV,
+        PHONG | VARYING_WORLD_TANGENT,
+        PHONG | VARYING_UV | VARYING_WORLD_TANGENT,
+        VARYING_VERTEX_BASE,
+        VARYING_VERTEX_BASE | VARYING_UV,
+        VARYING_VERTEX_BASE | VARYING_UV | VARYING_VERTEX_SPECULAR,
+        VARYING_FACE_BASE,
+        VARYING_FACE_BASE | VARYING_UV,
+        VARYING_FACE_BASE | VARYING_UV | VARYING_FACE_SPECULAR,
+    ]
+};
+
+/// The shaders compiled once per entry of [`MESH_VARYING_SETS`], with `VARYINGS`
+/// defined as that set.
+pub const VARIED_BY_VARYINGS: &[&str] = &["mesh.vert", "mesh.frag"];

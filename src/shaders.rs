@@ -1,2 +1,14 @@
 //! SPIR-V of every shader under `shaders/`, compiled by `build.rs`.
 include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
+
+/// The vertex and fragment module of the mesh shaders compiled for `varyings`, or
+/// `None` where that set is not one of `shader_interface::MESH_VARYING_SETS`.
+pub fn mesh_modules(varyings: u32) -> Option<(&'static [u32], &'static [u32])> {
+    let compiled_for = |table: &'static [(u32, &'static [u32])]| {
+        table
+            .iter()
+            .find(|(set, _)| *set == varyings)
+            .map(|(_, words)| *words)
+    };
+    Some((compiled_for(MESH_VERT)?, compiled_for(MESH_FRAG)?))
+}

@@ -51,7 +51,7 @@ vec3 orthogonal_tangent(vec3 n, vec3 t) {
 
 Surface make_surface(vec3 position, vec3 normal, vec4 tangent, vec2 uv) {
     vec3 n = normalize(normal);
-    if (!MODEL_USES_TANGENT) {
+    if (!USES_TANGENT) {
         return Surface(position, n, vec3(0.0), vec3(0.0), uv);
     }
     vec3 t = orthogonal_tangent(n, tangent.xyz);

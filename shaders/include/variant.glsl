@@ -49,17 +49,17 @@ bool attenuated(uint j) {
 }
 
 // Whether the model reads the tangent frame (the anisotropic ones), or a normal map
-// bends the normal within it.
-const bool MODEL_USES_TANGENT = MODEL == MODEL_ANISO_GGX || MODEL == MODEL_WARD || NORMAL_MAP;
+// bends the normal within it; whether the specular light travels apart from the
+// ambient and diffuse light (only an albedo map colours the one and not the other);
+// whether anything samples a material's texture maps or shows the coordinates. The
+// host decides these three (`MeshVariant` in src/render/variant.rs), because the same
+// decisions choose the varyings of the pair of modules it builds the pipeline from.
+layout(constant_id = SPEC_USES_TANGENT) const bool USES_TANGENT = false;
+layout(constant_id = SPEC_SEPARATE_SPECULAR) const bool SEPARATE_SPECULAR = false;
+layout(constant_id = SPEC_USES_UV) const bool USES_UV = false;
 // Whether the diffuse map scales the base colour before the model is evaluated.
 const bool BASE_COLOR_MAP = DIFFUSE_MAP && BLEND == TEXTURE_BLEND_BASE_COLOR;
 // Whether the model sees the environment instead of the lights.
 const bool MODEL_SEES_ENVIRONMENT = MODEL == MODEL_MIRROR || MODEL == MODEL_GLASS;
-// Whether the specular light travels apart from the ambient and diffuse light: only an
-// albedo map colours the one and not the other.
-const bool SEPARATE_SPECULAR = DIFFUSE_MAP && BLEND == TEXTURE_BLEND_ALBEDO;
-// Whether anything samples a material's texture maps or shows the coordinates.
-const bool USES_UV = DIFFUSE_MAP || SPECULAR_MAP || NORMAL_MAP || EMISSIVE_MAP
-    || OCCLUSION_MAP || METALLIC_ROUGHNESS_MAP || COMPONENT == COMPONENT_UV;
 
 #endif

@@ -492,8 +492,8 @@ impl Renderer {
             })
         };
         let base = GraphicsPipelineDesc {
-            vertex_spirv: shaders::MESH_VERT,
-            fragment_spirv: Some(shaders::MESH_FRAG),
+            vertex_spirv: shaders::FLOOR_VERT,
+            fragment_spirv: Some(shaders::FLOOR_FRAG),
             vertex_layout: attributes(4),
             color_format: key.color_format,
             depth_format: DEPTH_FORMAT,
@@ -519,14 +519,21 @@ impl Renderer {
                 specialization: vec![(si::SPEC_BACKGROUND, background)],
                 ..base
             },
-            Pass::Mesh(variant) => GraphicsPipelineDesc {
-                // A transparent surface is laid over what is behind it and hides nothing.
-                blend: variant.draw.transparent,
-                depth_write: !variant.draw.transparent,
-                cull_mode: cull_mode(variant.draw.cull_back_faces),
-                specialization: variant.specialization(),
-                ..base
-            },
+            Pass::Mesh(variant) => {
+                let (vertex, fragment) = shaders::mesh_modules(variant.varyings()).ok_or(
+                    Error::Internal("a mesh variant asks for varyings no shader pair has"),
+                )?;
+                GraphicsPipelineDesc {
+                    vertex_spirv: vertex,
+                    fragment_spirv: Some(fragment),
+                    // A transparent surface is laid over what is behind it and hides nothing.
+                    blend: variant.draw.transparent,
+                    depth_write: !variant.draw.transparent,
+                    cull_mode: cull_mode(variant.draw.cull_back_faces),
+                    specialization: variant.specialization(),
+                    ..base
+                }
+            }
             // Over the picture, where the surface drew: the lines a little in front.
             Pass::Wireframe(method) => GraphicsPipelineDesc {
                 vertex_spirv: shaders::WIRE_VERT,

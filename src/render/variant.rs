@@ -147,10 +147,74 @@ pub struct MeshVariant {
 }
 
 impl MeshVariant {
+    /// Whether anything samples the material's maps or shows the texture coordinates
+    /// (`USES_UV`).
+    pub fn uses_uv(&self) -> bool {
+        let draw = &self.draw;
+        draw.diffuse_map
+            || draw.specular_map
+            || draw.normal_map
+            || draw.emissive_map
+            || draw.occlusion_map
+            || draw.metallic_roughness_map
+            || self.scene.component == Component::Uv
+    }
+
+    /// Whether the tangent frame is read (`USES_TANGENT`): by the anisotropic models,
+    /// or by a normal map bending the normal within it.
+    pub fn uses_tangent(&self) -> bool {
+        matches!(self.draw.brdf, Brdf::AnisoGgx | Brdf::Ward) || self.draw.normal_map
+    }
+
+    /// Whether the specular light travels apart from the ambient and diffuse light
+    /// (`SEPARATE_SPECULAR`): only an albedo map colours the one and not the other.
+    pub fn separate_specular(&self) -> bool {
+        self.draw.diffuse_map && self.draw.blend == TextureBlend::Albedo
+    }
+
+    /// The varyings the variant's fragment shader reads (`VARYING_*` bits), which
+    /// choose the pair of mesh shader modules it is built from: one of
+    /// [`si::MESH_VARYING_SETS`].
+    pub fn varyings(&self) -> u32 {
+        let uv = if self.uses_uv() { si::VARYING_UV } else { 0 };
+        match self.draw.shading {
+            Shading::Phong => {
+                let tangent = if self.uses_tangent() {
+                    si::VARYING_WORLD_TANGENT
+                } else {
+                    0
+                };
+                si::VARYING_WORLD_POSITION | si::VARYING_WORLD_NORMAL | uv | tangent
+            }
+            Shading::Gouraud => {
+                let specular = if self.separate_specular() {
+                    si::VARYING_VERTEX_SPECULAR
+                } else {
+                    0
+                };
+                si::VARYING_VERTEX_BASE | uv | specular
+            }
+            Shading::Flat => {
+                let specular = if self.separate_specular() {
+                    si::VARYING_FACE_SPECULAR
+                } else {
+                    0
+                };
+                si::VARYING_FACE_BASE | uv | specular
+            }
+        }
+    }
+
     /// The specialization constants of `shaders/include/variant.glsl`.
     pub fn specialization(&self) -> Vec<(u32, u32)> {
         let (scene, draw) = (&self.scene, &self.draw);
         vec![
+            (si::SPEC_USES_UV, u32::from(self.uses_uv())),
+            (si::SPEC_USES_TANGENT, u32::from(self.uses_tangent())),
+            (
+                si::SPEC_SEPARATE_SPECULAR,
+                u32::from(self.separate_specular()),
+            ),
             (si::SPEC_MODEL, draw.brdf.id()),
             (si::SPEC_SHADING, draw.shading.id()),
             (si::SPEC_COMPONENT, scene.component.id()),
@@ -251,5 +315,73 @@ mod tests {
             .shadow_mask,
             (1 << MAX_LIGHTS) - 1
         );
+    }
+
+    /// Every variant a scene can make finds its pair of mesh shaders: its varyings are
+    /// one of the compiled sets, and they hold what its specialization says is read.
+    #[test]
+    fn every_variant_has_a_compiled_set_of_varyings() {
+        let scene = SceneVariant::new(
+            &[],
+            |_| false,
+            &Background::Color(Vec3::ZERO),
+            Component::All,
+            false,
+        );
+        let mut seen = std::collections::BTreeSet::new();
+        for brdf in Brdf::ALL {
+            for shading in Shading::ALL {
+                for component in Component::ALL {
+                    for blend in TextureBlend::ALL {
+                        for maps in 0u32..64 {
+                            let map = |bit: u32| maps & (1 << bit) != 0;
+                            let variant = MeshVariant {
+                                scene: SceneVariant { component, ..scene },
+                                draw: DrawVariant {
+                                    transparent: false,
+                                    brdf,
+                                    shading,
+                                    diffuse_map: map(0),
+                                    specular_map: map(1),
+                                    blend,
+                                    alpha_mode: si::ALPHA_OPAQUE,
+                                    normal_map: map(2) && shading == Shading::Phong,
+                                    emissive: map(3),
+                                    emissive_map: map(3),
+                                    occlusion_map: map(4),
+                                    metallic_roughness_map: map(5),
+                                    cull_back_faces: true,
+                                },
+                            };
+                            let varyings = variant.varyings();
+                            assert!(
+                                si::MESH_VARYING_SETS.contains(&varyings),
+                                "{variant:?}: varyings {varyings:#b} not compiled"
+                            );
+                            let reads = |bit| varyings & bit != 0;
+                            assert_eq!(reads(si::VARYING_UV), variant.uses_uv());
+                            if shading == Shading::Phong {
+                                assert_eq!(
+                                    reads(si::VARYING_WORLD_TANGENT),
+                                    variant.uses_tangent()
+                                );
+                            }
+                            let specular = si::VARYING_VERTEX_SPECULAR | si::VARYING_FACE_SPECULAR;
+                            assert_eq!(
+                                reads(specular),
+                                shading != Shading::Phong && variant.separate_specular()
+                            );
+                            seen.insert(varyings);
+                        }
+                    }
+                }
+            }
+        }
+        let compiled: std::collections::BTreeSet<u32> =
+            si::MESH_VARYING_SETS.iter().copied().collect();
+        assert_eq!(seen, compiled, "a compiled set no variant asks for");
+        for &set in si::MESH_VARYING_SETS {
+            assert!(crate::shaders::mesh_modules(set).is_some());
+        }
     }
 }
