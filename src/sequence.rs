@@ -70,11 +70,18 @@ pub fn frame_path(out: &Path, frame: u32, frames: u32) -> PathBuf {
     out.with_file_name(name)
 }
 
-/// Worker threads that save images, fed through a bounded queue so a slow disk or
-/// encoder holds the renderer back instead of filling memory.
+/// Worker threads that save images, fed through a bounded queue, at idle priority: they
+/// take only the CPU the renderer leaves (on lavapipe the rasterizer's own threads want
+/// every core, and an encoder at the normal priority takes its time out of theirs).
+/// When the queue is full — the encoders are behind, or something else on the machine
+/// leaves them no idle time — the caller saves the image itself, at its own priority,
+/// so a sequence always progresses, a slow disk or encoder holds the renderer back
+/// instead of filling memory, and no more images are held than the queue has room for.
 pub struct EncoderPool {
     queue: Option<mpsc::SyncSender<(PathBuf, Image)>>,
     workers: Vec<JoinHandle<Result<()>>>,
+    png: PngCompression,
+    saved_by_caller: u64,
 }
 
 impl EncoderPool {
@@ -87,12 +94,20 @@ impl EncoderPool {
     /// [`EncoderPool::new`] writing PNGs at `png`.
     pub fn with_png_compression(workers: usize, png: PngCompression) -> EncoderPool {
         let workers = workers.max(1);
-        let (queue, jobs) = mpsc::sync_channel::<(PathBuf, Image)>(2 * workers);
+        EncoderPool::with_queue(workers, 2 * workers, png)
+    }
+
+    /// `workers` threads fed through a queue of `capacity` images.
+    fn with_queue(workers: usize, capacity: usize, png: PngCompression) -> EncoderPool {
+        let (queue, jobs) = mpsc::sync_channel::<(PathBuf, Image)>(capacity);
         let jobs = std::sync::Arc::new(std::sync::Mutex::new(jobs));
         let workers = (0..workers)
             .map(|_| {
                 let jobs = std::sync::Arc::clone(&jobs);
                 std::thread::spawn(move || -> Result<()> {
+                    // Where the system refuses, the worker encodes at the normal
+                    // priority, as it did before.
+                    lower_to_idle_priority();
                     loop {
                         // Holding the lock only while taking a job lets the others encode.
                         let job = jobs
@@ -110,6 +125,8 @@ impl EncoderPool {
         EncoderPool {
             queue: Some(queue),
             workers,
+            png,
+            saved_by_caller: 0,
         }
     }
 
@@ -124,17 +141,31 @@ impl EncoderPool {
         if cores > 2 { cores - 1 } else { cores }
     }
 
-    /// Queues `image` to be saved as `path`; waits while the queue is full. When a
-    /// worker has stopped, its error (which file, and why: a full disk) is returned
-    /// and the pool is finished.
+    /// Queues `image` to be saved as `path`, or saves it here where the queue is full.
+    /// When a worker has stopped, its error (which file, and why: a full disk) is
+    /// returned and the pool is finished.
     pub fn save(&mut self, path: PathBuf, image: Image) -> Result<()> {
-        let sent = match &self.queue {
-            Some(queue) => queue.send((path, image)).is_ok(),
-            None => false,
+        let job = match &self.queue {
+            Some(queue) => queue.try_send((path, image)),
+            None => return self.stopped(),
         };
-        if sent {
-            return Ok(());
+        match job {
+            Ok(()) => Ok(()),
+            Err(mpsc::TrySendError::Full((path, image))) => {
+                self.saved_by_caller += 1;
+                Ok(image.save_with(&path, self.png)?)
+            }
+            Err(mpsc::TrySendError::Disconnected(_)) => self.stopped(),
         }
+    }
+
+    /// How many images [`EncoderPool::save`] saved itself, the queue being full.
+    pub fn saved_by_caller(&self) -> u64 {
+        self.saved_by_caller
+    }
+
+    /// The error of the worker that stopped, the pool finished.
+    fn stopped(&mut self) -> Result<()> {
         match self.join_workers() {
             Err(e) => Err(e),
             Ok(()) => Err(Error::Internal(
@@ -161,6 +192,25 @@ impl EncoderPool {
             }
         }
         first
+    }
+}
+
+/// Moves the calling thread to the idle scheduling class (Linux's `SCHED_IDLE`): it
+/// runs only where no thread of the normal class wants the core, and a waking one takes
+/// the core back at once (a nice value of 19 does not: the scheduler still lets it run
+/// out its slice). Returns whether the system took it; elsewhere than Linux, nothing.
+fn lower_to_idle_priority() -> bool {
+    #[cfg(target_os = "linux")]
+    {
+        let param = libc::sched_param { sched_priority: 0 };
+        // SAFETY: sched_setscheduler only reads `param`, a live local, during the call;
+        // pid 0 is the calling thread.
+        let status = unsafe { libc::sched_setscheduler(0, libc::SCHED_IDLE, &param) };
+        status == 0
+    }
+    #[cfg(not(target_os = "linux"))]
+    {
+        false
     }
 }
 
@@ -198,6 +248,9 @@ pub struct OrbitStats {
     pub frames: u32,
     /// From the first submission to the last file written.
     pub elapsed: Duration,
+    /// Frames the rendering thread saved itself, the encoders being behind
+    /// ([`EncoderPool::save`]).
+    pub saved_by_renderer: u64,
 }
 
 impl OrbitStats {
@@ -267,6 +320,7 @@ pub fn render_orbit(
     for done in frames.finish()? {
         save(done)?;
     }
+    let saved_by_renderer = encoders.saved_by_caller();
     encoders.finish()?;
     if let Some(series) = resources {
         // Every file is written and the frames are still on the GPU: what the run
@@ -277,6 +331,7 @@ pub fn render_orbit(
     Ok(OrbitStats {
         frames: written,
         elapsed: started.elapsed(),
+        saved_by_renderer,
     })
 }
 
@@ -310,6 +365,19 @@ mod tests {
         );
     }
 
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn encoders_run_at_idle_priority() {
+        let policy = std::thread::spawn(|| {
+            assert!(lower_to_idle_priority());
+            // SAFETY: reads the calling thread's policy; no pointer is passed.
+            unsafe { libc::sched_getscheduler(0) }
+        })
+        .join()
+        .unwrap();
+        assert_eq!(policy, libc::SCHED_IDLE);
+    }
+
     #[test]
     fn encoder_pools_write_every_image_losslessly_and_leave_no_temporary_files() {
         let dir = std::env::temp_dir().join(format!("shadelab-pool-{}", std::process::id()));
@@ -322,11 +390,21 @@ mod tests {
                 Image::new(24, 16, crate::image::Pixels::Srgb8(pixels)).unwrap()
             })
             .collect();
-        for (workers, png) in [(1, PngCompression::SEQUENCE), (3, PngCompression::Best)] {
-            let mut pool = EncoderPool::with_png_compression(workers, png);
+        // The last pool's queue holds nothing: an image is handed over only to a
+        // worker waiting for one, and the caller saves each one it finds busy.
+        let pools = [
+            (1, 2, PngCompression::SEQUENCE),
+            (3, 6, PngCompression::Best),
+            (1, 0, PngCompression::Default),
+        ];
+        for (workers, capacity, png) in pools {
+            let mut pool = EncoderPool::with_queue(workers, capacity, png);
             for (k, image) in images.iter().enumerate() {
                 pool.save(dir.join(format!("{png}-{k}.png")), image.clone())
                     .unwrap();
+            }
+            if capacity == 0 {
+                assert!(pool.saved_by_caller() > 0);
             }
             pool.finish().unwrap();
             for (k, image) in images.iter().enumerate() {
@@ -345,7 +423,7 @@ mod tests {
             .collect();
         names.sort();
         std::fs::remove_dir_all(&dir).unwrap();
-        assert_eq!(names.len(), 12, "{names:?}");
+        assert_eq!(names.len(), 18, "{names:?}");
         assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
     }
 }

@@ -165,6 +165,10 @@ pub fn run_scene(
         retire(done)?;
     }
     if let Some(pool) = encoders {
+        log::debug!(
+            "{} frames saved by the rendering thread, the encoders behind",
+            pool.saved_by_caller()
+        );
         pool.finish()?;
     }
     let wall = started.elapsed();

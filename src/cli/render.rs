@@ -202,5 +202,11 @@ fn render_orbit(
         stats.frames_per_second(),
         renderer.adapter().name
     );
+    if stats.saved_by_renderer > 0 {
+        say!(
+            "{} of the frames were encoded on the rendering thread: the encoders, which use only idle CPU time, were behind",
+            stats.saved_by_renderer
+        );
+    }
     validation_verdict(&renderer.validation_log())
 }
