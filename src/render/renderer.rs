@@ -491,6 +491,7 @@ impl Renderer {
                     .collect(),
             })
         };
+        // What the passes share; each names its own shaders below.
         let base = GraphicsPipelineDesc {
             vertex_spirv: shaders::FLOOR_VERT,
             fragment_spirv: Some(shaders::FLOOR_FRAG),
