@@ -176,32 +176,20 @@ impl MeshVariant {
     /// choose the pair of mesh shader modules it is built from: one of
     /// [`si::MESH_VARYING_SETS`].
     pub fn varyings(&self) -> u32 {
-        let uv = if self.uses_uv() { si::VARYING_UV } else { 0 };
+        let when = |read: bool, varying: u32| if read { varying } else { 0 };
+        let uv = when(self.uses_uv(), si::VARYING_UV);
+        let specular = self.separate_specular();
         match self.draw.shading {
             Shading::Phong => {
-                let tangent = if self.uses_tangent() {
-                    si::VARYING_WORLD_TANGENT
-                } else {
-                    0
-                };
-                si::VARYING_WORLD_POSITION | si::VARYING_WORLD_NORMAL | uv | tangent
+                si::VARYING_WORLD_POSITION
+                    | si::VARYING_WORLD_NORMAL
+                    | uv
+                    | when(self.uses_tangent(), si::VARYING_WORLD_TANGENT)
             }
             Shading::Gouraud => {
-                let specular = if self.separate_specular() {
-                    si::VARYING_VERTEX_SPECULAR
-                } else {
-                    0
-                };
-                si::VARYING_VERTEX_BASE | uv | specular
+                si::VARYING_VERTEX_BASE | uv | when(specular, si::VARYING_VERTEX_SPECULAR)
             }
-            Shading::Flat => {
-                let specular = if self.separate_specular() {
-                    si::VARYING_FACE_SPECULAR
-                } else {
-                    0
-                };
-                si::VARYING_FACE_BASE | uv | specular
-            }
+            Shading::Flat => si::VARYING_FACE_BASE | uv | when(specular, si::VARYING_FACE_SPECULAR),
         }
     }
 
