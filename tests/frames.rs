@@ -4,9 +4,9 @@
 
 mod common;
 
-use common::{gpu, save_failure};
+use common::{TestGpu, gpu, save_failure};
 use glam::{Mat4, Vec3};
-use shadelab::render::FrameOptions;
+use shadelab::render::{FrameOptions, Frames};
 use shadelab::scene::{
     Background, Brdf, Camera, ImageSettings, Light, LightKind, Material, SceneObject, Shading,
     Shape,
@@ -135,6 +135,29 @@ fn full_screen_square(size: u32, shading: Shading) -> Scene {
     }
 }
 
+/// `scene` prepared to be measured, without readback; `None` (with a note) on a device
+/// without pipeline statistics, where there is nothing to count.
+fn counting_frames(gpu: &mut TestGpu, scene: &Scene, frames_in_flight: usize) -> Option<Frames> {
+    let frames = gpu
+        .renderer()
+        .prepare(
+            scene,
+            PixelFormat::Srgb8,
+            FrameOptions {
+                frames_in_flight,
+                readback: false,
+                measure: true,
+                floor: false,
+            },
+        )
+        .unwrap();
+    if !frames.has_counts() {
+        eprintln!("note: the device has no pipeline statistics; nothing to check");
+        return None;
+    }
+    Some(frames)
+}
+
 #[test]
 fn pipeline_statistics_count_the_work_of_each_shading_mode() {
     let mut gpu = gpu();
@@ -142,23 +165,9 @@ fn pipeline_statistics_count_the_work_of_each_shading_mode() {
     let mut counts = Vec::new();
     for shading in [Shading::Gouraud, Shading::Phong, Shading::Flat] {
         let scene = full_screen_square(size, shading);
-        let mut frames = gpu
-            .renderer()
-            .prepare(
-                &scene,
-                PixelFormat::Srgb8,
-                FrameOptions {
-                    frames_in_flight: 2,
-                    readback: false,
-                    measure: true,
-                    floor: false,
-                },
-            )
-            .unwrap();
-        if !frames.has_counts() {
-            eprintln!("note: the device has no pipeline statistics; nothing to check");
+        let Some(mut frames) = counting_frames(&mut gpu, &scene, 2) else {
             return;
-        }
+        };
         // 4 × 4 quads: 32 triangles, 25 shared vertices (96 corners when faceted).
         assert_eq!(frames.triangles(), 32);
         let camera = scene.camera.unwrap();
@@ -198,4 +207,33 @@ fn pipeline_statistics_count_the_work_of_each_shading_mode() {
             .windows(2)
             .all(|w| w[0].fragment_invocations == w[1].fragment_invocations)
     );
+}
+
+#[test]
+fn a_uv_sphere_shades_each_vertex_little_more_than_once() {
+    let mut gpu = gpu();
+    let mut scene = common::sphere_scene(24, Vec::new());
+    scene.materials[0].shading = Shading::Gouraud;
+    let mesh = scene.objects[0].mesh.clone();
+    let (vertices, triangles) = (mesh.vertices.len() as u64, mesh.indices.len() as u64 / 3);
+    let Some(mut frames) = counting_frames(&mut gpu, &scene, 1) else {
+        return;
+    };
+    frames.submit(&scene.camera.unwrap()).unwrap();
+    let c = frames.finish().unwrap().last().unwrap().counts.unwrap();
+    drop(frames);
+    let per_triangle = c.vertex_invocations as f64 / triangles as f64;
+    eprintln!("{vertices} vertices, {triangles} triangles: {c:?}, {per_triangle:.3} a triangle");
+    assert!(c.vertex_invocations >= vertices, "{c:?}");
+    // Listed row by row, the sphere's vertices are shaded about once a triangle on
+    // lavapipe (each named again a row later, after its 1,023-index segment has
+    // ended); in the order the renderer uploads them (scene::vertex_order), about 0.63
+    // times. A GPU's cache behaves otherwise: checked on lavapipe only.
+    if gpu.renderer().adapter().driver_name == "llvmpipe" {
+        assert!(
+            per_triangle < 0.7,
+            "{per_triangle:.3} vertices a triangle: {c:?}"
+        );
+    }
+    gpu.assert_clean();
 }

@@ -15,7 +15,7 @@ use super::gpu_types::{DrawConstants, FrameUniforms, GpuMaterial, GpuObject};
 use super::textures::GpuTextures;
 use super::variant::DrawVariant;
 use crate::error::{Error, Result};
-use crate::scene::{Mesh, Scene, Shading, Vertex};
+use crate::scene::{Mesh, Scene, Shading, Vertex, vertex_order};
 use crate::shader_interface as si;
 use crate::vk::descriptors::DescriptorSet;
 use crate::vk::{
@@ -261,8 +261,20 @@ impl GpuScene {
     }
 }
 
-/// The scene's meshes on the GPU, one per (mesh, faceted) the objects need — objects
-/// that share a mesh (the same `Arc`) and a need for facets share buffers — and a draw
+/// How a mesh's vertices and triangles are laid out in its GPU buffers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum Layout {
+    /// In the scene's order.
+    AsGiven,
+    /// Each triangle with three vertices of its own (flat shading, barycentric edges).
+    Faceted,
+    /// Triangles and vertices reordered for the vertex shader's reuse of its results
+    /// (`vertex_order`): the same triangles, each with its corners in the same order.
+    ForVertexReuse,
+}
+
+/// The scene's meshes on the GPU, one per (mesh, layout) the objects need — objects
+/// that share a mesh (the same `Arc`) and a layout share buffers — and a draw
 /// per object: opaque ones grouped by variant and material, then the transparent ones.
 fn meshes_and_draws(
     ctx: &Arc<Context>,
@@ -271,17 +283,28 @@ fn meshes_and_draws(
 ) -> Result<(Vec<IndexedGeometry>, Vec<Draw>)> {
     // By address: a scene of many objects (an OBJ file of 100,000 parts) is not
     // searched once per object.
-    let mut unique: HashMap<(*const Mesh, bool), usize> = HashMap::new();
+    let mut unique: HashMap<(*const Mesh, Layout), usize> = HashMap::new();
     let mut meshes = Vec::new();
-    let mut upload = |mesh: &Arc<Mesh>, faceted: bool| -> Result<usize> {
-        let key = (Arc::as_ptr(mesh), faceted);
+    let mut upload = |mesh: &Arc<Mesh>, layout: Layout| -> Result<usize> {
+        let key = (Arc::as_ptr(mesh), layout);
         if let Some(&i) = unique.get(&key) {
             return Ok(i);
         }
-        let data = if faceted {
-            Cow::Owned(mesh.faceted())
-        } else {
-            Cow::Borrowed(mesh.as_ref())
+        let data = match layout {
+            Layout::Faceted => Cow::Owned(mesh.faceted()),
+            Layout::ForVertexReuse => {
+                crate::memory::reserve(
+                    || {
+                        format!(
+                            "reordering a mesh of {} triangles for vertex reuse",
+                            mesh.indices.len() / 3
+                        )
+                    },
+                    vertex_order::bytes_needed(mesh),
+                )?;
+                Cow::Owned(vertex_order::for_vertex_reuse(mesh))
+            }
+            Layout::AsGiven => Cow::Borrowed(mesh.as_ref()),
         };
         meshes.push(IndexedGeometry::new(
             ctx,
@@ -296,11 +319,20 @@ fn meshes_and_draws(
     let mut closed_meshes: HashMap<*const Mesh, bool> = HashMap::new();
     for (object_index, object) in scene.objects.iter().enumerate() {
         let material = &scene.materials[object.material];
-        // Flat shading reads the face normal from each triangle's first vertex.
-        let mesh = upload(&object.mesh, material.shading == Shading::Flat)?;
+        // Flat shading reads the face normal from each triangle's first vertex. A
+        // transparent mesh blends its triangles in the order they are listed (as the
+        // CPU reference does); an opaque one's pixels do not depend on it.
+        let layout = if material.shading == Shading::Flat {
+            Layout::Faceted
+        } else if material.is_transparent() {
+            Layout::AsGiven
+        } else {
+            Layout::ForVertexReuse
+        };
+        let mesh = upload(&object.mesh, layout)?;
         // Barycentric edges need each triangle's vertices to be its own.
         let wireframe = if faceted_wireframe {
-            upload(&object.mesh, true)?
+            upload(&object.mesh, Layout::Faceted)?
         } else {
             mesh
         };

@@ -50,6 +50,7 @@ pub mod overrides;
 pub mod shapes;
 pub mod texture;
 mod topology;
+pub mod vertex_order;
 
 use std::cell::RefCell;
 use std::collections::HashMap;
