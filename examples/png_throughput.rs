@@ -27,7 +27,7 @@ use std::sync::{Arc, Barrier};
 use std::time::Instant;
 
 use shadelab::image::{Pixels, PngCompression};
-use shadelab::render::FrameOptions;
+use shadelab::render::{FrameOptions, Picture};
 use shadelab::sequence::EncoderPool;
 use shadelab::{Image, PixelFormat, Renderer, RendererOptions, Scene};
 
@@ -201,6 +201,10 @@ fn real(
         FrameOptions {
             frames_in_flight: 3,
             readback: !matches!(output, Output::None),
+            lend_pictures: match output {
+                Output::Png(_, workers) => EncoderPool::most_held(workers),
+                _ => 0,
+            },
             measure: false,
             floor: false,
         },
@@ -213,19 +217,19 @@ fn real(
         _ => None,
     };
     let started = Instant::now();
-    let mut retire = |k: u64, image: Option<Image>| -> shadelab::Result<()> {
-        match (&mut pool, image) {
-            (Some(pool), Some(image)) => pool.save(dir.join(format!("{k}.png")), image),
+    let mut retire = |k: u64, picture: Option<Picture>| -> shadelab::Result<()> {
+        match (&mut pool, picture) {
+            (Some(pool), Some(picture)) => pool.save(dir.join(format!("{k}.png")), picture),
             _ => Ok(()),
         }
     };
     for k in 0..frames {
         if let Some(done) = prepared.submit(&camera.orbit(k as f32 / frames as f32))? {
-            retire(done.index, done.image)?;
+            retire(done.index, done.picture)?;
         }
     }
     for done in prepared.finish()? {
-        retire(done.index, done.image)?;
+        retire(done.index, done.picture)?;
     }
     drop(prepared);
     if let Some(pool) = pool {

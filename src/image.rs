@@ -269,21 +269,7 @@ impl Image {
     pub fn save_with(&self, path: impl AsRef<Path>, png: PngCompression) -> Result<()> {
         let path = path.as_ref();
         let format = PixelFormat::for_path(path)?;
-        write_atomically(path, |file| {
-            let mut out = WriteFailure::watch(file);
-            self.encode(&mut out, format, png)
-                .map_err(|e| match out.failure {
-                    // The encoders wrap a failed write in their own words ("decoding"
-                    // while encoding, for OpenEXR): the disk's own reason is the cause.
-                    Some((kind, message)) => {
-                        OutputError::io(path, std::io::Error::new(kind, message))
-                    }
-                    None => OutputError::Encode {
-                        path: path.to_owned(),
-                        message: e.to_string(),
-                    },
-                })
-        })
+        write_encoded(path, |out| self.encode(out, format, png))
     }
 
     /// Encodes the image in `format` into `out`.
@@ -326,19 +312,71 @@ impl Image {
                 Cow::Owned(self.rows().flat_map(|(x, y)| self.srgb8(x, y)).collect())
             }
         };
-        let (level, filter) = compression.encoder_settings();
-        PngEncoder::new_with_quality(out, level, filter).write_image(
-            &bytes,
-            self.width,
-            self.height,
-            ExtendedColorType::Rgba8,
-        )
+        write_rgba8_png(out, self.width, self.height, &bytes, compression)
     }
 
     /// Every (x, y), row by row from the top.
     fn rows(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
         (0..self.height).flat_map(move |y| (0..self.width).map(move |x| (x, y)))
     }
+}
+
+/// Saves `rgba` — `width × height` 8-bit sRGB pixels, row by row from the top, in
+/// RGBA order — as a PNG at `path`, written atomically as [`Image::save_with`] writes
+/// it: for pixels that live elsewhere than in an [`Image`] (a mapped readback buffer),
+/// without copying them into one.
+pub fn save_rgba8_png(
+    path: &Path,
+    width: u32,
+    height: u32,
+    rgba: &[u8],
+    png: PngCompression,
+) -> Result<()> {
+    if rgba.len() as u64 != 4 * u64::from(width) * u64::from(height) {
+        return Err(OutputError::PixelCount {
+            values: rgba.len(),
+            width,
+            height,
+        });
+    }
+    write_encoded(path, |out| write_rgba8_png(out, width, height, rgba, png))
+}
+
+/// Encodes `rgba` (as [`save_rgba8_png`] takes it) as a PNG into `out`.
+fn write_rgba8_png(
+    out: impl Write,
+    width: u32,
+    height: u32,
+    rgba: &[u8],
+    compression: PngCompression,
+) -> std::result::Result<(), image::ImageError> {
+    let (level, filter) = compression.encoder_settings();
+    PngEncoder::new_with_quality(out, level, filter).write_image(
+        rgba,
+        width,
+        height,
+        ExtendedColorType::Rgba8,
+    )
+}
+
+/// Writes the file at `path` atomically with what `encode` writes into it, an
+/// encoder's failure reported with the disk's own reason where a write failed.
+fn write_encoded(
+    path: &Path,
+    encode: impl FnOnce(&mut WriteFailure<'_, BufWriter<File>>) -> image::ImageResult<()>,
+) -> Result<()> {
+    write_atomically(path, |file| {
+        let mut out = WriteFailure::watch(file);
+        encode(&mut out).map_err(|e| match out.failure {
+            // The encoders wrap a failed write in their own words ("decoding" while
+            // encoding, for OpenEXR): the disk's own reason is the cause.
+            Some((kind, message)) => OutputError::io(path, std::io::Error::new(kind, message)),
+            None => OutputError::Encode {
+                path: path.to_owned(),
+                message: e.to_string(),
+            },
+        })
+    })
 }
 
 /// A writer that remembers the first error of the one it wraps (a full disk, a file

@@ -11,8 +11,8 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::error::{Error, Result};
-use crate::image::{Image, PixelFormat, PngCompression};
-use crate::render::{FrameOptions, FrameResult, Renderer};
+use crate::image::{PixelFormat, PngCompression};
+use crate::render::{FrameOptions, FrameResult, Picture, Renderer};
 use crate::resources::Series;
 use crate::scene::Scene;
 
@@ -78,7 +78,7 @@ pub fn frame_path(out: &Path, frame: u32, frames: u32) -> PathBuf {
 /// so a sequence always progresses, a slow disk or encoder holds the renderer back
 /// instead of filling memory, and no more images are held than the queue has room for.
 pub struct EncoderPool {
-    queue: Option<mpsc::SyncSender<(PathBuf, Image)>>,
+    queue: Option<mpsc::SyncSender<(PathBuf, Picture)>>,
     workers: Vec<JoinHandle<Result<()>>>,
     png: PngCompression,
     saved_by_caller: u64,
@@ -94,12 +94,12 @@ impl EncoderPool {
     /// [`EncoderPool::new`] writing PNGs at `png`.
     pub fn with_png_compression(workers: usize, png: PngCompression) -> EncoderPool {
         let workers = workers.max(1);
-        EncoderPool::with_queue(workers, 2 * workers, png)
+        EncoderPool::with_queue(workers, queue_capacity(workers), png)
     }
 
     /// `workers` threads fed through a queue of `capacity` images.
     fn with_queue(workers: usize, capacity: usize, png: PngCompression) -> EncoderPool {
-        let (queue, jobs) = mpsc::sync_channel::<(PathBuf, Image)>(capacity);
+        let (queue, jobs) = mpsc::sync_channel::<(PathBuf, Picture)>(capacity);
         let jobs = std::sync::Arc::new(std::sync::Mutex::new(jobs));
         let workers = (0..workers)
             .map(|_| {
@@ -114,10 +114,10 @@ impl EncoderPool {
                             .lock()
                             .unwrap_or_else(|poisoned| poisoned.into_inner())
                             .recv();
-                        let Ok((path, image)) = job else {
+                        let Ok((path, picture)) = job else {
                             return Ok(());
                         };
-                        image.save_with(&path, png)?;
+                        picture.save_with(&path, png)?;
                     }
                 })
             })
@@ -128,6 +128,14 @@ impl EncoderPool {
             png,
             saved_by_caller: 0,
         }
+    }
+
+    /// The most pictures a pool of `workers` threads holds at once: its queue full and
+    /// one being saved by each worker. (One the caller saves itself is saved before
+    /// `save` returns.)
+    pub fn most_held(workers: usize) -> usize {
+        let workers = workers.max(1);
+        queue_capacity(workers) + workers
     }
 
     /// The number of encoder threads for this machine: one per core, leaving one for
@@ -141,19 +149,20 @@ impl EncoderPool {
         if cores > 2 { cores - 1 } else { cores }
     }
 
-    /// Queues `image` to be saved as `path`, or saves it here where the queue is full.
-    /// When a worker has stopped, its error (which file, and why: a full disk) is
-    /// returned and the pool is finished.
-    pub fn save(&mut self, path: PathBuf, image: Image) -> Result<()> {
+    /// Queues `picture` (an image, or a frame's picture lent in its readback buffer,
+    /// which is then drawn into again once saved) to be saved as `path`, or saves it
+    /// here where the queue is full. When a worker has stopped, its error (which file,
+    /// and why: a full disk) is returned and the pool is finished.
+    pub fn save(&mut self, path: PathBuf, picture: impl Into<Picture>) -> Result<()> {
         let job = match &self.queue {
-            Some(queue) => queue.try_send((path, image)),
+            Some(queue) => queue.try_send((path, picture.into())),
             None => return self.stopped(),
         };
         match job {
             Ok(()) => Ok(()),
-            Err(mpsc::TrySendError::Full((path, image))) => {
+            Err(mpsc::TrySendError::Full((path, picture))) => {
                 self.saved_by_caller += 1;
-                Ok(image.save_with(&path, self.png)?)
+                picture.save_with(&path, self.png)
             }
             Err(mpsc::TrySendError::Disconnected(_)) => self.stopped(),
         }
@@ -193,6 +202,11 @@ impl EncoderPool {
         }
         first
     }
+}
+
+/// Room for two pictures a worker in a pool's queue.
+fn queue_capacity(workers: usize) -> usize {
+    2 * workers
 }
 
 /// Moves the calling thread to the idle scheduling class (Linux's `SCHED_IDLE`): it
@@ -286,6 +300,8 @@ pub fn render_orbit(
         FrameOptions {
             frames_in_flight: options.frames_in_flight,
             readback: true,
+            // Each picture the encoders may hold is saved from its readback buffer.
+            lend_pictures: EncoderPool::most_held(options.encoders),
             measure: false,
             floor: false,
         },
@@ -302,8 +318,10 @@ pub fn render_orbit(
     let mut written = 0;
     let mut save = |done: FrameResult| -> Result<()> {
         let number = number_of(done.index);
-        let image = done.image.expect("orbits read every frame back");
-        encoders.save(frame_path(&options.out, number, options.frames), image)?;
+        let picture = done
+            .picture
+            .ok_or(Error::Internal("a frame of an orbit was not read back"))?;
+        encoders.save(frame_path(&options.out, number, options.frames), picture)?;
         written += 1;
         if let Some(series) = resources.as_deref_mut() {
             series.frame(u64::from(written), || renderer.device_memory());
@@ -338,6 +356,7 @@ pub fn render_orbit(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::image::Image;
 
     #[test]
     fn shards_split_a_sequence_without_gaps_or_overlaps() {

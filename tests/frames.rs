@@ -6,12 +6,13 @@ mod common;
 
 use common::{TestGpu, gpu, save_failure};
 use glam::{Mat4, Vec3};
+use shadelab::image::{Pixels, PngCompression};
 use shadelab::render::{FrameOptions, Frames};
 use shadelab::scene::{
     Background, Brdf, Camera, ImageSettings, Light, LightKind, Material, SceneObject, Shading,
     Shape,
 };
-use shadelab::{PixelFormat, Scene};
+use shadelab::{Image, PixelFormat, Scene};
 use std::sync::Arc;
 
 /// A lit sphere on a floor with a shadow, small enough to render many times.
@@ -48,23 +49,29 @@ fn orbit_scene() -> Scene {
 
 #[test]
 fn frames_in_flight_give_the_pictures_single_renders_give() {
+    // Copied out, and lent in their readback buffers while every one is still held
+    // (the frames drawing into spare buffers meanwhile).
+    for lend_pictures in [0, 7] {
+        frames_give_the_pictures_single_renders_give(lend_pictures);
+    }
+}
+
+fn frames_give_the_pictures_single_renders_give(lend_pictures: usize) {
     let scene = orbit_scene();
     let camera = scene.camera.unwrap();
     let mut gpu = gpu();
     let frames_wanted: usize = 7;
-    let mut frames = gpu
-        .renderer()
-        .prepare(
-            &scene,
-            PixelFormat::Srgb8,
-            FrameOptions {
-                frames_in_flight: 3,
-                readback: true,
-                measure: true,
-                floor: false,
-            },
-        )
-        .unwrap();
+    let mut frames = prepare(
+        &mut gpu,
+        &scene,
+        FrameOptions {
+            frames_in_flight: 3,
+            readback: true,
+            lend_pictures,
+            measure: true,
+            floor: false,
+        },
+    );
     assert_eq!(frames.frames_in_flight(), 3);
     let mut done = Vec::new();
     for k in 0..frames_wanted {
@@ -78,20 +85,43 @@ fn frames_in_flight_give_the_pictures_single_renders_give() {
     gpu.assert_clean();
 
     assert_eq!(done.len(), frames_wanted);
-    for (k, frame) in done.iter().enumerate() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("frames-lent");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut pictures = Vec::new();
+    for (k, frame) in done.into_iter().enumerate() {
         assert_eq!(frame.index, k as u64, "frames come back in order");
+        let picture = frame.picture.expect("read back");
+        assert_eq!(
+            picture.is_lent(),
+            lend_pictures > 0,
+            "frame {k}: {picture:?}"
+        );
         let mut single = scene.clone();
         single.camera = Some(camera.orbit(k as f32 / frames_wanted as f32));
         let expected = gpu.render(&single, PixelFormat::Srgb8);
-        let actual = frame.image.as_ref().expect("read back");
+        let actual = if k == 0 {
+            // Saved as sequences save it (a lent one straight from its buffer).
+            let path = dir.join(format!("lent-{lend_pictures}.png"));
+            picture.save_with(&path, PngCompression::Fast).unwrap();
+            let decoded = image::open(&path).unwrap().into_rgba8();
+            Image::new(
+                decoded.width(),
+                decoded.height(),
+                Pixels::Srgb8(decoded.into_raw()),
+            )
+            .unwrap()
+        } else {
+            picture.into_image().unwrap()
+        };
         assert!(
-            actual == &expected,
+            actual == expected,
             "frame {k} differs from its single render; {}",
-            save_failure(&format!("frame-{k}"), actual, Some(&expected))
+            save_failure(&format!("frame-{k}"), &actual, Some(&expected))
         );
+        pictures.push(actual);
     }
     // The orbit moves: consecutive frames differ.
-    assert!(done[0].image != done[1].image);
+    assert!(pictures[1] != pictures[2]);
 }
 
 /// A square seen head on, filling the whole image, and nothing else: every pixel is
@@ -135,22 +165,27 @@ fn full_screen_square(size: u32, shading: Shading) -> Scene {
     }
 }
 
+/// `scene` prepared for 8-bit pictures with `options`.
+fn prepare(gpu: &mut TestGpu, scene: &Scene, options: FrameOptions) -> Frames {
+    gpu.renderer()
+        .prepare(scene, PixelFormat::Srgb8, options)
+        .unwrap()
+}
+
 /// `scene` prepared to be measured, without readback; `None` (with a note) on a device
 /// without pipeline statistics, where there is nothing to count.
 fn counting_frames(gpu: &mut TestGpu, scene: &Scene, frames_in_flight: usize) -> Option<Frames> {
-    let frames = gpu
-        .renderer()
-        .prepare(
-            scene,
-            PixelFormat::Srgb8,
-            FrameOptions {
-                frames_in_flight,
-                readback: false,
-                measure: true,
-                floor: false,
-            },
-        )
-        .unwrap();
+    let frames = prepare(
+        gpu,
+        scene,
+        FrameOptions {
+            frames_in_flight,
+            readback: false,
+            lend_pictures: 0,
+            measure: true,
+            floor: false,
+        },
+    );
     if !frames.has_counts() {
         eprintln!("note: the device has no pipeline statistics; nothing to check");
         return None;
@@ -235,5 +270,62 @@ fn a_uv_sphere_shades_each_vertex_little_more_than_once() {
             "{per_triangle:.3} vertices a triangle: {c:?}"
         );
     }
+    gpu.assert_clean();
+}
+
+#[test]
+fn lent_pictures_are_copied_once_the_spares_run_out() {
+    let mut gpu = gpu();
+    let scene = full_screen_square(8, Shading::Gouraud);
+    let before = gpu.renderer().device_memory();
+    let spares = 5;
+    let mut frames = prepare(
+        &mut gpu,
+        &scene,
+        FrameOptions {
+            frames_in_flight: 2,
+            lend_pictures: spares,
+            ..FrameOptions::default()
+        },
+    );
+    let prepared = gpu.renderer().device_memory();
+    let camera = scene.camera.unwrap();
+    let wanted = spares + 6;
+    let mut held = Vec::new();
+    for _ in 0..wanted {
+        held.extend(frames.submit(&camera).unwrap());
+    }
+    held.extend(frames.finish().unwrap());
+    let pictures: Vec<_> = held.into_iter().map(|f| f.picture.unwrap()).collect();
+    // Every picture still held: the first five lent (a spare took each one's place in
+    // its slot), the rest copied out of their slots' buffers.
+    assert_eq!(pictures.len(), wanted);
+    let lent: Vec<bool> = pictures.iter().map(|p| p.is_lent()).collect();
+    assert!(
+        lent[..spares].iter().all(|&l| l) && !lent[spares..].iter().any(|&l| l),
+        "{pictures:?}"
+    );
+    let images: Vec<_> = pictures
+        .into_iter()
+        .map(|p| p.into_image().unwrap())
+        .collect();
+    // The same camera: every picture, lent or copied, is the same.
+    assert!(images.windows(2).all(|w| w[0] == w[1]));
+    // The spares were made with the frames: nothing is allocated as pictures are lent,
+    // and once they are dropped the frames lend the spares again.
+    assert_eq!(gpu.renderer().device_memory(), prepared);
+    frames.submit(&camera).unwrap();
+    let again = frames.finish().unwrap();
+    assert!(
+        again
+            .iter()
+            .all(|f| f.picture.as_ref().is_some_and(|p| p.is_lent()))
+    );
+    drop(again);
+    drop(frames);
+    assert_eq!(
+        gpu.renderer().device_memory().allocations,
+        before.allocations
+    );
     gpu.assert_clean();
 }

@@ -46,10 +46,12 @@ fn frame_after_frame_nothing_is_allocated_or_opened_that_stays() {
         .prepare(
             &scene,
             PixelFormat::Srgb8,
-            // Read back and measured: every buffer and query a frame can use.
+            // Read back (pictures lent, with two spare buffers) and measured: every
+            // buffer and query a frame can use.
             FrameOptions {
                 frames_in_flight: 3,
                 measure: true,
+                lend_pictures: 2,
                 ..FrameOptions::default()
             },
         )
@@ -60,7 +62,7 @@ fn frame_after_frame_nothing_is_allocated_or_opened_that_stays() {
         let view = camera.orbit((k % 12) as f32 / 12.0);
         if let Some(done) = frames.submit(&view).unwrap() {
             assert!(
-                done.image.is_some(),
+                done.picture.is_some(),
                 "frame {} was not read back",
                 done.index
             );

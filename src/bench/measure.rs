@@ -96,6 +96,12 @@ pub fn run_scene(
         FrameOptions {
             frames_in_flight: limits.frames_in_flight,
             readback: built.output != Output::None,
+            // The PNG files are encoded from the buffers read back into, as
+            // `render --frames` writes them; the readback scene copies each picture out.
+            lend_pictures: match built.output {
+                Output::Png => EncoderPool::most_held(EncoderPool::default_workers()),
+                _ => 0,
+            },
             measure: true,
             floor: pipelines == Pipelines::Floor,
         },
@@ -137,8 +143,8 @@ pub fn run_scene(
         });
         last_retired = now;
         counts = done.counts.or(counts);
-        if let (Some(pool), Some(dir), Some(image)) = (&mut encoders, &output_dir, done.image) {
-            pool.save(dir.join(format!("{}.png", done.index)), image)?;
+        if let (Some(pool), Some(dir), Some(picture)) = (&mut encoders, &output_dir, done.picture) {
+            pool.save(dir.join(format!("{}.png", done.index)), picture)?;
         }
         if let Some(series) = resources.as_deref_mut() {
             series.frame(done.index + 1, || renderer.device_memory());

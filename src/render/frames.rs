@@ -19,11 +19,10 @@ use glam::Vec3;
 use super::gpu_scene::{Draw, GpuScene};
 use super::gpu_types::{DrawConstants, FrameUniforms};
 use super::shadows::ShadowMaps;
-use super::targets::{Readback, RenderTargets};
+use super::targets::{Picture, Readback, RenderTargets};
 use super::textures::GpuTextures;
 use super::variant::DrawVariant;
-use crate::error::Result;
-use crate::image::Image;
+use crate::error::{Error, Result};
 use crate::scene::{Brdf, Camera};
 use crate::shader_interface as si;
 use crate::vk::query::PIPELINE_STATISTICS_COUNT;
@@ -40,6 +39,14 @@ pub struct FrameOptions {
     pub frames_in_flight: usize,
     /// Whether each frame's picture is copied back to the host.
     pub readback: bool,
+    /// How many pictures read back the caller may hold at once lent in the buffers
+    /// they were copied into ([`Picture`], saved from there without a copy), rather
+    /// than copied into images: that many spare readback buffers are made with the
+    /// frames, for a slot to draw into while its own is lent, so the device memory
+    /// stays what it is from the start. A picture with no spare free is copied. Fewer
+    /// spares are made where they would take more than [`MAX_LENT_BYTES`] or the
+    /// memory is not there; 0 lends none.
+    pub lend_pictures: usize,
     /// Whether each frame times its passes and counts its shader invocations (where
     /// the device can).
     pub measure: bool,
@@ -55,11 +62,16 @@ impl Default for FrameOptions {
         FrameOptions {
             frames_in_flight: 2,
             readback: true,
+            lend_pictures: 0,
             measure: false,
             floor: false,
         }
     }
 }
+
+/// The most memory the spare readback buffers of one [`Frames`] may take
+/// ([`FrameOptions::lend_pictures`]).
+pub const MAX_LENT_BYTES: u64 = 256 << 20;
 
 /// GPU time of each pass of one frame, from timestamps.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -100,7 +112,7 @@ pub struct FrameResult {
     /// Its number, from 0 in the order frames were submitted.
     pub index: u64,
     /// The picture, when the sequence reads frames back.
-    pub image: Option<Image>,
+    pub picture: Option<Picture>,
     /// GPU time per pass, when measuring and the device has timestamps.
     pub gpu: Option<PassTimes>,
     /// Shader invocation counts, when measuring and the device has pipeline statistics.
@@ -108,7 +120,8 @@ pub struct FrameResult {
     /// Host time spent preparing and submitting the frame (uniforms, recording,
     /// submission), not waiting for the GPU.
     pub host: Duration,
-    /// Host time spent copying the picture out of the mapped buffer.
+    /// Host time spent copying the picture out of the mapped buffer (none when it is
+    /// lent).
     pub host_readback: Duration,
 }
 
@@ -131,7 +144,7 @@ const TIMESTAMPS: u32 = 4;
 /// What one frame in flight owns on the GPU: handed to the ring with each of its
 /// submissions, as what they use.
 struct FrameSlot {
-    readback: Option<Readback>,
+    readback: Option<Arc<Readback>>,
     timestamps: Option<QueryPool>,
     statistics: Option<QueryPool>,
 }
@@ -151,6 +164,9 @@ struct FrameResources {
 pub struct Frames {
     ring: SubmissionRing,
     slots: Vec<Arc<FrameSlot>>,
+    /// Readback buffers out of the slots: each either holds a lent picture or is free
+    /// (held here only), for a slot whose buffer is lent to draw into.
+    spares: Vec<Arc<Readback>>,
     /// Per slot, the frame submitted there and not yet collected, with its host time.
     submitted: Vec<Option<(u64, Duration)>>,
     resources: Arc<FrameResources>,
@@ -189,7 +205,7 @@ impl Frames {
         for _ in 0..parts.ring.len() {
             slots.push(Arc::new(FrameSlot {
                 readback: if options.readback {
-                    Some(parts.targets.readback(ctx)?)
+                    Some(Arc::new(parts.targets.readback(ctx)?))
                 } else {
                     None
                 },
@@ -209,7 +225,14 @@ impl Frames {
         }
         let limits = &ctx.adapter().limits;
         let bits = limits.timestamp_valid_bits;
+        let spares = match slots.first().and_then(|s| s.readback.as_ref()) {
+            Some(readback) => {
+                spare_readbacks(ctx, &parts.targets, readback, options.lend_pictures)?
+            }
+            None => Vec::new(),
+        };
         Ok(Frames {
+            spares,
             tick_nanos: f64::from(limits.timestamp_period),
             tick_mask: if bits >= 64 {
                 u64::MAX
@@ -318,10 +341,10 @@ impl Frames {
             return Ok(None);
         };
         self.ring.wait(slot)?;
-        let frame = &self.slots[slot];
         let read_started = Instant::now();
-        let image = frame.readback.as_ref().map(Readback::read).transpose()?;
+        let picture = self.take_picture(slot)?;
         let host_readback = read_started.elapsed();
+        let frame = &self.slots[slot];
         let gpu = match &frame.timestamps {
             Some(pool) => {
                 let ticks: Vec<u64> = pool
@@ -370,13 +393,57 @@ impl Frames {
         };
         Ok(Some(FrameResult {
             index,
-            image,
+            picture,
             gpu,
             counts,
             host,
             host_readback,
         }))
     }
+
+    /// The picture in `slot`'s readback buffer, once its frame is done: lent, the slot
+    /// given a free spare buffer to draw into next, where there is one; else copied
+    /// into an image.
+    fn take_picture(&mut self, slot: usize) -> Result<Option<Picture>> {
+        let Some(readback) = self.slots[slot].readback.clone() else {
+            return Ok(None);
+        };
+        let free = self.spares.iter().find(|s| Arc::strong_count(s) == 1);
+        if let Some(spare) = free.cloned() {
+            // The ring let go of the slot when its frame was waited for.
+            let frame = Arc::get_mut(&mut self.slots[slot]).ok_or(Error::Internal(
+                "a frame slot is still held once its frame is done",
+            ))?;
+            frame.readback = Some(Arc::clone(&spare));
+            self.spares.retain(|s| !Arc::ptr_eq(s, &spare));
+            // Free again once the caller drops the picture.
+            self.spares.push(Arc::clone(&readback));
+            return Ok(Some(Picture::lent(readback)));
+        }
+        Ok(Some(Picture::from(readback.read()?)))
+    }
+}
+
+/// Up to `count` readback buffers like `like`, as many as [`MAX_LENT_BYTES`] and the
+/// memory there is allow.
+fn spare_readbacks(
+    ctx: &Arc<Context>,
+    targets: &RenderTargets,
+    like: &Readback,
+    count: usize,
+) -> Result<Vec<Arc<Readback>>> {
+    let bytes = like.bytes().max(1);
+    let count = count.min((MAX_LENT_BYTES / bytes) as usize);
+    let mut spares = Vec::with_capacity(count);
+    for _ in 0..count {
+        let described = || "a spare readback buffer for a lent picture".to_owned();
+        if crate::memory::reserve(described, bytes).is_err() {
+            // Short of memory, the pictures beyond are copied, as without lending.
+            break;
+        }
+        spares.push(Arc::new(targets.readback(ctx)?));
+    }
+    Ok(spares)
 }
 
 /// Everything one frame's recording reads.

@@ -251,16 +251,17 @@ impl Renderer {
     pub fn render(&mut self, scene: &Scene, format: PixelFormat) -> Result<Image> {
         let options = FrameOptions {
             frames_in_flight: 1,
-            readback: true,
-            measure: false,
-            floor: false,
+            ..FrameOptions::default()
         };
         let mut frames = self.prepare(scene, format, options)?;
         frames.submit(&scene.resolved_camera())?;
         let frame = frames.finish()?.pop();
-        frame.and_then(|f| f.image).ok_or(Error::Internal(
-            "a frame rendered for its picture was not read back",
-        ))
+        frame
+            .and_then(|f| f.picture)
+            .ok_or(Error::Internal(
+                "a frame rendered for its picture was not read back",
+            ))?
+            .into_image()
     }
 
     /// Puts `scene` on the GPU, ready to be drawn frame after frame into images of

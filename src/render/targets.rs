@@ -2,13 +2,14 @@
 //! into a single-sample image), a depth attachment, and host-visible buffers the
 //! finished picture is copied into and read from (one per frame in flight).
 
+use std::path::Path;
 use std::sync::Arc;
 
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 use crate::error::Result;
-use crate::image::{Image, PixelFormat, Pixels};
+use crate::image::{self, Image, PixelFormat, Pixels, PngCompression};
 use crate::vk::adapter::DeviceKind;
 use crate::vk::{ColorTarget, Context, GpuBuffer, GpuImage, ImageState, Recorder};
 
@@ -225,6 +226,27 @@ impl Readback {
         );
     }
 
+    /// The bytes of an 8-bit picture whose rows the buffer holds packed (no padding
+    /// between them) in RGBA order, once the submission that copied it has completed;
+    /// `None` for any other.
+    fn packed_rgba8(&self) -> Result<Option<&[u8]>> {
+        let packed = self.format == PixelFormat::Srgb8
+            && self.order == ChannelOrder::Rgba
+            && self.row_length == self.extent.width;
+        if !packed {
+            return Ok(None);
+        }
+        let len = 4 * self.extent.width as usize * self.extent.height as usize;
+        Ok(self.buffer.mapped()?.get(..len))
+    }
+
+    /// The bytes of one picture in this buffer's size and format.
+    pub fn bytes(&self) -> u64 {
+        u64::from(self.row_length)
+            * u64::from(texel_size(self.format))
+            * u64::from(self.extent.height)
+    }
+
     /// The picture, once the submission that copied it has completed.
     pub fn read(&self) -> Result<Image> {
         let extent = self.extent;
@@ -257,6 +279,75 @@ impl Readback {
             }
         };
         Ok(Image::new(extent.width, extent.height, pixels)?)
+    }
+}
+
+/// A finished frame's picture: copied into an [`Image`], or still in the host-visible
+/// buffer it was read back into, lent by its [`Frames`](super::Frames) (which draws
+/// into another buffer while it lives), so that saving it needs no copy.
+pub struct Picture(Kept);
+
+enum Kept {
+    Copied(Image),
+    Lent(Arc<Readback>),
+}
+
+impl From<Image> for Picture {
+    fn from(image: Image) -> Self {
+        Picture(Kept::Copied(image))
+    }
+}
+
+impl std::fmt::Debug for Picture {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (lent, (width, height)) = match &self.0 {
+            Kept::Copied(image) => (false, (image.width(), image.height())),
+            Kept::Lent(r) => (true, (r.extent.width, r.extent.height)),
+        };
+        f.debug_struct("Picture")
+            .field("width", &width)
+            .field("height", &height)
+            .field("lent", &lent)
+            .finish()
+    }
+}
+
+impl Picture {
+    pub(crate) fn lent(readback: Arc<Readback>) -> Self {
+        Picture(Kept::Lent(readback))
+    }
+
+    /// Whether the picture is still in its buffer (lent) rather than copied.
+    pub fn is_lent(&self) -> bool {
+        matches!(self.0, Kept::Lent(_))
+    }
+
+    /// The picture as an image (copied out of the buffer where it is lent).
+    pub fn into_image(self) -> Result<Image> {
+        match self.0 {
+            Kept::Copied(image) => Ok(image),
+            Kept::Lent(readback) => readback.read(),
+        }
+    }
+
+    /// Saves the picture as [`Image::save_with`] does. A lent 8-bit picture whose rows
+    /// the buffer holds packed, in RGBA order, is encoded as a PNG straight from the
+    /// buffer; any other is copied into an image first.
+    pub fn save_with(self, path: &Path, png: PngCompression) -> Result<()> {
+        if let Kept::Lent(readback) = &self.0
+            && PixelFormat::for_path(path)? == PixelFormat::Srgb8
+            && let Some(rgba) = readback.packed_rgba8()?
+        {
+            let extent = readback.extent;
+            return Ok(image::save_rgba8_png(
+                path,
+                extent.width,
+                extent.height,
+                rgba,
+                png,
+            )?);
+        }
+        Ok(self.into_image()?.save_with(path, png)?)
     }
 }
 
