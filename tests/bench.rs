@@ -29,6 +29,26 @@ fn bench(dir: &std::path::Path, args: &[&str]) -> Report {
     Report::from_json(&text).unwrap()
 }
 
+/// The field under `name` in each row of a bench CSV, every row checked to have as
+/// many fields as the header.
+fn csv_column(csv: &str, name: &str) -> Vec<String> {
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let column = header.iter().position(|h| *h == name).expect("a column");
+    csv.lines()
+        .skip(1)
+        .map(|row| {
+            // lavapipe's name holds a comma, so the CSV quotes it: one field.
+            let row = match row.strip_prefix('"').and_then(|r| r.split_once("\",")) {
+                Some((_, rest)) => format!("device,{rest}"),
+                None => row.to_owned(),
+            };
+            let fields: Vec<&str> = row.split(',').collect();
+            assert_eq!(fields.len(), header.len(), "{row}");
+            fields[column].to_owned()
+        })
+        .collect()
+}
+
 #[test]
 fn a_bench_run_measures_each_scene_and_writes_every_format() {
     let dir = scratch("bench-formats");
@@ -116,20 +136,8 @@ fn a_bench_run_measures_each_scene_and_writes_every_format() {
             .unwrap()
             .contains(",fragment,layers=2,64,48,16,4,")
     );
-    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
-    let ratio_column = header
-        .iter()
-        .position(|h| *h == "floor_frame_ratio")
-        .expect("a floor column");
-    for row in csv.lines().skip(1) {
-        // lavapipe's name holds a comma, so the CSV quotes it: one field.
-        let row = match row.strip_prefix('"').and_then(|r| r.split_once("\",")) {
-            Some((_, rest)) => format!("device,{rest}"),
-            None => row.to_owned(),
-        };
-        let fields: Vec<&str> = row.split(',').collect();
-        assert_eq!(fields.len(), header.len(), "{row}");
-        let ratio: f64 = fields[ratio_column].parse().unwrap();
+    for row in csv_column(&csv, "floor_frame_ratio") {
+        let ratio: f64 = row.parse().unwrap();
         assert!(ratio > 0.0, "{row}");
     }
     let svg = std::fs::read_to_string(dir.join("out.svg")).unwrap();
@@ -140,6 +148,68 @@ fn a_bench_run_measures_each_scene_and_writes_every_format() {
     );
     // The PNG scene's files were written to a scratch folder and removed.
     assert_eq!(files_in(&dir), ["out.csv", "out.json", "out.svg"]);
+}
+
+#[test]
+fn repeated_rounds_join_each_scenes_frames_and_report_every_round() {
+    let dir = scratch("bench-repeat");
+    let args = [
+        "-b",
+        "fragment",
+        "-b",
+        "offscreen:output=none",
+        "-b",
+        "offscreen:output=png",
+        "--repeat",
+        "3",
+        "--csv",
+        "out.csv",
+    ];
+    let mut all = vec![
+        "bench", "-s", "64x48", "--frames", "4", "--warmup", "1", "--json", "out.json",
+    ];
+    all.extend_from_slice(&args);
+    let output = shadelab(&dir, &all);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let report =
+        Report::from_json(&std::fs::read_to_string(dir.join("out.json")).unwrap()).unwrap();
+    // One report per scene, over its three rounds' frames (and its floor's).
+    assert_eq!(report.scenes.len(), 3);
+    for scene in &report.scenes {
+        assert_eq!(scene.frames, 12, "{}", scene.id);
+        assert_eq!(scene.round_fps.len(), 3, "{}", scene.id);
+        assert!(scene.round_fps.iter().all(|&fps| fps > 0.0), "{scene:?}");
+        assert_eq!(scene.floor.map(|f| f.frames), Some(12), "{}", scene.id);
+        // Over all the frames: between the slowest round's rate and the fastest's.
+        let (min, max) = scene
+            .round_fps
+            .iter()
+            .fold((f64::MAX, 0.0f64), |(lo, hi), &f| (lo.min(f), hi.max(f)));
+        assert!(
+            min * 0.999 <= scene.fps && scene.fps <= max * 1.001,
+            "{scene:?}"
+        );
+    }
+    // The end-to-end share: the median of the rounds' png over none.
+    let [none, png] = [&report.scenes[1], &report.scenes[2]];
+    let mut ratios: Vec<f64> = png
+        .round_fps
+        .iter()
+        .zip(&none.round_fps)
+        .map(|(p, n)| p / n)
+        .collect();
+    ratios.sort_by(f64::total_cmp);
+    assert_eq!(report.offscreen_efficiency, Some(ratios[1]));
+    let out = stdout(&output);
+    assert!(
+        out.contains("3 rounds, every scene once in each, in turn"),
+        "{out}"
+    );
+    let csv = std::fs::read_to_string(dir.join("out.csv")).unwrap();
+    assert_eq!(csv_column(&csv, "rounds"), ["3", "3", "3"]);
+    // A single round keeps the JSON as before: no per-round figures.
+    let single = bench(&dir, &["-b", "fragment", "--no-floor"]);
+    assert!(single.scenes[0].round_fps.is_empty());
 }
 
 #[test]
@@ -246,6 +316,7 @@ fn the_scenes_are_listed_and_bad_specs_refused() {
             &["no option `colour`", "orbit"],
         ),
         (&["bench", "-b", "scene"], &["needs a file"]),
+        (&["bench", "--repeat", "0"], &["--repeat"]),
     ] {
         let output = shadelab(&dir, args);
         assert_eq!(output.status.code(), Some(2), "{args:?}");

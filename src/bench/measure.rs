@@ -52,6 +52,13 @@ pub struct SceneRun {
 }
 
 impl SceneRun {
+    /// Adds `later`'s frames, wall time and counts (a later round of the same scene).
+    pub fn join(&mut self, later: SceneRun) {
+        self.samples.extend(later.samples);
+        self.wall += later.wall;
+        self.counts = later.counts.or(self.counts);
+    }
+
     /// Frames per second over the measured wall time.
     pub fn fps(&self) -> f64 {
         self.samples.len() as f64 / self.wall.as_secs_f64().max(f64::EPSILON)

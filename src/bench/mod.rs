@@ -50,6 +50,8 @@ pub struct BenchOptions {
     pub startup: bool,
     /// Whether to measure each scene's frames again with the floor pipeline.
     pub floor: bool,
+    /// Rounds: the scenes are measured this many times over, in turn (at least once).
+    pub rounds: u32,
 }
 
 /// A variable stepped over a range.
@@ -183,8 +185,11 @@ pub fn run(
     };
     let sweep_steps: u64 = options.sweeps.iter().map(|s| s.values().len() as u64).sum();
     let steps_per_scene = 1 + u64::from(options.floor);
+    let rounds = options.rounds.max(1);
     progress(Progress::Total(
-        specs.len() as u64 * steps_per_scene + sweep_steps + u64::from(options.startup),
+        u64::from(rounds) * specs.len() as u64 * steps_per_scene
+            + sweep_steps
+            + u64::from(options.startup),
     ));
 
     // Scene files are read before anything is measured, so that a missing or broken
@@ -210,37 +215,59 @@ pub fn run(
         }
     }
 
-    let mut reports = Vec::with_capacity(specs.len());
-    for (spec, prebuilt) in specs.iter().zip(&mut scene_files) {
-        let id = spec.to_string();
-        progress(Progress::Step(&id));
-        let built = match prebuilt.take() {
-            Some(built) => built,
-            None => scenes::build(spec, &options.inputs)?,
-        };
-        let limits = scene_limits(spec, options.limits)?;
-        let series = resources.as_deref_mut().map(|log| log.series(&id));
-        let run = measure::run_scene(renderer, &built, limits, Pipelines::Lit, series)?;
-        progress(Progress::Done);
-        let floor = if options.floor {
-            let label = format!("{id} (floor)");
-            progress(Progress::Step(&label));
-            let series = resources.as_deref_mut().map(|log| log.series(label));
-            let floor = measure::run_scene(renderer, &built, limits, Pipelines::Floor, series)?;
+    // Round after round, every scene (and its floor) once in each, so that a drift of
+    // the machine's speed falls on every scene alike; each scene's rounds are joined.
+    let mut measured: Vec<Option<Measured>> = specs.iter().map(|_| None).collect();
+    for round in 1..=rounds {
+        for ((spec, prebuilt), joined) in specs.iter().zip(&mut scene_files).zip(&mut measured) {
+            let id = spec.to_string();
+            let label = |what: &str| match rounds {
+                1 => format!("{id}{what}"),
+                _ => format!("{id}{what} (round {round}/{rounds})"),
+            };
+            progress(Progress::Step(&label("")));
+            let built = match prebuilt.take() {
+                Some(built) => built,
+                None => scenes::build(spec, &options.inputs)?,
+            };
+            let limits = scene_limits(spec, options.limits)?;
+            let series = resources.as_deref_mut().map(|log| log.series(label("")));
+            let run = measure::run_scene(renderer, &built, limits, Pipelines::Lit, series)?;
             progress(Progress::Done);
-            Some(floor)
-        } else {
-            None
-        };
-        let validation = if options.validate {
-            Some(validate::validate(renderer, &built.scene)?)
-        } else {
-            None
-        };
-        let mut report = scene_report(spec, &built.scene, &run, validation);
-        report.floor = floor.map(|floor| floor_report(&report, &floor));
-        reports.push(report);
+            let floor = if options.floor {
+                let floor_label = label(" (floor)");
+                progress(Progress::Step(&floor_label));
+                let series = resources.as_deref_mut().map(|log| log.series(floor_label));
+                let floor = measure::run_scene(renderer, &built, limits, Pipelines::Floor, series)?;
+                progress(Progress::Done);
+                Some(floor)
+            } else {
+                None
+            };
+            match joined {
+                Some(m) => m.join(run, floor),
+                None => {
+                    // The pixels are the same in every round: checked in the first.
+                    let validation = if options.validate {
+                        Some(validate::validate(renderer, &built.scene)?)
+                    } else {
+                        None
+                    };
+                    *joined = Some(Measured::new(
+                        built.scene.image.clone(),
+                        run,
+                        floor,
+                        validation,
+                    ));
+                }
+            }
+        }
     }
+    let reports: Vec<SceneReport> = specs
+        .iter()
+        .zip(measured)
+        .filter_map(|(spec, m)| m.map(|m| m.report(spec, rounds)))
+        .collect();
 
     let mut sweeps = Vec::new();
     for sweep in &options.sweeps {
@@ -303,17 +330,70 @@ pub fn run(
     })
 }
 
-/// `offscreen:output=png` frames per second over `offscreen:output=none`'s.
+/// One scene's measurements, its rounds joined.
+struct Measured {
+    image: crate::scene::ImageSettings,
+    run: SceneRun,
+    floor: Option<SceneRun>,
+    validation: Option<validate::Validation>,
+    /// Frames per second of each round.
+    round_fps: Vec<f64>,
+}
+
+impl Measured {
+    fn new(
+        image: crate::scene::ImageSettings,
+        run: SceneRun,
+        floor: Option<SceneRun>,
+        validation: Option<validate::Validation>,
+    ) -> Self {
+        Measured {
+            image,
+            round_fps: vec![run.fps()],
+            run,
+            floor,
+            validation,
+        }
+    }
+
+    /// Adds a later round: its frames to the figures, its frame rate to the rounds'.
+    fn join(&mut self, run: SceneRun, floor: Option<SceneRun>) {
+        self.round_fps.push(run.fps());
+        self.run.join(run);
+        if let (Some(joined), Some(floor)) = (&mut self.floor, floor) {
+            joined.join(floor);
+        }
+    }
+
+    fn report(self, spec: &SceneSpec, rounds: u32) -> SceneReport {
+        let mut report = scene_report(spec, &self.image, &self.run, self.validation);
+        report.floor = self.floor.map(|floor| floor_report(&report, &floor));
+        if rounds > 1 {
+            report.round_fps = self.round_fps;
+        }
+        report
+    }
+}
+
+/// `offscreen:output=png` frames per second over `offscreen:output=none`'s; over
+/// several rounds, the median of each round's ratio.
 fn offscreen_efficiency(reports: &[SceneReport]) -> Option<f64> {
-    let fps = |output: &str| {
-        reports
-            .iter()
-            .find(|r| {
-                r.name == "offscreen" && r.options.get("output").map(String::as_str) == Some(output)
-            })
-            .map(|r| r.fps)
+    let scene = |output: &str| {
+        reports.iter().find(|r| {
+            r.name == "offscreen" && r.options.get("output").map(String::as_str) == Some(output)
+        })
     };
-    Some(fps("png")? / fps("none")?.max(f64::EPSILON))
+    let (png, none) = (scene("png")?, scene("none")?);
+    let ratios: Vec<f64> = png
+        .round_fps
+        .iter()
+        .zip(&none.round_fps)
+        .map(|(p, n)| p / n.max(f64::EPSILON))
+        .collect();
+    match Summary::of(&ratios) {
+        Some(rounds) => Some(rounds.median),
+        None => Some(png.fps / none.fps.max(f64::EPSILON)),
+    }
 }
 
 /// The run's limits with the scene's own `duration` or `frames`, which win.
@@ -410,7 +490,7 @@ fn ms(d: Duration) -> f64 {
 
 fn scene_report(
     spec: &SceneSpec,
-    scene: &crate::Scene,
+    image: &crate::scene::ImageSettings,
     run: &SceneRun,
     validation: Option<validate::Validation>,
 ) -> SceneReport {
@@ -450,9 +530,9 @@ fn scene_report(
         id: spec.to_string(),
         name: spec.name.clone(),
         options,
-        width: scene.image.width,
-        height: scene.image.height,
-        msaa: Some(scene.image.msaa),
+        width: image.width,
+        height: image.height,
+        msaa: Some(image.msaa),
         triangles: run.triangles,
         frames: run.samples.len(),
         fps: run.fps(),
@@ -469,6 +549,7 @@ fn scene_report(
         }),
         validation,
         floor: None,
+        round_fps: Vec::new(),
     }
 }
 

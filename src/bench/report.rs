@@ -125,6 +125,10 @@ pub struct SceneReport {
     /// reports written before the floor was measured).
     #[serde(default)]
     pub floor: Option<FloorReport>,
+    /// With `--repeat`, each round's frames per second, in the order they ran (the
+    /// figures above are over every round's frames); empty for a single round.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub round_fps: Vec<f64>,
 }
 
 /// A scene's frames drawn again, in the same run, with the floor pipeline: every mesh
@@ -272,6 +276,33 @@ impl Report {
                 check
             );
         }
+        if let Some(rounds) = self.scenes.iter().map(|r| r.round_fps.len()).max()
+            && rounds > 1
+        {
+            let _ = writeln!(
+                out,
+                "\n{rounds} rounds, every scene once in each, in turn; the figures above are over \
+                 all the rounds' frames. Frames per second per round:"
+            );
+            let _ = writeln!(
+                out,
+                "{:<id_width$} {:>8} {:>8} {:>8} {:>8}",
+                "scene", "min", "median", "max", "spread"
+            );
+            for r in &self.scenes {
+                if let Some(fps) = Summary::of(&r.round_fps) {
+                    let _ = writeln!(
+                        out,
+                        "{:<id_width$} {:>8.1} {:>8.1} {:>8.1} {:>7.0}%",
+                        r.id,
+                        fps.min,
+                        fps.median,
+                        fps.max,
+                        100.0 * (fps.max - fps.min) / fps.median.max(f64::EPSILON)
+                    );
+                }
+            }
+        }
         if self.scenes.iter().any(|r| r.floor.is_some()) {
             let _ = writeln!(
                 out,
@@ -349,7 +380,8 @@ impl Report {
              input_primitives,vertex_invocations,clipping_invocations,clipping_primitives,\
              fragment_invocations,validated_pixels,validation_worst,validation_passed,\
              msaa,floor_fps,floor_frame_ms_median,floor_gpu_main_ms_median,\
-             floor_frame_ratio,floor_gpu_main_ratio\n",
+             floor_frame_ratio,floor_gpu_main_ratio,rounds,round_fps_min,round_fps_median,\
+             round_fps_max\n",
         );
         let d = &self.device;
         for r in &self.scenes {
@@ -428,6 +460,11 @@ impl Report {
                     optional(f.gpu_main_ratio),
                 ]),
                 None => row.extend(std::iter::repeat_n(String::new(), 5)),
+            }
+            row.push(r.round_fps.len().max(1).to_string());
+            match Summary::of(&r.round_fps) {
+                Some(s) => row.extend([s.min, s.median, s.max].map(|v| format!("{v:.3}"))),
+                None => row.extend(std::iter::repeat_n(String::new(), 3)),
             }
             out.push_str(&row.join(","));
             out.push('\n');
@@ -563,6 +600,7 @@ pub(crate) mod tests {
                     frame_ratio: 4.0,
                     gpu_main_ratio: Some(8.0),
                 }),
+                round_fps: vec![0.9 * fps, fps, 1.2 * fps],
             }],
             sweeps: Vec::new(),
             offscreen_efficiency: None,
@@ -590,7 +628,7 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn the_floor_shows_in_the_table_and_the_csv() {
+    fn the_floor_and_the_rounds_show_in_the_table_and_the_csv() {
         let report = sample_report(50.0);
         let table = report.table();
         assert!(table.contains("×floor") && table.contains("floor: the same frames"));
@@ -618,11 +656,28 @@ pub(crate) mod tests {
         assert_eq!(column("floor_gpu_main_ratio"), "8.0000");
         assert_eq!(column("floor_fps"), "200.000");
         assert_eq!(column("msaa"), "1");
-        // Without the floor, the columns stay, empty, and the table explains no floor.
+        // Three rounds of 45, 50 and 60 frames/s: their table and columns.
+        assert_eq!(column("rounds"), "3");
+        assert_eq!(
+            ["round_fps_min", "round_fps_median", "round_fps_max"].map(column),
+            ["45.000", "50.000", "60.000"]
+        );
+        let rounds = table
+            .lines()
+            .find(|l| l.starts_with("fragment:layers=2") && l.ends_with('%'))
+            .unwrap();
+        assert!(
+            rounds.contains("45.0") && rounds.ends_with(" 30%"),
+            "{rounds}"
+        );
+        // Without the floor and the rounds, the columns stay, empty (one round), and
+        // the table explains neither.
         let mut without = report.clone();
         without.scenes[0].floor = None;
-        assert!(without.to_csv().trim_end().ends_with("1,,,,,"));
-        assert!(!without.table().contains("floor: the same frames"));
+        without.scenes[0].round_fps.clear();
+        assert!(without.to_csv().trim_end().ends_with("1,,,,,,1,,,"));
+        let table = without.table();
+        assert!(!table.contains("floor: the same frames") && !table.contains("rounds"));
     }
 
     /// Reports written before the floor and the per-scene MSAA were recorded still

@@ -94,6 +94,14 @@ pub struct BenchArgs {
     #[arg(long)]
     no_floor: bool,
 
+    /// Measure the scenes this many times over, 1 to 1000, every scene (and its floor)
+    /// once in each round, in turn, so that the machine's drift falls on all alike; each
+    /// scene is reported over all its rounds' frames, with the rounds' frame rates (min,
+    /// median, max; `round_fps` in the JSON), and the offscreen end-to-end share is the
+    /// median of the rounds'. Example: --repeat 5
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000), allow_hyphen_values = true)]
+    repeat: u32,
+
     /// Write every figure as JSON (what --compare reads). Example: --json lavapipe.json
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
@@ -195,6 +203,7 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
         sweeps: args.sweeps.clone(),
         validate: args.validate,
         floor: !args.no_floor,
+        rounds: args.repeat,
     };
 
     let bar = super::common::progress_bar(0);
