@@ -7,7 +7,7 @@ mod common;
 use common::{TestGpu, gpu, save_failure};
 use glam::{Mat4, Vec3};
 use shadelab::image::{Pixels, PngCompression};
-use shadelab::render::{FrameOptions, Frames};
+use shadelab::render::{FrameOptions, Frames, MAX_SPARES};
 use shadelab::scene::{
     Background, Brdf, Camera, ImageSettings, Light, LightKind, Material, SceneObject, Shading,
     Shape,
@@ -327,5 +327,20 @@ fn lent_pictures_are_copied_once_the_spares_run_out() {
         gpu.renderer().device_memory().allocations,
         before.allocations
     );
+
+    // However many the caller asks to hold, no more than MAX_SPARES are made.
+    let frames = prepare(
+        &mut gpu,
+        &scene,
+        FrameOptions {
+            frames_in_flight: 1,
+            lend_pictures: usize::MAX,
+            ..FrameOptions::default()
+        },
+    );
+    let made = gpu.renderer().device_memory().allocations - before.allocations;
+    // The frames' own buffers and images, one readback buffer, and the spares.
+    assert!(made > MAX_SPARES && made <= MAX_SPARES + 16, "{made}");
+    drop(frames);
     gpu.assert_clean();
 }

@@ -44,8 +44,8 @@ pub struct FrameOptions {
     /// than copied into images: that many spare readback buffers are made with the
     /// frames, for a slot to draw into while its own is lent, so the device memory
     /// stays what it is from the start. A picture with no spare free is copied. Fewer
-    /// spares are made where they would take more than [`MAX_LENT_BYTES`] or the
-    /// memory is not there; 0 lends none.
+    /// spares are made where they would be more than [`MAX_SPARES`], take more than
+    /// [`MAX_LENT_BYTES`] or the memory is not there; 0 lends none.
     pub lend_pictures: usize,
     /// Whether each frame times its passes and counts its shader invocations (where
     /// the device can).
@@ -72,6 +72,10 @@ impl Default for FrameOptions {
 /// The most memory the spare readback buffers of one [`Frames`] may take
 /// ([`FrameOptions::lend_pictures`]).
 pub const MAX_LENT_BYTES: u64 = 256 << 20;
+
+/// The most spare readback buffers one [`Frames`] makes, however small the pictures
+/// ([`FrameOptions::lend_pictures`]).
+pub const MAX_SPARES: usize = 64;
 
 /// GPU time of each pass of one frame, from timestamps.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -424,8 +428,8 @@ impl Frames {
     }
 }
 
-/// Up to `count` readback buffers like `like`, as many as [`MAX_LENT_BYTES`] and the
-/// memory there is allow.
+/// Up to `count` readback buffers like `like`, as many as [`MAX_SPARES`],
+/// [`MAX_LENT_BYTES`] and the memory there is allow.
 fn spare_readbacks(
     ctx: &Arc<Context>,
     targets: &RenderTargets,
@@ -433,7 +437,7 @@ fn spare_readbacks(
     count: usize,
 ) -> Result<Vec<Arc<Readback>>> {
     let bytes = like.bytes().max(1);
-    let count = count.min((MAX_LENT_BYTES / bytes) as usize);
+    let count = count.min(MAX_SPARES).min((MAX_LENT_BYTES / bytes) as usize);
     let mut spares = Vec::with_capacity(count);
     for _ in 0..count {
         let described = || "a spare readback buffer for a lent picture".to_owned();

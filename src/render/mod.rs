@@ -24,6 +24,8 @@ pub mod window;
 #[cfg(test)]
 mod interface_tests;
 
-pub use frames::{FrameOptions, FrameResult, Frames, MAX_LENT_BYTES, PassTimes, PipelineCounts};
+pub use frames::{
+    FrameOptions, FrameResult, Frames, MAX_LENT_BYTES, MAX_SPARES, PassTimes, PipelineCounts,
+};
 pub use renderer::{Renderer, RendererOptions, WireframeMethod, default_cache_dir};
 pub use targets::Picture;
