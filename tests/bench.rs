@@ -153,6 +153,8 @@ fn a_bench_run_measures_each_scene_and_writes_every_format() {
 #[test]
 fn repeated_rounds_join_each_scenes_frames_and_report_every_round() {
     let dir = scratch("bench-repeat");
+    // A scene file too: read once, before the first round, and kept for the others.
+    let spheres = repo().join("assets/scenes/spheres.toml");
     let args = [
         "-b",
         "fragment",
@@ -160,6 +162,8 @@ fn repeated_rounds_join_each_scenes_frames_and_report_every_round() {
         "offscreen:output=none",
         "-b",
         "offscreen:output=png",
+        "--scene",
+        spheres.to_str().unwrap(),
         "--repeat",
         "3",
         "--csv",
@@ -174,7 +178,7 @@ fn repeated_rounds_join_each_scenes_frames_and_report_every_round() {
     let report =
         Report::from_json(&std::fs::read_to_string(dir.join("out.json")).unwrap()).unwrap();
     // One report per scene, over its three rounds' frames (and its floor's).
-    assert_eq!(report.scenes.len(), 3);
+    assert_eq!(report.scenes.len(), 4);
     for scene in &report.scenes {
         assert_eq!(scene.frames, 12, "{}", scene.id);
         assert_eq!(scene.round_fps.len(), 3, "{}", scene.id);
@@ -206,7 +210,7 @@ fn repeated_rounds_join_each_scenes_frames_and_report_every_round() {
         "{out}"
     );
     let csv = std::fs::read_to_string(dir.join("out.csv")).unwrap();
-    assert_eq!(csv_column(&csv, "rounds"), ["3", "3", "3"]);
+    assert_eq!(csv_column(&csv, "rounds"), ["3", "3", "3", "3"]);
     // A single round keeps the JSON as before: no per-round figures.
     let single = bench(&dir, &["-b", "fragment", "--no-floor"]);
     assert!(single.scenes[0].round_fps.is_empty());

@@ -97,6 +97,8 @@ pub fn run_scene(
 ) -> Result<SceneRun> {
     let scene = &built.scene;
     let camera = scene.resolved_camera();
+    // The PNG output's encoder threads, and so the pictures they may hold at once.
+    let encoder_threads = EncoderPool::default_workers();
     let mut frames = renderer.prepare(
         scene,
         FORMAT,
@@ -106,7 +108,7 @@ pub fn run_scene(
             // The PNG files are encoded from the buffers read back into, as
             // `render --frames` writes them; the readback scene copies each picture out.
             lend_pictures: match built.output {
-                Output::Png => EncoderPool::most_held(EncoderPool::default_workers()),
+                Output::Png => EncoderPool::most_held(encoder_threads),
                 _ => 0,
             },
             measure: true,
@@ -136,7 +138,7 @@ pub fn run_scene(
         .transpose()?;
     let mut encoders = output_dir
         .as_ref()
-        .map(|_| EncoderPool::new(EncoderPool::default_workers()));
+        .map(|_| EncoderPool::new(encoder_threads));
     let mut samples = Vec::new();
     let mut counts = None;
     let started = Instant::now();

@@ -261,6 +261,11 @@ pub fn run(
                     ));
                 }
             }
+            // A scene file was read before the first round: kept for the next, not read
+            // again (the built-in scenes are built again, one at a time, as before).
+            if spec.file.is_some() && round < rounds {
+                *prebuilt = Some(built);
+            }
         }
     }
     let reports: Vec<SceneReport> = specs
