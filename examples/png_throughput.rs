@@ -205,8 +205,7 @@ fn real(
                 Output::Png(_, workers) => EncoderPool::most_held(workers),
                 _ => 0,
             },
-            measure: false,
-            floor: false,
+            ..FrameOptions::default()
         },
     )?;
     // The first frame uploads the scene: not counted.

@@ -302,8 +302,7 @@ pub fn render_orbit(
             readback: true,
             // Each picture the encoders may hold is saved from its readback buffer.
             lend_pictures: EncoderPool::most_held(options.encoders),
-            measure: false,
-            floor: false,
+            ..FrameOptions::default()
         },
     )?;
     let renderer = &*renderer;

@@ -505,9 +505,15 @@ fn sphere_blinn_is_the_peers_workload() {
     let report = bench(&dir, &["-b", "sphere-blinn:shading=phong"]);
     let scene = &report.scenes[0];
     assert_eq!(scene.id, "sphere-blinn:shading=phong");
-    // The peer's 224 x 224 sphere: 2·224·223 triangles, all of them read by the GPU.
+    // The peer's 224 x 224 sphere: 2·224·223 triangles. From (0, 0, 3), 26,456 of
+    // them face the eye; the draw leaves out most of the others, in whole clusters
+    // that face away (scene::clusters), before the GPU reads them.
     assert_eq!(scene.triangles, 99_904);
-    assert_eq!(scene.counts.unwrap().input_primitives, 99_904);
+    let sent = scene.counts.unwrap().input_primitives;
+    assert!(
+        (26_456..=99_904 / 2).contains(&sent),
+        "{sent} triangles sent"
+    );
     assert_eq!((scene.width, scene.height, scene.msaa), (64, 48, Some(1)));
     assert!(scene.floor.is_some_and(|f| f.frame_ratio > 0.0));
 }

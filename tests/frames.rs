@@ -69,7 +69,7 @@ fn frames_give_the_pictures_single_renders_give(lend_pictures: usize) {
             readback: true,
             lend_pictures,
             measure: true,
-            floor: false,
+            ..FrameOptions::default()
         },
     );
     assert_eq!(frames.frames_in_flight(), 3);
@@ -172,7 +172,8 @@ fn prepare(gpu: &mut TestGpu, scene: &Scene, options: FrameOptions) -> Frames {
         .unwrap()
 }
 
-/// `scene` prepared to be measured, without readback; `None` (with a note) on a device
+/// `scene` prepared to be measured, without readback, every triangle drawn (no
+/// cluster left out: the counts are the geometry's); `None` (with a note) on a device
 /// without pipeline statistics, where there is nothing to count.
 fn counting_frames(gpu: &mut TestGpu, scene: &Scene, frames_in_flight: usize) -> Option<Frames> {
     let frames = prepare(
@@ -181,9 +182,9 @@ fn counting_frames(gpu: &mut TestGpu, scene: &Scene, frames_in_flight: usize) ->
         FrameOptions {
             frames_in_flight,
             readback: false,
-            lend_pictures: 0,
             measure: true,
-            floor: false,
+            cull_clusters: false,
+            ..FrameOptions::default()
         },
     );
     if !frames.has_counts() {
@@ -271,6 +272,71 @@ fn a_uv_sphere_shades_each_vertex_little_more_than_once() {
         );
     }
     gpu.assert_clean();
+}
+
+#[test]
+fn clusters_facing_away_are_left_out_and_the_pictures_are_the_same() {
+    // A closed sphere (its back faces culled) on an open floor (not culled), a shadow
+    // drawn from the light's side: seen from around it and close up.
+    let scene = orbit_scene();
+    let camera = scene.camera.unwrap();
+    let close = Camera {
+        position: Vec3::new(0.3, 0.2, 1.4),
+        ..camera
+    };
+    let views: Vec<Camera> = [0.0, 0.2, 0.45, 0.7]
+        .iter()
+        .map(|&turn| camera.orbit(turn))
+        .chain([close])
+        .collect();
+    let mut gpu = gpu();
+    let mut runs = Vec::new();
+    for cull_clusters in [false, true] {
+        let mut frames = prepare(
+            &mut gpu,
+            &scene,
+            FrameOptions {
+                measure: true,
+                cull_clusters,
+                ..FrameOptions::default()
+            },
+        );
+        let mut done = Vec::new();
+        for view in &views {
+            done.extend(frames.submit(view).unwrap());
+        }
+        done.extend(frames.finish().unwrap());
+        drop(frames);
+        gpu.assert_clean();
+        runs.push(done);
+    }
+    let culled_runs = runs.pop().unwrap();
+    for (k, (all, culled)) in runs.pop().unwrap().into_iter().zip(culled_runs).enumerate() {
+        let expected = all.picture.unwrap().into_image().unwrap();
+        let actual = culled.picture.unwrap().into_image().unwrap();
+        assert!(
+            actual == expected,
+            "view {k}: leaving clusters out changed the picture; {}",
+            save_failure(&format!("clusters-{k}"), &actual, Some(&expected))
+        );
+        let (Some(all), Some(culled)) = (all.counts, culled.counts) else {
+            continue;
+        };
+        // The sphere's 36,480 triangles and the floor's 2, every one sent; with the
+        // clusters facing away left out, well under the sphere's front half more
+        // (seen from 4.3 away, 62% of its triangles face away; close up, 84%).
+        eprintln!("view {k}: {all:?} against {culled:?}");
+        assert_eq!(all.input_primitives, 36_482, "{all:?}");
+        assert!(
+            culled.input_primitives < all.input_primitives * 3 / 5,
+            "view {k}: {culled:?}"
+        );
+        assert!(
+            culled.vertex_invocations < all.vertex_invocations,
+            "{culled:?}"
+        );
+        assert_eq!(culled.fragment_invocations, all.fragment_invocations);
+    }
 }
 
 #[test]

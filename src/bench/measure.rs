@@ -113,6 +113,7 @@ pub fn run_scene(
             },
             measure: true,
             floor: pipelines == Pipelines::Floor,
+            ..FrameOptions::default()
         },
     )?;
     let renderer = &*renderer;

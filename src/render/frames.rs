@@ -55,6 +55,11 @@ pub struct FrameOptions {
     /// state, and no background, shadow maps or wireframe. The same frames at the
     /// least cost the driver allows, for the benchmark to compare the lit ones with.
     pub floor: bool,
+    /// Whether a draw that culls back faces leaves out the clusters of its mesh whose
+    /// triangles all face away from the eye ([`crate::scene::clusters`]): the same
+    /// picture, with those triangles never reaching the vertex shader. Off, every
+    /// draw sends its whole mesh, for comparing the two.
+    pub cull_clusters: bool,
 }
 
 impl Default for FrameOptions {
@@ -65,6 +70,7 @@ impl Default for FrameOptions {
             lend_pictures: 0,
             measure: false,
             floor: false,
+            cull_clusters: true,
         }
     }
 }
@@ -178,6 +184,7 @@ pub struct Frames {
     uniforms: FrameUniforms,
     aspect: f32,
     clear: Vec3,
+    cull_clusters: bool,
     uploaded: bool,
     next: u64,
     /// Nanoseconds per timestamp tick, and the mask of its valid bits.
@@ -256,6 +263,7 @@ impl Frames {
             uniforms: parts.uniforms,
             aspect: parts.aspect,
             clear: parts.clear,
+            cull_clusters: options.cull_clusters,
             uploaded: false,
             next: 0,
         })
@@ -266,7 +274,8 @@ impl Frames {
         self.slots.len()
     }
 
-    /// Triangles the mesh draws of one frame rasterize.
+    /// Triangles the mesh draws of one frame hold (those of clusters that face away
+    /// from the eye included, see [`FrameOptions::cull_clusters`]).
     pub fn triangles(&self) -> u64 {
         self.resources.gpu_scene.triangles()
     }
@@ -313,6 +322,7 @@ impl Frames {
             pipelines: &resources.pipelines,
             clear: self.clear,
             eye: camera.position,
+            cull_clusters: self.cull_clusters,
             upload: !self.uploaded,
         };
         let in_use: Vec<InUse> = vec![Arc::clone(resources) as InUse, Arc::clone(frame) as InUse];
@@ -461,6 +471,8 @@ struct FrameRecording<'a> {
     pipelines: &'a FramePipelines,
     clear: Vec3,
     eye: Vec3,
+    /// Whether the mesh draws leave out clusters that face away from `eye`.
+    cull_clusters: bool,
     /// Whether this is the first frame, which also uploads the meshes and textures.
     upload: bool,
 }
@@ -537,6 +549,7 @@ impl FrameRecording<'_> {
             rec,
             pipelines,
             gpu_scene,
+            eye: self.cull_clusters.then_some(self.eye),
             bound: None,
             material: None,
         };
@@ -600,6 +613,8 @@ struct MeshRecording<'a, 'r> {
     rec: &'a Recorder<'r>,
     pipelines: &'a FramePipelines,
     gpu_scene: &'a GpuScene,
+    /// The eye the draws leave out the clusters facing away from, if they do.
+    eye: Option<Vec3>,
     /// The variant whose pipeline is bound, while a mesh pipeline is.
     bound: Option<DrawVariant>,
     /// The material whose descriptor set is bound.
@@ -626,7 +641,10 @@ impl MeshRecording<'_, '_> {
                 self.material = Some(draw.constants.material_index);
             }
             rec.push_constants(layout, &draw.constants);
-            self.gpu_scene.record_draw(rec, draw);
+            match self.eye {
+                Some(eye) => self.gpu_scene.record_draw_seen_from(rec, draw, eye),
+                None => self.gpu_scene.record_draw(rec, draw),
+            }
         }
     }
 }

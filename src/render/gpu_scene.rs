@@ -9,12 +9,13 @@ use std::sync::{Arc, Mutex};
 use ash::vk;
 use bytemuck::{Pod, Zeroable, cast_slice};
 
-use glam::Vec3;
+use glam::{Mat4, Vec3};
 
 use super::gpu_types::{DrawConstants, FrameUniforms, GpuMaterial, GpuObject};
 use super::textures::GpuTextures;
 use super::variant::DrawVariant;
 use crate::error::{Error, Result};
+use crate::scene::clusters::{self, Cluster};
 use crate::scene::{Mesh, Scene, Shading, Vertex, vertex_order};
 use crate::shader_interface as si;
 use crate::vk::descriptors::DescriptorSet;
@@ -74,6 +75,9 @@ pub struct Draw {
     wireframe: usize,
     /// The centre of the object's bounds in the world, to order transparent draws.
     centre: Vec3,
+    /// From the world to the object's space, where the draw culls back faces: the
+    /// eye's place there decides which clusters of its mesh face away.
+    world_to_object: Option<Mat4>,
 }
 
 /// Everything the GPU needs to draw a scene, frame after frame: the meshes, objects
@@ -88,7 +92,14 @@ pub struct GpuScene {
     _objects: GpuBuffer,
     _materials: Vec<GpuBuffer>,
     draws: Vec<Draw>,
-    meshes: Vec<IndexedGeometry>,
+    meshes: Vec<GpuMesh>,
+}
+
+/// A mesh in its GPU buffers, and the clusters of its triangles (none for a layout
+/// whose draws never cull back faces).
+struct GpuMesh {
+    geometry: IndexedGeometry,
+    clusters: Vec<Cluster>,
 }
 
 /// What a [`GpuScene`] is made from.
@@ -186,7 +197,7 @@ impl GpuScene {
     /// Records the staging copies, and a barrier that makes them visible to vertex input.
     pub fn record_uploads(&self, rec: &Recorder<'_>) {
         for mesh in &self.meshes {
-            rec.upload_geometry(mesh);
+            rec.upload_geometry(&mesh.geometry);
         }
         rec.memory_barrier(
             (
@@ -242,22 +253,39 @@ impl GpuScene {
         (opaque, transparent)
     }
 
-    /// How many triangles one pass over every draw rasterizes.
+    /// How many triangles the draws hold.
     pub fn triangles(&self) -> u64 {
         self.draws
             .iter()
-            .map(|d| u64::from(self.meshes[d.mesh].index_count() / 3))
+            .map(|d| u64::from(self.meshes[d.mesh].geometry.index_count() / 3))
             .sum()
     }
 
-    /// Records `draw` (its pipeline and push constants already set).
+    /// Records `draw`, every triangle (its pipeline and push constants already set).
     pub fn record_draw(&self, rec: &Recorder<'_>, draw: &Draw) {
-        rec.draw_indexed(&self.meshes[draw.mesh]);
+        rec.draw_indexed(&self.meshes[draw.mesh].geometry);
+    }
+
+    /// Records `draw` as seen from `eye`: where it culls back faces, without the
+    /// clusters whose triangles all face away from the eye, which the rasterizer
+    /// would cull one by one.
+    pub fn record_draw_seen_from(&self, rec: &Recorder<'_>, draw: &Draw, eye: Vec3) {
+        let mesh = &self.meshes[draw.mesh];
+        match draw.world_to_object {
+            Some(to_object) if !mesh.clusters.is_empty() => {
+                let eye = to_object.transform_point3(eye);
+                rec.draw_index_ranges(
+                    &mesh.geometry,
+                    clusters::visible_ranges(&mesh.clusters, eye),
+                );
+            }
+            _ => rec.draw_indexed(&mesh.geometry),
+        }
     }
 
     /// Records `draw`'s triangles for the wireframe pass.
     pub fn record_wireframe(&self, rec: &Recorder<'_>, draw: &Draw) {
-        rec.draw_indexed(&self.meshes[draw.wireframe]);
+        rec.draw_indexed(&self.meshes[draw.wireframe].geometry);
     }
 }
 
@@ -280,7 +308,7 @@ fn meshes_and_draws(
     ctx: &Arc<Context>,
     scene: &Scene,
     faceted_wireframe: bool,
-) -> Result<(Vec<IndexedGeometry>, Vec<Draw>)> {
+) -> Result<(Vec<GpuMesh>, Vec<Draw>)> {
     // By address: a scene of many objects (an OBJ file of 100,000 parts) is not
     // searched once per object.
     let mut unique: HashMap<(*const Mesh, Layout), usize> = HashMap::new();
@@ -306,12 +334,18 @@ fn meshes_and_draws(
             }
             Layout::AsGiven => Cow::Borrowed(mesh.as_ref()),
         };
-        meshes.push(IndexedGeometry::new(
+        let geometry = IndexedGeometry::new(
             ctx,
             cast_slice(&data.vertices),
             size_of::<Vertex>(),
             &data.indices,
-        )?);
+        )?;
+        // The layout of transparent meshes, whose draws never cull, has no clusters.
+        let clusters = match layout {
+            Layout::AsGiven => Vec::new(),
+            Layout::Faceted | Layout::ForVertexReuse => clusters::clusters(&data),
+        };
+        meshes.push(GpuMesh { geometry, clusters });
         unique.insert(key, meshes.len() - 1);
         Ok(meshes.len() - 1)
     };
@@ -344,8 +378,10 @@ fn meshes_and_draws(
                 .entry(Arc::as_ptr(&object.mesh))
                 .or_insert_with(|| object.mesh.is_closed_outward())
         };
+        let variant = DrawVariant::new(material, determinant, closed);
         draws.push(Draw {
-            variant: DrawVariant::new(material, determinant, closed),
+            world_to_object: variant.cull_back_faces.then(|| object.transform.inverse()),
+            variant,
             constants: DrawConstants {
                 object_index: object_index as u32,
                 material_index: object.material as u32,

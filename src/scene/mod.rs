@@ -33,6 +33,7 @@ macro_rules! named {
 }
 
 pub mod camera;
+pub mod clusters;
 mod crease;
 pub mod environment;
 pub mod error;

@@ -574,9 +574,19 @@ impl Recorder<'_> {
 
     /// Draws the triangles of `geometry`.
     pub fn draw_indexed(&self, geometry: &IndexedGeometry) {
-        // SAFETY: recording inside a rendering with a pipeline bound; the index buffer
-        // holds `index_count` indices, each naming a vertex of the vertex buffer
-        // (checked by `IndexedGeometry::new`).
+        self.draw_index_ranges(geometry, [(0, geometry.index_count)]);
+    }
+
+    /// Draws the triangles of `geometry` that `ranges` (first index, index count)
+    /// take, one draw a range, binding its buffers once; a range past the end of the
+    /// indices is drawn as far as they go.
+    pub fn draw_index_ranges(
+        &self,
+        geometry: &IndexedGeometry,
+        ranges: impl IntoIterator<Item = (u32, u32)>,
+    ) {
+        // SAFETY: recording inside a rendering with a pipeline bound; both buffers
+        // are alive.
         unsafe {
             self.device
                 .cmd_bind_vertex_buffers(self.cmd, 0, &[geometry.vertices.handle()], &[0]);
@@ -586,8 +596,20 @@ impl Recorder<'_> {
                 0,
                 vk::IndexType::UINT32,
             );
-            self.device
-                .cmd_draw_indexed(self.cmd, geometry.index_count, 1, 0, 0, 0);
+        }
+        for (first, count) in ranges {
+            let first = first.min(geometry.index_count);
+            let count = count.min(geometry.index_count - first);
+            if count == 0 {
+                continue;
+            }
+            // SAFETY: the buffers bound above; indices `first..first + count` are
+            // within the index buffer (clamped above), each naming a vertex of the
+            // vertex buffer (checked by `IndexedGeometry::new`).
+            unsafe {
+                self.device
+                    .cmd_draw_indexed(self.cmd, count, 1, first, 0, 0)
+            };
         }
     }
 

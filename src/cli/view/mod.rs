@@ -335,9 +335,7 @@ impl View {
             FrameOptions {
                 frames_in_flight: 2,
                 readback: false,
-                lend_pictures: 0,
-                measure: false,
-                floor: false,
+                ..FrameOptions::default()
             },
         )?;
         self.frames = Some(frames);
