@@ -275,19 +275,25 @@ fn a_uv_sphere_shades_each_vertex_little_more_than_once() {
 }
 
 #[test]
-fn clusters_facing_away_are_left_out_and_the_pictures_are_the_same() {
+fn clusters_out_of_sight_or_facing_away_are_left_out_and_the_pictures_are_the_same() {
     // A closed sphere (its back faces culled) on an open floor (not culled), a shadow
-    // drawn from the light's side: seen from around it and close up.
+    // drawn from the light's side: seen from around it, close up, close up at its
+    // edge (part of it out of sight) and looking away at the floor (none of it).
     let scene = orbit_scene();
     let camera = scene.camera.unwrap();
-    let close = Camera {
-        position: Vec3::new(0.3, 0.2, 1.4),
+    let looking = |position: Vec3, target: Vec3| Camera {
+        position,
+        target,
         ..camera
     };
     let views: Vec<Camera> = [0.0, 0.2, 0.45, 0.7]
         .iter()
         .map(|&turn| camera.orbit(turn))
-        .chain([close])
+        .chain([
+            looking(Vec3::new(0.3, 0.2, 1.4), Vec3::ZERO),
+            looking(Vec3::new(0.0, 0.3, 1.8), Vec3::new(1.2, 0.0, 0.0)),
+            looking(Vec3::new(0.0, 1.5, 2.5), Vec3::new(0.0, -1.0, 3.5)),
+        ])
         .collect();
     let mut gpu = gpu();
     let mut runs = Vec::new();
@@ -323,8 +329,9 @@ fn clusters_facing_away_are_left_out_and_the_pictures_are_the_same() {
             continue;
         };
         // The sphere's 36,480 triangles and the floor's 2, every one sent; with the
-        // clusters facing away left out, well under the sphere's front half more
-        // (seen from 4.3 away, 62% of its triangles face away; close up, 84%).
+        // clusters facing away or out of sight left out, well under the sphere's
+        // front half more (seen from 4.3 away, 62% of its triangles face away; close
+        // up, 84%).
         eprintln!("view {k}: {all:?} against {culled:?}");
         assert_eq!(all.input_primitives, 36_482, "{all:?}");
         assert!(

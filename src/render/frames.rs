@@ -14,7 +14,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use ash::vk;
-use glam::Vec3;
+use glam::{Mat4, Vec3};
 
 use super::gpu_scene::{Draw, GpuScene};
 use super::gpu_types::{DrawConstants, FrameUniforms};
@@ -55,10 +55,11 @@ pub struct FrameOptions {
     /// state, and no background, shadow maps or wireframe. The same frames at the
     /// least cost the driver allows, for the benchmark to compare the lit ones with.
     pub floor: bool,
-    /// Whether a draw that culls back faces leaves out the clusters of its mesh whose
-    /// triangles all face away from the eye ([`crate::scene::clusters`]): the same
-    /// picture, with those triangles never reaching the vertex shader. Off, every
-    /// draw sends its whole mesh, for comparing the two.
+    /// Whether a draw leaves out the clusters of its mesh that lie outside the view
+    /// and, where it culls back faces, those whose triangles all face away from the
+    /// eye ([`crate::scene::clusters`]): the same picture, with those triangles never
+    /// reaching the vertex shader. Off, every draw sends its whole mesh, for comparing
+    /// the two.
     pub cull_clusters: bool,
 }
 
@@ -274,8 +275,8 @@ impl Frames {
         self.slots.len()
     }
 
-    /// Triangles the mesh draws of one frame hold (those of clusters that face away
-    /// from the eye included, see [`FrameOptions::cull_clusters`]).
+    /// Triangles the mesh draws of one frame hold (those of clusters left out
+    /// included, see [`FrameOptions::cull_clusters`]).
     pub fn triangles(&self) -> u64 {
         self.resources.gpu_scene.triangles()
     }
@@ -322,6 +323,7 @@ impl Frames {
             pipelines: &resources.pipelines,
             clear: self.clear,
             eye: camera.position,
+            view_projection: self.uniforms.view_projection(),
             cull_clusters: self.cull_clusters,
             upload: !self.uploaded,
         };
@@ -471,7 +473,9 @@ struct FrameRecording<'a> {
     pipelines: &'a FramePipelines,
     clear: Vec3,
     eye: Vec3,
-    /// Whether the mesh draws leave out clusters that face away from `eye`.
+    /// The camera's view and projection, as the frame's uniforms have them.
+    view_projection: Mat4,
+    /// Whether the mesh draws leave out clusters out of sight or facing away.
     cull_clusters: bool,
     /// Whether this is the first frame, which also uploads the meshes and textures.
     upload: bool,
@@ -549,7 +553,9 @@ impl FrameRecording<'_> {
             rec,
             pipelines,
             gpu_scene,
-            eye: self.cull_clusters.then_some(self.eye),
+            view: self
+                .cull_clusters
+                .then_some((self.eye, self.view_projection)),
             bound: None,
             material: None,
         };
@@ -613,8 +619,9 @@ struct MeshRecording<'a, 'r> {
     rec: &'a Recorder<'r>,
     pipelines: &'a FramePipelines,
     gpu_scene: &'a GpuScene,
-    /// The eye the draws leave out the clusters facing away from, if they do.
-    eye: Option<Vec3>,
+    /// The eye and view projection the draws leave out clusters out of sight of or
+    /// facing away from, if they do.
+    view: Option<(Vec3, Mat4)>,
     /// The variant whose pipeline is bound, while a mesh pipeline is.
     bound: Option<DrawVariant>,
     /// The material whose descriptor set is bound.
@@ -641,8 +648,11 @@ impl MeshRecording<'_, '_> {
                 self.material = Some(draw.constants.material_index);
             }
             rec.push_constants(layout, &draw.constants);
-            match self.eye {
-                Some(eye) => self.gpu_scene.record_draw_seen_from(rec, draw, eye),
+            match self.view {
+                Some((eye, view_projection)) => {
+                    self.gpu_scene
+                        .record_draw_seen_from(rec, draw, eye, view_projection)
+                }
                 None => self.gpu_scene.record_draw(rec, draw),
             }
         }

@@ -15,7 +15,7 @@ use super::gpu_types::{DrawConstants, FrameUniforms, GpuMaterial, GpuObject};
 use super::textures::GpuTextures;
 use super::variant::DrawVariant;
 use crate::error::{Error, Result};
-use crate::scene::clusters::{self, Cluster};
+use crate::scene::clusters::{self, Cluster, Viewpoint};
 use crate::scene::{Mesh, Scene, Shading, Vertex, vertex_order};
 use crate::shader_interface as si;
 use crate::vk::descriptors::DescriptorSet;
@@ -75,9 +75,11 @@ pub struct Draw {
     wireframe: usize,
     /// The centre of the object's bounds in the world, to order transparent draws.
     centre: Vec3,
-    /// From the world to the object's space, where the draw culls back faces: the
-    /// eye's place there decides which clusters of its mesh face away.
-    world_to_object: Option<Mat4>,
+    /// The object's transform, and its inverse (None where it has none): where the
+    /// eye and the view frustum are in the object's space decides which clusters of
+    /// its mesh may show.
+    to_world: Mat4,
+    to_object: Option<Mat4>,
 }
 
 /// Everything the GPU needs to draw a scene, frame after frame: the meshes, objects
@@ -95,8 +97,7 @@ pub struct GpuScene {
     meshes: Vec<GpuMesh>,
 }
 
-/// A mesh in its GPU buffers, and the clusters of its triangles (none for a layout
-/// whose draws never cull back faces).
+/// A mesh in its GPU buffers, and the clusters of its triangles.
 struct GpuMesh {
     geometry: IndexedGeometry,
     clusters: Vec<Cluster>,
@@ -266,20 +267,31 @@ impl GpuScene {
         rec.draw_indexed(&self.meshes[draw.mesh].geometry);
     }
 
-    /// Records `draw` as seen from `eye`: where it culls back faces, without the
-    /// clusters whose triangles all face away from the eye, which the rasterizer
-    /// would cull one by one.
-    pub fn record_draw_seen_from(&self, rec: &Recorder<'_>, draw: &Draw, eye: Vec3) {
+    /// Records `draw` as seen from `eye` through `view_projection`, without the
+    /// clusters of its mesh that lie outside the view and, where it culls back faces,
+    /// those whose triangles all face away from the eye: the clipper or the
+    /// rasterizer would drop their triangles one by one.
+    pub fn record_draw_seen_from(
+        &self,
+        rec: &Recorder<'_>,
+        draw: &Draw,
+        eye: Vec3,
+        view_projection: Mat4,
+    ) {
         let mesh = &self.meshes[draw.mesh];
-        match draw.world_to_object {
-            Some(to_object) if !mesh.clusters.is_empty() => {
-                let eye = to_object.transform_point3(eye);
+        match draw.to_object {
+            Some(to_object) => {
+                let viewpoint = Viewpoint::new(
+                    view_projection * draw.to_world,
+                    to_object.transform_point3(eye),
+                    draw.variant.cull_back_faces,
+                );
                 rec.draw_index_ranges(
                     &mesh.geometry,
-                    clusters::visible_ranges(&mesh.clusters, eye),
+                    clusters::visible_ranges(&mesh.clusters, viewpoint),
                 );
             }
-            _ => rec.draw_indexed(&mesh.geometry),
+            None => rec.draw_indexed(&mesh.geometry),
         }
     }
 
@@ -340,12 +352,10 @@ fn meshes_and_draws(
             size_of::<Vertex>(),
             &data.indices,
         )?;
-        // The layout of transparent meshes, whose draws never cull, has no clusters.
-        let clusters = match layout {
-            Layout::AsGiven => Vec::new(),
-            Layout::Faceted | Layout::ForVertexReuse => clusters::clusters(&data),
-        };
-        meshes.push(GpuMesh { geometry, clusters });
+        meshes.push(GpuMesh {
+            geometry,
+            clusters: clusters::clusters(&data),
+        });
         unique.insert(key, meshes.len() - 1);
         Ok(meshes.len() - 1)
     };
@@ -380,7 +390,9 @@ fn meshes_and_draws(
         };
         let variant = DrawVariant::new(material, determinant, closed);
         draws.push(Draw {
-            world_to_object: variant.cull_back_faces.then(|| object.transform.inverse()),
+            to_world: object.transform,
+            // A transform that flattens the object draws nothing to cull.
+            to_object: (determinant != 0.0).then(|| object.transform.inverse()),
             variant,
             constants: DrawConstants {
                 object_index: object_index as u32,

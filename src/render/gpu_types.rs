@@ -120,6 +120,11 @@ impl FrameUniforms {
         uniforms
     }
 
+    /// The camera's view and projection, as the shaders have it.
+    pub fn view_projection(&self) -> Mat4 {
+        Mat4::from_cols_array(&self.view_proj)
+    }
+
     /// Moves the eye: `camera` looking into an image of `aspect` (width / height).
     pub fn set_camera(&mut self, camera: &Camera, aspect: f32) {
         let view_proj = camera.projection(aspect) * camera.view();

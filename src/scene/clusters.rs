@@ -1,22 +1,26 @@
-//! Clusters of a mesh's triangles that an eye can be shown to see only the backs of.
+//! Clusters of a mesh's triangles that an eye can be shown not to see: out of sight, or
+//! seen from behind.
 //!
 //! A draw that culls back faces still sends its back-facing triangles through the
 //! vertex shader, clipping and triangle set-up before the rasterizer drops them:
-//! about half of a closed mesh, every frame. Cone culling (as in meshoptimizer's
-//! cluster bounds, and Wihlidal, "Optimizing the Graphics Pipeline with Compute",
-//! GDC 2016) drops them sooner, a few dozen at a time: the mesh's triangles are cut
-//! into clusters of [`TRIANGLES_PER_CLUSTER`] consecutive ones, each with a sphere
-//! that holds its vertices and a cone that holds its triangles' normals. From an eye
-//! outside the region the two bound, every triangle of the cluster faces away
-//! ([`Cluster::faces_away_from`]) and the draw can leave the cluster out: the picture
-//! is the same, since the rasterizer would cull each of those triangles.
+//! about half of a closed mesh, every frame; and every draw sends the triangles that
+//! lie outside the view, for the clipper to drop. Cluster culling (as in
+//! meshoptimizer's cluster bounds, and Wihlidal, "Optimizing the Graphics Pipeline
+//! with Compute", GDC 2016) drops them sooner, a few dozen at a time: the mesh's
+//! triangles are cut into clusters of [`TRIANGLES_PER_CLUSTER`] consecutive ones, each
+//! with a sphere that holds its vertices and a cone that holds its triangles' normals.
+//! A cluster whose sphere lies wholly outside one plane of the view frustum is out of
+//! sight; from an eye outside the region the sphere and the cone bound, every
+//! triangle of the cluster faces away ([`Cluster::faces_away_from`]). Either way the
+//! draw can leave the cluster out ([`Viewpoint::may_see`]): the picture is the same,
+//! since the clipper or the rasterizer would drop each of those triangles.
 //!
 //! The clusters follow the mesh's order: after `vertex_order`'s Tipsify order, which
 //! sweeps a surface in narrow strips, consecutive triangles lie side by side, so the
 //! clusters are compact patches and the clusters an eye sees form few runs
 //! ([`visible_ranges`]), each one draw.
 
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Mat4, Vec3, Vec4};
 
 use super::mesh::Mesh;
 
@@ -63,6 +67,50 @@ impl Cluster {
         };
         let to_centre = self.centre - eye;
         to_centre.dot(axis) - self.radius >= (to_centre.length() + self.radius) * sin_spread
+    }
+}
+
+/// Where a mesh is drawn from, in the mesh's own space: what decides which of its
+/// clusters may show.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Viewpoint {
+    /// The eye.
+    eye: Vec3,
+    /// The six planes of the view frustum, (n, d) with n·p + d ≥ 0 inside, each with
+    /// |n|.
+    frustum: [(Vec4, f32); 6],
+    /// Whether the draw culls back faces, so that a cluster that faces away is unseen.
+    culls_back_faces: bool,
+}
+
+impl Viewpoint {
+    /// The viewpoint of a draw whose vertices go to Vulkan's clip space (−w ≤ x, y ≤ w,
+    /// 0 ≤ z ≤ w) by `clip_from_object`, seen from `eye` (in the object's space),
+    /// culling back faces or not.
+    pub fn new(clip_from_object: Mat4, eye: Vec3, culls_back_faces: bool) -> Self {
+        let row = |i| clip_from_object.row(i);
+        let (x, y, z, w) = (row(0), row(1), row(2), row(3));
+        Viewpoint {
+            eye,
+            frustum: [w + x, w - x, w + y, w - y, z, w - z]
+                .map(|plane| (plane, plane.truncate().length())),
+            culls_back_faces,
+        }
+    }
+
+    /// Whether any triangle of `cluster` may show: its sphere is not wholly outside a
+    /// plane of the frustum (by a margin of a ten-thousandth of the plane's values
+    /// there, for the vertex shader's rounding) and, where back faces are culled, not
+    /// all of its triangles face away.
+    pub fn may_see(&self, cluster: &Cluster) -> bool {
+        let (c, r) = (cluster.centre, cluster.radius);
+        let reach = c.length() + r;
+        let out_of_sight = self.frustum.iter().any(|&(plane, n_length)| {
+            let margin = 1e-4 * (n_length * reach + plane.w.abs());
+            plane.truncate().dot(c) + plane.w < -r * n_length - margin
+        });
+        let unseen_backs = self.culls_back_faces && cluster.faces_away_from(self.eye);
+        !(out_of_sight || unseen_backs)
     }
 }
 
@@ -119,23 +167,25 @@ fn cone(normals: &[DVec3]) -> Option<(Vec3, f32)> {
     (sin_spread < 1.0).then(|| (axis.as_vec3(), sin_spread as f32))
 }
 
-/// The index ranges (first index, index count) of the clusters that `eye` (in the
-/// mesh's space) may see a front of, consecutive clusters joined into one range.
-pub fn visible_ranges(clusters: &[Cluster], eye: Vec3) -> impl Iterator<Item = (u32, u32)> + '_ {
-    let mut rest = clusters;
+/// The index ranges (first index, index count) of the clusters that `viewpoint` may
+/// see ([`Viewpoint::may_see`]), in order, consecutive clusters joined into one range.
+pub fn visible_ranges(
+    clusters: &[Cluster],
+    viewpoint: Viewpoint,
+) -> impl Iterator<Item = (u32, u32)> + '_ {
+    let mut seen = clusters
+        .iter()
+        .map(move |c| viewpoint.may_see(c).then_some(c));
     std::iter::from_fn(move || {
-        let start = rest.iter().position(|c| !c.faces_away_from(eye))?;
-        let run = rest[start..]
-            .iter()
-            .take_while(|c| !c.faces_away_from(eye))
-            .count();
-        let (first, last) = (&rest[start], &rest[start + run - 1]);
-        let range = (
-            first.first_index,
-            last.first_index + last.index_count - first.first_index,
-        );
-        rest = &rest[start + run..];
-        Some(range)
+        let first = seen.by_ref().find_map(|c| c)?;
+        let mut end = first.first_index + first.index_count;
+        for next in seen.by_ref() {
+            match next {
+                Some(c) => end = c.first_index + c.index_count,
+                None => break,
+            }
+        }
+        Some((first.first_index, end - first.first_index))
     })
 }
 
@@ -143,14 +193,39 @@ pub fn visible_ranges(clusters: &[Cluster], eye: Vec3) -> impl Iterator<Item = (
 mod tests {
     use super::*;
     use crate::scene::shapes::Shape;
-    use crate::scene::vertex_order;
+    use crate::scene::{Camera, vertex_order};
+
+    fn position(mesh: &Mesh, i: u32) -> DVec3 {
+        DVec3::from(mesh.vertices[i as usize].position.map(f64::from))
+    }
 
     /// Whether `eye` is behind the plane of triangle `t` (f64, exact enough for
     /// triangles of some size).
     fn faces_away(mesh: &Mesh, t: &[u32], eye: DVec3) -> bool {
-        let p = |i: u32| DVec3::from(mesh.vertices[i as usize].position.map(f64::from));
+        let p = |i| position(mesh, i);
         let n = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]));
         n.dot(eye - p(t[0])) < 0.0
+    }
+
+    /// Whether every corner of the triangles `indices` is outside one plane of the
+    /// frustum of `clip_from_object` (f64).
+    fn outside_the_view(mesh: &Mesh, indices: &[u32], clip_from_object: Mat4) -> bool {
+        let clip = clip_from_object.as_dmat4();
+        let corners: Vec<_> = indices
+            .iter()
+            .map(|&i| clip * position(mesh, i).extend(1.0))
+            .collect();
+        let planes: [fn(glam::DVec4) -> f64; 6] = [
+            |p| p.w + p.x,
+            |p| p.w - p.x,
+            |p| p.w + p.y,
+            |p| p.w - p.y,
+            |p| p.z,
+            |p| p.w - p.z,
+        ];
+        planes
+            .iter()
+            .any(|plane| corners.iter().all(|&p| plane(p) < 0.0))
     }
 
     fn sphere() -> Mesh {
@@ -163,20 +238,39 @@ mod tests {
         )
     }
 
-    /// Eyes all round the mesh, near and far, on a spiral.
-    fn eyes() -> impl Iterator<Item = Vec3> {
+    /// A camera at `eye` looking at `target`, and its clip matrix for a square image.
+    fn camera(eye: Vec3, target: Vec3) -> (Camera, Mat4) {
+        let camera = Camera {
+            position: eye,
+            target,
+            up: if eye.x.abs() + eye.z.abs() < 1e-3 {
+                Vec3::X
+            } else {
+                Vec3::Y
+            },
+            fov_y_degrees: 50.0,
+            near: 0.05,
+            far: 8.0,
+        };
+        let clip = camera.projection(1.0) * camera.view();
+        (camera, clip)
+    }
+
+    /// Cameras all round the mesh, near and far, on a spiral, looking at it and past it.
+    fn cameras() -> impl Iterator<Item = (Camera, Mat4)> {
         (0..200).map(|k| {
             let t = k as f32 / 200.0;
             let (z, turn) = (1.0 - 2.0 * t, 37.0 * t);
             let ring = (1.0 - z * z).sqrt();
-            let distance = 1.05 + 20.0 * t * t;
-            Vec3::new(ring * turn.cos(), z, ring * turn.sin()) * distance
+            let distance = 1.05 + 6.0 * t * t;
+            let eye = Vec3::new(ring * turn.cos(), z, ring * turn.sin()) * distance;
+            let target = Vec3::new(0.0, 1.5 * (k % 3) as f32 - 1.5, 0.0);
+            camera(eye, target)
         })
     }
 
-    #[test]
-    fn a_cluster_left_out_has_only_triangles_that_face_away() {
-        for mesh in [
+    fn meshes() -> [Mesh; 3] {
+        [
             sphere(),
             vertex_order::for_vertex_reuse(
                 &Shape::Torus {
@@ -188,13 +282,29 @@ mod tests {
                 .mesh(),
             ),
             Shape::Cube { size: 1.0 }.mesh(),
-        ] {
+        ]
+    }
+
+    #[test]
+    fn a_cluster_left_out_faces_away_or_is_out_of_sight() {
+        for mesh in meshes() {
             let clusters = clusters(&mesh);
-            for eye in eyes() {
-                for c in clusters.iter().filter(|c| c.faces_away_from(eye)) {
-                    let range = c.first_index as usize..(c.first_index + c.index_count) as usize;
-                    for t in mesh.indices[range].chunks_exact(3) {
-                        assert!(faces_away(&mesh, t, eye.as_dvec3()), "{t:?} from {eye}");
+            for (camera, clip) in cameras() {
+                for culls_back_faces in [false, true] {
+                    let eye = camera.position;
+                    let viewpoint = Viewpoint::new(clip, eye, culls_back_faces);
+                    for c in clusters.iter().filter(|c| !viewpoint.may_see(c)) {
+                        let range =
+                            c.first_index as usize..(c.first_index + c.index_count) as usize;
+                        let indices = &mesh.indices[range];
+                        let away = culls_back_faces
+                            && indices
+                                .chunks_exact(3)
+                                .all(|t| faces_away(&mesh, t, eye.as_dvec3()));
+                        assert!(
+                            away || outside_the_view(&mesh, indices, clip),
+                            "{c:?} from {eye}, culling back faces: {culls_back_faces}"
+                        );
                     }
                 }
             }
@@ -202,40 +312,57 @@ mod tests {
     }
 
     #[test]
-    fn the_ranges_an_eye_sees_cover_every_triangle_that_faces_it() {
+    fn the_ranges_are_the_clusters_that_may_show_in_order() {
         let mesh = sphere();
         let clusters = clusters(&mesh);
         assert_eq!(
             clusters.len(),
             (mesh.indices.len() / 3).div_ceil(TRIANGLES_PER_CLUSTER)
         );
-        for eye in eyes() {
-            let mut drawn = vec![false; mesh.indices.len() / 3];
-            for (first, count) in visible_ranges(&clusters, eye) {
-                drawn[first as usize / 3..(first + count) as usize / 3].fill(true);
-            }
-            for (t, triangle) in mesh.indices.chunks_exact(3).enumerate() {
+        let mut seen_some = false;
+        for (camera, clip) in cameras() {
+            let viewpoint = Viewpoint::new(clip, camera.position, true);
+            let mut drawn = vec![false; clusters.len()];
+            let mut end = 0;
+            for (first, count) in visible_ranges(&clusters, viewpoint) {
+                // In order, apart, never empty.
                 assert!(
-                    drawn[t] || faces_away(&mesh, triangle, eye.as_dvec3()),
-                    "triangle {t} faces {eye} but is not drawn"
+                    first > end || (first == 0 && end == 0),
+                    "{first} after {end}"
                 );
+                assert!(count > 0);
+                end = first + count;
+                let per_cluster = 3 * TRIANGLES_PER_CLUSTER as u32;
+                drawn[(first / per_cluster) as usize..end.div_ceil(per_cluster) as usize]
+                    .fill(true);
+            }
+            for (c, drawn) in clusters.iter().zip(drawn) {
+                assert_eq!(drawn, viewpoint.may_see(c), "{c:?}");
+                seen_some |= drawn;
             }
         }
+        assert!(seen_some);
     }
 
     #[test]
     fn most_of_a_spheres_back_half_is_left_out_in_few_draws() {
-        // The wgpu peer's workload: a 224 × 224 UV sphere seen from (0, 0, 3).
+        // The wgpu peer's workload: a 224 × 224 UV sphere seen from (0, 0, 3), all of
+        // it in sight.
         let mesh = sphere();
         let clusters = clusters(&mesh);
-        let eye = Vec3::new(0.0, 0.0, 3.0);
+        let (camera, clip) = camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO);
+        let eye = camera.position;
         let triangles = mesh.indices.len() / 3;
         let back = mesh
             .indices
             .chunks_exact(3)
             .filter(|t| faces_away(&mesh, t, eye.as_dvec3()))
             .count();
-        let ranges: Vec<_> = visible_ranges(&clusters, eye).collect();
+        let all: u32 = visible_ranges(&clusters, Viewpoint::new(clip, eye, false))
+            .map(|r| r.1 / 3)
+            .sum();
+        assert_eq!(all as usize, triangles);
+        let ranges: Vec<_> = visible_ranges(&clusters, Viewpoint::new(clip, eye, true)).collect();
         let drawn: u32 = ranges.iter().map(|r| r.1 / 3).sum();
         let left_out = (triangles - drawn as usize) as f64 / back as f64;
         eprintln!(
@@ -246,6 +373,25 @@ mod tests {
         );
         assert!(left_out > 0.8, "{:.1}% left out", 100.0 * left_out);
         assert!(ranges.len() < 64, "{} draws", ranges.len());
+    }
+
+    #[test]
+    fn what_is_out_of_sight_is_left_out() {
+        let mesh = sphere();
+        let clusters = clusters(&mesh);
+        let drawn = |eye: Vec3, target: Vec3| -> u32 {
+            let (camera, clip) = camera(eye, target);
+            visible_ranges(&clusters, Viewpoint::new(clip, camera.position, false))
+                .map(|r| r.1 / 3)
+                .sum()
+        };
+        let triangles = (mesh.indices.len() / 3) as u32;
+        // Looking away, and from beyond the far plane: nothing.
+        assert_eq!(drawn(Vec3::new(0.0, 0.0, 3.0), Vec3::new(0.0, 0.0, 6.0)), 0);
+        assert_eq!(drawn(Vec3::new(0.0, 0.0, 12.0), Vec3::ZERO), 0);
+        // Close, looking at the sphere's edge: part of it.
+        let part = drawn(Vec3::new(0.0, 0.0, 1.6), Vec3::new(1.0, 0.0, 0.0));
+        assert!(part > 0 && part < triangles / 2, "{part} of {triangles}");
     }
 
     #[test]
