@@ -15,7 +15,7 @@ use super::gpu_types::{DrawConstants, FrameUniforms, GpuMaterial, GpuObject};
 use super::textures::GpuTextures;
 use super::variant::DrawVariant;
 use crate::error::{Error, Result};
-use crate::scene::clusters::{self, Cluster, Viewpoint};
+use crate::scene::clusters::{self, Clusters, Viewpoint};
 use crate::scene::{Mesh, Scene, Shading, Vertex, vertex_order};
 use crate::shader_interface as si;
 use crate::vk::descriptors::DescriptorSet;
@@ -100,7 +100,7 @@ pub struct GpuScene {
 /// A mesh in its GPU buffers, and the clusters of its triangles.
 struct GpuMesh {
     geometry: IndexedGeometry,
-    clusters: Vec<Cluster>,
+    clusters: Clusters,
 }
 
 /// What a [`GpuScene`] is made from.
@@ -286,10 +286,7 @@ impl GpuScene {
                     to_object.transform_point3(eye),
                     draw.variant.cull_back_faces,
                 );
-                rec.draw_index_ranges(
-                    &mesh.geometry,
-                    clusters::visible_ranges(&mesh.clusters, viewpoint),
-                );
+                rec.draw_index_ranges(&mesh.geometry, mesh.clusters.visible_ranges(viewpoint));
             }
             None => rec.draw_indexed(&mesh.geometry),
         }

@@ -43,13 +43,48 @@ pub struct Cluster {
     /// How many indices they take.
     pub index_count: u32,
     /// A sphere holding every vertex of its triangles.
-    centre: Vec3,
-    radius: f32,
+    bounds: Sphere,
     /// A cone holding every triangle's normal: its axis and the sine of its half
     /// angle, widened by [`MARGIN`]. None where the normals spread over a half space
     /// or more, or a triangle's normal is not known well (no area to speak of): no eye
     /// then sees only the backs.
     cone: Option<(Vec3, f32)>,
+}
+
+/// A sphere in a mesh's space.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Sphere {
+    centre: Vec3,
+    radius: f32,
+}
+
+impl Sphere {
+    /// The sphere around the box of `points` (f64), rounded outwards: the tests in
+    /// f32 must not shrink it.
+    fn around(points: impl Iterator<Item = DVec3> + Clone) -> Sphere {
+        let (min, max) = points
+            .clone()
+            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(min, max), p| {
+                (min.min(p), max.max(p))
+            });
+        let centre = (min + max) / 2.0;
+        let radius = points.map(|p| p.distance(centre)).fold(0.0, f64::max);
+        Sphere {
+            centre: centre.as_vec3(),
+            radius: (radius * (1.0 + 1e-5) + 1e-6 * centre.length().max(radius)) as f32,
+        }
+    }
+}
+
+/// Where a sphere is against the view frustum.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Sight {
+    /// Wholly inside every plane.
+    Inside,
+    /// Wholly outside one plane.
+    Outside,
+    /// Neither.
+    Partly,
 }
 
 impl Cluster {
@@ -65,8 +100,9 @@ impl Cluster {
         let Some((axis, sin_spread)) = self.cone else {
             return false;
         };
-        let to_centre = self.centre - eye;
-        to_centre.dot(axis) - self.radius >= (to_centre.length() + self.radius) * sin_spread
+        let Sphere { centre, radius } = self.bounds;
+        let to_centre = centre - eye;
+        to_centre.dot(axis) - radius >= (to_centre.length() + radius) * sin_spread
     }
 }
 
@@ -99,40 +135,91 @@ impl Viewpoint {
     }
 
     /// Whether any triangle of `cluster` may show: its sphere is not wholly outside a
-    /// plane of the frustum (by a margin of a ten-thousandth of the plane's values
-    /// there, for the vertex shader's rounding) and, where back faces are culled, not
-    /// all of its triangles face away.
+    /// plane of the frustum and, where back faces are culled, not all of its
+    /// triangles face away.
     pub fn may_see(&self, cluster: &Cluster) -> bool {
-        let (c, r) = (cluster.centre, cluster.radius);
-        let reach = c.length() + r;
-        let out_of_sight = self.frustum.iter().any(|&(plane, n_length)| {
-            let margin = 1e-4 * (n_length * reach + plane.w.abs());
-            plane.truncate().dot(c) + plane.w < -r * n_length - margin
-        });
+        self.shows(cluster, true)
+    }
+
+    /// [`Viewpoint::may_see`], the frustum left out where `frustum` is false (the
+    /// whole mesh is inside it).
+    fn shows(&self, cluster: &Cluster, frustum: bool) -> bool {
+        let out_of_sight = frustum && self.sight(&cluster.bounds) == Sight::Outside;
         let unseen_backs = self.culls_back_faces && cluster.faces_away_from(self.eye);
         !(out_of_sight || unseen_backs)
+    }
+
+    /// Where `sphere` is against the frustum, with a margin of a ten-thousandth of the
+    /// planes' values there (for the vertex shader's rounding) on either side.
+    fn sight(&self, sphere: &Sphere) -> Sight {
+        let Sphere { centre, radius } = *sphere;
+        let reach = centre.length() + radius;
+        let mut inside = true;
+        for &(plane, n_length) in &self.frustum {
+            let margin = 1e-4 * (n_length * reach + plane.w.abs());
+            let value = plane.truncate().dot(centre) + plane.w;
+            if value < -radius * n_length - margin {
+                return Sight::Outside;
+            }
+            inside &= value > radius * n_length + margin;
+        }
+        if inside { Sight::Inside } else { Sight::Partly }
+    }
+}
+
+/// A mesh's clusters, and a sphere around the whole mesh: a mesh wholly in sight (as
+/// most are) has no cluster tested against the frustum, one wholly out of it none
+/// drawn.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Clusters {
+    list: Vec<Cluster>,
+    bounds: Sphere,
+}
+
+impl Clusters {
+    /// The clusters, in the mesh's order.
+    pub fn as_slice(&self) -> &[Cluster] {
+        &self.list
+    }
+
+    /// The index ranges (first index, index count) of the clusters that `viewpoint`
+    /// may see ([`Viewpoint::may_see`]; none where the whole mesh is out of sight), in
+    /// order, consecutive clusters joined into one range.
+    pub fn visible_ranges(&self, viewpoint: Viewpoint) -> impl Iterator<Item = (u32, u32)> + '_ {
+        let sight = viewpoint.sight(&self.bounds);
+        let list = if sight == Sight::Outside {
+            &[][..]
+        } else {
+            &self.list[..]
+        };
+        let frustum = sight == Sight::Partly;
+        let mut seen = list
+            .iter()
+            .map(move |c| viewpoint.shows(c, frustum).then_some(c));
+        std::iter::from_fn(move || {
+            let first = seen.by_ref().find_map(|c| c)?;
+            let mut end = first.first_index + first.index_count;
+            for next in seen.by_ref() {
+                match next {
+                    Some(c) => end = c.first_index + c.index_count,
+                    None => break,
+                }
+            }
+            Some((first.first_index, end - first.first_index))
+        })
     }
 }
 
 /// The clusters of `mesh`: its triangles [`TRIANGLES_PER_CLUSTER`] at a time, in
 /// its order (the last cluster takes what is left).
-pub fn clusters(mesh: &Mesh) -> Vec<Cluster> {
+pub fn clusters(mesh: &Mesh) -> Clusters {
     let position = |i: u32| DVec3::from(mesh.vertices[i as usize].position.map(f64::from));
     let per_cluster = 3 * TRIANGLES_PER_CLUSTER;
-    mesh.indices
+    let list = mesh
+        .indices
         .chunks(per_cluster)
         .enumerate()
         .map(|(n, indices)| {
-            let (min, max) = indices
-                .iter()
-                .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(min, max), &i| {
-                    (min.min(position(i)), max.max(position(i)))
-                });
-            let centre = (min + max) / 2.0;
-            let radius = indices
-                .iter()
-                .map(|&i| position(i).distance(centre))
-                .fold(0.0, f64::max);
             let normals: Option<Vec<DVec3>> = indices
                 .chunks_exact(3)
                 .map(|t| {
@@ -146,13 +233,15 @@ pub fn clusters(mesh: &Mesh) -> Vec<Cluster> {
             Cluster {
                 first_index: (n * per_cluster) as u32,
                 index_count: indices.len() as u32,
-                // Rounded outwards: the test in f32 must not shrink the sphere.
-                centre: centre.as_vec3(),
-                radius: (radius * (1.0 + 1e-5) + 1e-6 * centre.length().max(radius)) as f32,
+                bounds: Sphere::around(indices.iter().map(|&i| position(i))),
                 cone: normals.and_then(|normals| cone(&normals)),
             }
         })
-        .collect()
+        .collect();
+    Clusters {
+        list,
+        bounds: Sphere::around(mesh.indices.iter().map(|&i| position(i))),
+    }
 }
 
 /// A cone holding every unit vector of `normals`: around their mean, out to the
@@ -165,28 +254,6 @@ fn cone(normals: &[DVec3]) -> Option<(Vec3, f32)> {
     }
     let sin_spread = (1.0 - least_cos * least_cos).max(0.0).sqrt() + MARGIN;
     (sin_spread < 1.0).then(|| (axis.as_vec3(), sin_spread as f32))
-}
-
-/// The index ranges (first index, index count) of the clusters that `viewpoint` may
-/// see ([`Viewpoint::may_see`]), in order, consecutive clusters joined into one range.
-pub fn visible_ranges(
-    clusters: &[Cluster],
-    viewpoint: Viewpoint,
-) -> impl Iterator<Item = (u32, u32)> + '_ {
-    let mut seen = clusters
-        .iter()
-        .map(move |c| viewpoint.may_see(c).then_some(c));
-    std::iter::from_fn(move || {
-        let first = seen.by_ref().find_map(|c| c)?;
-        let mut end = first.first_index + first.index_count;
-        for next in seen.by_ref() {
-            match next {
-                Some(c) => end = c.first_index + c.index_count,
-                None => break,
-            }
-        }
-        Some((first.first_index, end - first.first_index))
-    })
 }
 
 #[cfg(test)]
@@ -285,6 +352,24 @@ mod tests {
         ]
     }
 
+    /// The clusters `viewpoint` has drawn, by `visible_ranges`, after checking
+    /// the ranges are in order, apart and never empty.
+    fn drawn(clusters: &Clusters, viewpoint: Viewpoint) -> Vec<bool> {
+        let mut drawn = vec![false; clusters.as_slice().len()];
+        let per_cluster = 3 * TRIANGLES_PER_CLUSTER as u32;
+        let mut end = 0;
+        for (first, count) in clusters.visible_ranges(viewpoint) {
+            assert!(
+                first > end || (first == 0 && end == 0),
+                "{first} after {end}"
+            );
+            assert!(count > 0);
+            end = first + count;
+            drawn[(first / per_cluster) as usize..end.div_ceil(per_cluster) as usize].fill(true);
+        }
+        drawn
+    }
+
     #[test]
     fn a_cluster_left_out_faces_away_or_is_out_of_sight() {
         for mesh in meshes() {
@@ -293,7 +378,8 @@ mod tests {
                 for culls_back_faces in [false, true] {
                     let eye = camera.position;
                     let viewpoint = Viewpoint::new(clip, eye, culls_back_faces);
-                    for c in clusters.iter().filter(|c| !viewpoint.may_see(c)) {
+                    let drawn = drawn(&clusters, viewpoint);
+                    for (c, _) in clusters.as_slice().iter().zip(drawn).filter(|d| !d.1) {
                         let range =
                             c.first_index as usize..(c.first_index + c.index_count) as usize;
                         let indices = &mesh.indices[range];
@@ -312,36 +398,23 @@ mod tests {
     }
 
     #[test]
-    fn the_ranges_are_the_clusters_that_may_show_in_order() {
+    fn the_ranges_draw_only_clusters_that_may_show() {
         let mesh = sphere();
         let clusters = clusters(&mesh);
         assert_eq!(
-            clusters.len(),
+            clusters.as_slice().len(),
             (mesh.indices.len() / 3).div_ceil(TRIANGLES_PER_CLUSTER)
         );
-        let mut seen_some = false;
+        let (mut some_drawn, mut some_left) = (false, false);
         for (camera, clip) in cameras() {
             let viewpoint = Viewpoint::new(clip, camera.position, true);
-            let mut drawn = vec![false; clusters.len()];
-            let mut end = 0;
-            for (first, count) in visible_ranges(&clusters, viewpoint) {
-                // In order, apart, never empty.
-                assert!(
-                    first > end || (first == 0 && end == 0),
-                    "{first} after {end}"
-                );
-                assert!(count > 0);
-                end = first + count;
-                let per_cluster = 3 * TRIANGLES_PER_CLUSTER as u32;
-                drawn[(first / per_cluster) as usize..end.div_ceil(per_cluster) as usize]
-                    .fill(true);
-            }
-            for (c, drawn) in clusters.iter().zip(drawn) {
-                assert_eq!(drawn, viewpoint.may_see(c), "{c:?}");
-                seen_some |= drawn;
+            for (c, drawn) in clusters.as_slice().iter().zip(drawn(&clusters, viewpoint)) {
+                assert!(!drawn || viewpoint.may_see(c), "{c:?}");
+                some_drawn |= drawn;
+                some_left |= !drawn;
             }
         }
-        assert!(seen_some);
+        assert!(some_drawn && some_left);
     }
 
     #[test]
@@ -358,16 +431,19 @@ mod tests {
             .chunks_exact(3)
             .filter(|t| faces_away(&mesh, t, eye.as_dvec3()))
             .count();
-        let all: u32 = visible_ranges(&clusters, Viewpoint::new(clip, eye, false))
+        let all: u32 = clusters
+            .visible_ranges(Viewpoint::new(clip, eye, false))
             .map(|r| r.1 / 3)
             .sum();
         assert_eq!(all as usize, triangles);
-        let ranges: Vec<_> = visible_ranges(&clusters, Viewpoint::new(clip, eye, true)).collect();
+        let ranges: Vec<_> = clusters
+            .visible_ranges(Viewpoint::new(clip, eye, true))
+            .collect();
         let drawn: u32 = ranges.iter().map(|r| r.1 / 3).sum();
         let left_out = (triangles - drawn as usize) as f64 / back as f64;
         eprintln!(
             "{} clusters, {} ranges, {drawn} of {triangles} triangles drawn, {:.1}% of the {back} facing away left out",
-            clusters.len(),
+            clusters.as_slice().len(),
             ranges.len(),
             100.0 * left_out
         );
@@ -381,7 +457,8 @@ mod tests {
         let clusters = clusters(&mesh);
         let drawn = |eye: Vec3, target: Vec3| -> u32 {
             let (camera, clip) = camera(eye, target);
-            visible_ranges(&clusters, Viewpoint::new(clip, camera.position, false))
+            clusters
+                .visible_ranges(Viewpoint::new(clip, camera.position, false))
                 .map(|r| r.1 / 3)
                 .sum()
         };
@@ -414,13 +491,14 @@ mod tests {
         };
         let behind = Vec3::new(0.2, 0.2, -5.0);
         let one = clusters(&flat(vec![0, 1, 2]));
-        assert!(one[0].faces_away_from(behind));
-        assert!(!one[0].faces_away_from(-behind));
+        assert!(one.as_slice()[0].faces_away_from(behind));
+        assert!(!one.as_slice()[0].faces_away_from(-behind));
         let both = clusters(&flat(vec![0, 1, 2, 0, 2, 1]));
-        assert!(!both[0].faces_away_from(behind) && !both[0].faces_away_from(-behind));
+        let both = both.as_slice()[0];
+        assert!(!both.faces_away_from(behind) && !both.faces_away_from(-behind));
         // Three corners on a line: no normal to go by.
         let sliver = clusters(&flat(vec![0, 1, 2, 0, 1, 3]));
-        assert!(!sliver[0].faces_away_from(behind));
-        assert!(clusters(&Mesh::default()).is_empty());
+        assert!(!sliver.as_slice()[0].faces_away_from(behind));
+        assert!(clusters(&Mesh::default()).as_slice().is_empty());
     }
 }
