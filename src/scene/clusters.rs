@@ -22,7 +22,7 @@
 
 use glam::{DVec3, Mat4, Vec3, Vec4};
 
-use super::mesh::Mesh;
+use super::mesh::{Aabb, Mesh};
 
 /// How many consecutive triangles make a cluster: small enough that a patch of a
 /// smooth surface has a narrow cone (most of a sphere's back half culled), large
@@ -59,16 +59,20 @@ struct Sphere {
 }
 
 impl Sphere {
-    /// The sphere around the box of `points` (f64), rounded outwards: the tests in
-    /// f32 must not shrink it.
-    fn around(points: impl Iterator<Item = DVec3> + Clone) -> Sphere {
-        let (min, max) = points
-            .clone()
-            .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(min, max), p| {
-                (min.min(p), max.max(p))
-            });
-        let centre = (min + max) / 2.0;
-        let radius = points.map(|p| p.distance(centre)).fold(0.0, f64::max);
+    /// The sphere around the box of `points`, its radius the farthest point's
+    /// distance (in f64) rounded outwards: the tests in f32 must not shrink it. No
+    /// points give a point at the origin.
+    fn around(points: impl Iterator<Item = Vec3> + Clone) -> Sphere {
+        let Some(bounds) = Aabb::around(points.clone()) else {
+            return Sphere {
+                centre: Vec3::ZERO,
+                radius: 0.0,
+            };
+        };
+        let centre = (bounds.min.as_dvec3() + bounds.max.as_dvec3()) / 2.0;
+        let radius = points
+            .map(|p| p.as_dvec3().distance(centre))
+            .fold(0.0, f64::max);
         Sphere {
             centre: centre.as_vec3(),
             radius: (radius * (1.0 + 1e-5) + 1e-6 * centre.length().max(radius)) as f32,
@@ -213,7 +217,8 @@ impl Clusters {
 /// The clusters of `mesh`: its triangles [`TRIANGLES_PER_CLUSTER`] at a time, in
 /// its order (the last cluster takes what is left).
 pub fn clusters(mesh: &Mesh) -> Clusters {
-    let position = |i: u32| DVec3::from(mesh.vertices[i as usize].position.map(f64::from));
+    let corner = |i: u32| Vec3::from(mesh.vertices[i as usize].position);
+    let position = |i: u32| corner(i).as_dvec3();
     let per_cluster = 3 * TRIANGLES_PER_CLUSTER;
     let list = mesh
         .indices
@@ -233,14 +238,14 @@ pub fn clusters(mesh: &Mesh) -> Clusters {
             Cluster {
                 first_index: (n * per_cluster) as u32,
                 index_count: indices.len() as u32,
-                bounds: Sphere::around(indices.iter().map(|&i| position(i))),
+                bounds: Sphere::around(indices.iter().map(|&i| corner(i))),
                 cone: normals.and_then(|normals| cone(&normals)),
             }
         })
         .collect();
     Clusters {
         list,
-        bounds: Sphere::around(mesh.indices.iter().map(|&i| position(i))),
+        bounds: Sphere::around(mesh.indices.iter().map(|&i| corner(i))),
     }
 }
 
