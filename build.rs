@@ -9,7 +9,8 @@
 //! of `(set, &[u32])`.
 //!
 //! `#include "name.glsl"` resolves against the including file's folder, then
-//! `shaders/include/`. Every file read is reported with `cargo:rerun-if-changed`, so an
+//! `shaders/include/`; `shader_interface::FIXED_WORDS_INCLUDE` is written here, from
+//! the constants. Every file read is reported with `cargo:rerun-if-changed`, so an
 //! edit to an include rebuilds the shaders that use it. A GLSL error fails the build with
 //! shaderc's message, which names the file and line.
 
@@ -145,6 +146,12 @@ fn compile(
         options.add_macro_definition("VARYINGS", Some(&varyings.to_string()));
     }
     options.set_include_callback(|requested, _kind, requester, _depth| {
+        if requested == shader_interface::FIXED_WORDS_INCLUDE {
+            return Ok(shaderc::ResolvedInclude {
+                resolved_name: format!("(build.rs) {requested}"),
+                content: shader_interface::fixed_words_glsl(),
+            });
+        }
         let requester_dir = Path::new(requester).parent().unwrap_or(Path::new("."));
         let candidate = [requester_dir.join(requested), include_dir.join(requested)]
             .into_iter()

@@ -9,7 +9,9 @@
 //   every field of `frame` (FrameUniforms), every field of each of its MAX_LIGHTS lights;
 //   every field of objects[i], i < PROBE_OBJECTS;
 //   every field of the draw's `material` (its uniform block in set SET_MATERIAL);
-//   every field of the push constants `draw` (DrawConstants).
+//   every field of the push constants `draw` (DrawConstants);
+//   every field of each of the MAX_LIGHTS fixed lights and of the fixed material
+//   (fixed_values.glsl), which the test specializes with the same blocks' words.
 // words[0] is the number of words that follow, so a field added on one side only
 // shows as a count the test does not expect.
 #version 460
@@ -51,6 +53,41 @@ void put(mat4 m) {
     }
 }
 
+void put(Light light) {
+    put(light.position);
+    put(light.kind);
+    put(light.direction);
+    put(light.spot_cos_cutoff);
+    put(light.radiance);
+    put(light.spot_exponent);
+    put(light.attenuation);
+    put(light.shadow_tile);
+    put(light.shadow_matrix);
+}
+
+void put(Material m) {
+    put(m.ambient_term);
+    put(m.shininess);
+    put(m.diffuse);
+    put(m.sigma);
+    put(m.specular);
+    put(m.roughness);
+    put(m.metallic);
+    put(m.f0);
+    put(m.alpha_x);
+    put(m.alpha_y);
+    put(m.ior);
+    put(m.opacity);
+    put(m._pad0);
+    put(m._pad1);
+    put(m.emissive);
+    put(m.normal_scale);
+    put(m.occlusion_strength);
+    put(m.alpha_cutoff);
+    put(m._pad2);
+    put(m._pad3);
+}
+
 void main() {
     put(frame.view_proj);
     put(frame.inverse_view_proj);
@@ -67,15 +104,7 @@ void main() {
     put(frame.sky_ground);
     put(frame.shadow_atlas_columns);
     for (int i = 0; i < MAX_LIGHTS; ++i) {
-        put(frame.lights[i].position);
-        put(frame.lights[i].kind);
-        put(frame.lights[i].direction);
-        put(frame.lights[i].spot_cos_cutoff);
-        put(frame.lights[i].radiance);
-        put(frame.lights[i].spot_exponent);
-        put(frame.lights[i].attenuation);
-        put(frame.lights[i].shadow_tile);
-        put(frame.lights[i].shadow_matrix);
+        put(frame.lights[i]);
     }
 
     for (int i = 0; i < PROBE_OBJECTS; ++i) {
@@ -83,31 +112,18 @@ void main() {
         put(objects[i].normal_matrix);
     }
 
-    put(material.ambient_term);
-    put(material.shininess);
-    put(material.diffuse);
-    put(material.sigma);
-    put(material.specular);
-    put(material.roughness);
-    put(material.metallic);
-    put(material.f0);
-    put(material.alpha_x);
-    put(material.alpha_y);
-    put(material.ior);
-    put(material.opacity);
-    put(material._pad0);
-    put(material._pad1);
-    put(material.emissive);
-    put(material.normal_scale);
-    put(material.occlusion_strength);
-    put(material.alpha_cutoff);
-    put(material._pad2);
-    put(material._pad3);
-
+    put(material);
 
     put(draw.object_index);
     put(draw.material_index);
     put(draw.shadow_light);
+
+    // The same lights and material as a pipeline that fixes them sees them: the
+    // test specializes the probe with the blocks' words.
+    for (uint i = 0u; i < MAX_LIGHTS; ++i) {
+        put(fixed_light(i));
+    }
+    put(fixed_material());
 
     probe.words[0] = written;
 }

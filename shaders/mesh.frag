@@ -11,7 +11,7 @@
 layout(location = 0) out vec4 out_color;
 
 void main() {
-    Material m = material;
+    Material m = draw_material();
     vec2 uv = USES_UV ? v_uv : vec2(0.0);
     Shaded lit;
     if (SHADING == SHADING_FLAT) {

@@ -41,7 +41,7 @@ void main() {
     }
     Surface surface = make_surface(world.xyz, normal, tangent, uv);
     vec3 v = normalize(frame.camera_position - world.xyz);
-    Material m = material;
+    Material m = draw_material();
     Shaded lit = shade(m, surface, v);
     // One colour, one varying, unless an albedo map keeps the specular light apart:
     // any other texture joins the sum.

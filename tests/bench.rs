@@ -203,7 +203,14 @@ fn repeated_rounds_join_each_scenes_frames_and_report_every_round() {
         .map(|(p, n)| p / n)
         .collect();
     ratios.sort_by(f64::total_cmp);
-    assert_eq!(report.offscreen_efficiency, Some(ratios[1]));
+    // The same quotient, here of the rates as the JSON gives them back: equal but for
+    // the last bit of a float.
+    let efficiency = report.offscreen_efficiency.unwrap();
+    assert!(
+        (efficiency - ratios[1]).abs() <= 1e-12 * ratios[1],
+        "{efficiency} against {}",
+        ratios[1]
+    );
     let out = stdout(&output);
     assert!(
         out.contains("3 rounds, every scene once in each, in turn"),

@@ -346,6 +346,131 @@ fn clusters_out_of_sight_or_facing_away_are_left_out_and_the_pictures_are_the_sa
     }
 }
 
+/// The largest difference between two 8-bit pictures of one size, in codes.
+fn largest_code_difference(a: &Image, b: &Image) -> u8 {
+    let (Pixels::Srgb8(a), Pixels::Srgb8(b)) = (a.pixels(), b.pixels()) else {
+        panic!("8-bit pictures expected");
+    };
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| x.abs_diff(*y))
+        .max()
+        .unwrap_or(0)
+}
+
+#[test]
+fn values_fixed_in_the_pipelines_give_the_pictures_the_uniform_blocks_give() {
+    // Every model per fragment, two per vertex and per face (the tests against the
+    // CPU reference check every pairing, with the values fixed), lit by a light of
+    // each kind (a spot light casting shadows, an attenuated point light, a directional
+    // one), on a sphere whose material is its variant's only one (so its pipeline
+    // fixes it) and two floors that share a variant with two materials (so theirs
+    // reads the blocks).
+    let mut gpu = gpu();
+    let mut scene = orbit_scene();
+    scene.image.width = 40;
+    scene.image.height = 40;
+    scene.lights = Some(vec![
+        Light {
+            shadows: true,
+            color: Vec3::new(1.0, 0.8, 0.6),
+            ..Light::new(LightKind::Spot {
+                position: Vec3::new(1.5, 3.0, 2.0),
+                direction: Vec3::new(-0.4, -1.0, -0.5),
+                cutoff_degrees: 40.0,
+                exponent: 4.0,
+            })
+        },
+        Light {
+            attenuation: shadelab::scene::Attenuation {
+                k0: 1.0,
+                k1: 0.2,
+                k2: 0.05,
+            },
+            color: Vec3::new(0.4, 0.6, 1.0),
+            intensity: 2.0,
+            ..Light::new(LightKind::Point {
+                position: Vec3::new(-2.0, 1.0, 1.5),
+            })
+        },
+        Light::new(LightKind::Directional {
+            direction: Vec3::new(0.3, -1.0, -0.2),
+        }),
+    ]);
+    let floor = scene.objects[1].clone();
+    scene.objects.push(SceneObject {
+        name: "far floor".into(),
+        transform: Mat4::from_translation(Vec3::new(0.0, -1.2, -4.0)),
+        material: 2,
+        ..floor
+    });
+    scene.objects[1].material = 1;
+    let camera = scene.camera.unwrap();
+    let mut largest = 0u8;
+    let per_vertex = [Brdf::BlinnPhong, Brdf::CookTorrance];
+    let pairs = Brdf::ALL
+        .iter()
+        .map(|&brdf| (brdf, Shading::Phong))
+        .chain(per_vertex.iter().map(|&brdf| (brdf, Shading::Gouraud)))
+        .chain(per_vertex.iter().map(|&brdf| (brdf, Shading::Flat)));
+    for (brdf, shading) in pairs {
+        let material = |shininess: f32, diffuse: Vec3| Material {
+            shading,
+            shininess,
+            diffuse,
+            roughness: 0.4,
+            alpha_x: 0.2,
+            alpha_y: 0.5,
+            ..Material::new("fixed", brdf)
+        };
+        scene.materials = vec![
+            material(24.0, Vec3::new(0.7, 0.3, 0.2)),
+            material(12.0, Vec3::new(0.2, 0.6, 0.3)),
+            material(48.0, Vec3::new(0.3, 0.3, 0.8)),
+        ];
+        let mut pictures = Vec::new();
+        for fixed_values in [false, true] {
+            let built = gpu.renderer().pipelines_built();
+            let mut frames = prepare(
+                &mut gpu,
+                &scene,
+                FrameOptions {
+                    fixed_values,
+                    ..FrameOptions::default()
+                },
+            );
+            let built = gpu.renderer().pipelines_built() - built;
+            let mut done = frames
+                .submit(&camera)
+                .unwrap()
+                .into_iter()
+                .collect::<Vec<_>>();
+            done.extend(frames.finish().unwrap());
+            drop(frames);
+            gpu.assert_clean();
+            let picture = done.pop().unwrap().picture.unwrap().into_image().unwrap();
+            pictures.push((picture, built));
+        }
+        let (fixed, fixed_built) = pictures.pop().unwrap();
+        let (read, read_built) = pictures.pop().unwrap();
+        // The sphere's variant and the floors' (back faces culled on the one, not
+        // on the other), as many as without fixing (which also built the shadow
+        // pass's, the first time): fixing values adds no pipeline.
+        assert_eq!(fixed_built, 2, "{brdf:?}, {shading:?}: pipelines built");
+        assert!(read_built >= fixed_built, "{brdf:?}, {shading:?}");
+        let difference = largest_code_difference(&fixed, &read);
+        // Folding constants may round a product once differently: at most a code.
+        assert!(
+            difference <= 1,
+            "{brdf:?}, {shading:?}: fixed values differ by {difference} codes; {}",
+            save_failure(&format!("fixed-{brdf:?}-{shading:?}"), &fixed, Some(&read))
+        );
+        largest = largest.max(difference);
+    }
+    eprintln!("largest difference between fixed values and uniform blocks: {largest} codes");
+}
+
 #[test]
 fn lent_pictures_are_copied_once_the_spares_run_out() {
     let mut gpu = gpu();

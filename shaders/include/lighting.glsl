@@ -173,7 +173,7 @@ Lobes model_lobes(Material m, Surface surface, vec3 s, vec3 v) {
 // light slot below LIGHT_COUNT, so the light's kind and shadows are constants and the
 // uniform is read at a fixed offset: no loop, no branch on what the light is.
 void add_light(inout Lobes total, uint j, Material m, Surface surface, vec3 v) {
-    Light light = frame.lights[j];
+    Light light = scene_light(j);
     vec3 s;
     float weight;
     light_incidence(light, light_kind(j), attenuated(j), surface.position, s, weight);

@@ -72,4 +72,8 @@ layout(push_constant) uniform DrawConstants {
     uint shadow_light;     // the light whose shadow map a shadow pass draws
 } draw;
 
+// The lights and the material as the shaders read them: fixed in the pipeline, or
+// from the blocks above.
+#include "fixed_values.glsl"
+
 #endif

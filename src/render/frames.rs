@@ -61,6 +61,14 @@ pub struct FrameOptions {
     /// reaching the vertex shader. Off, every draw sends its whole mesh, for comparing
     /// the two.
     pub cull_clusters: bool,
+    /// Whether the mesh pipelines fix the values no frame changes as specialization
+    /// constants (`shaders/include/fixed_values.glsl`): the lights' always, and a
+    /// material's where it is the only one drawn with its pipeline's variant, so no
+    /// pipeline is added. The driver then folds them into the code instead of
+    /// loading them (on llvmpipe, a load per uniform scalar for every 4 × 4 block a
+    /// fragment shader shades). Off, the shaders read them from their uniform blocks,
+    /// for comparing the two.
+    pub fixed_values: bool,
 }
 
 impl Default for FrameOptions {
@@ -72,6 +80,7 @@ impl Default for FrameOptions {
             measure: false,
             floor: false,
             cull_clusters: true,
+            fixed_values: true,
         }
     }
 }

@@ -437,7 +437,6 @@ fn buffers(
         &objects,
     )?;
     // A uniform block per material: its set binds it with its maps.
-    let ambient_light = scene.ambient_light * scene.image.exposure;
     let materials = scene
         .materials
         .iter()
@@ -446,7 +445,7 @@ fn buffers(
                 ctx,
                 "material",
                 vk::BufferUsageFlags::UNIFORM_BUFFER,
-                &[GpuMaterial::new(m, ambient_light)],
+                &[GpuMaterial::in_scene(m, scene)],
             )
         })
         .collect::<Result<Vec<_>>>()?;

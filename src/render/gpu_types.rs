@@ -8,6 +8,11 @@ use glam::{Mat3, Mat4, Vec3};
 
 use super::shadows::{ShadowLayout, ShadowSlot};
 use crate::scene::{Background, Camera, Light, LightKind, MAX_LIGHTS, Material, Scene};
+use crate::shader_interface as si;
+
+// A fixed light's and material's constants are their blocks' words.
+const _: () = assert!(size_of::<GpuLight>() == 4 * si::LIGHT_WORDS as usize);
+const _: () = assert!(size_of::<GpuMaterial>() == 4 * si::MATERIAL_WORDS as usize);
 
 /// `Light` in scene.glsl (std140, 128 bytes).
 #[repr(C)]
@@ -120,6 +125,12 @@ impl FrameUniforms {
         uniforms
     }
 
+    /// The lights' blocks as words, as a pipeline that fixes them holds them
+    /// (`SPEC_LIGHT_WORDS`); the slots past the scene's lights are zero.
+    pub fn light_words(&self) -> [[u32; si::LIGHT_WORDS as usize]; MAX_LIGHTS] {
+        bytemuck::cast(self.lights)
+    }
+
     /// The camera's view and projection, as the shaders have it.
     pub fn view_projection(&self) -> Mat4 {
         Mat4::from_cols_array(&self.view_proj)
@@ -181,6 +192,18 @@ pub struct GpuMaterial {
 }
 
 impl GpuMaterial {
+    /// Material `m` of `scene`, lit by the scene's ambient light scaled by its exposure:
+    /// what its uniform block holds.
+    pub fn in_scene(m: &Material, scene: &Scene) -> Self {
+        GpuMaterial::new(m, scene.ambient_light * scene.image.exposure)
+    }
+
+    /// The block as words, as a pipeline that fixes it holds them
+    /// (`SPEC_MATERIAL_WORDS`).
+    pub fn words(&self) -> [u32; si::MATERIAL_WORDS as usize] {
+        bytemuck::cast(*self)
+    }
+
     /// The material's parameters (its texture maps are bound apart, per material),
     /// lit by the ambient light `ambient_light` (La scaled by the exposure): the block
     /// holds the ambient term ka ⊙ La whole, so a fragment reads one vec3 for it.

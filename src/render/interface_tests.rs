@@ -15,6 +15,7 @@ use std::sync::Arc;
 
 use crate::render::gpu_types::{DrawConstants, FrameUniforms, GpuLight, GpuMaterial, GpuObject};
 use crate::render::shadows::{ShadowLayout, ShadowSlot};
+use crate::render::variant::{FixedLights, FixedMaterial};
 use crate::scene::{
     AlphaMode, Attenuation, Background, Brdf, Camera, ColorSpace, EnvironmentMap, ImageSettings,
     Light, LightKind, MAX_LIGHTS, Material, NormalMap, OcclusionMap, Sky, Texture, TextureMap,
@@ -425,13 +426,7 @@ impl Case {
     /// Every word the probe writes, named, in its order.
     fn expected(&self) -> Vec<(String, u32)> {
         let mut words = Vec::new();
-        let mut add = |prefix: String, fields: Fields| {
-            for (field, value) in fields {
-                for (suffix, word) in value.words() {
-                    words.push((format!("{prefix}{field}{suffix}"), word));
-                }
-            }
-        };
+        let mut add = |prefix: String, fields: Fields| push_named(&mut words, &prefix, fields);
         add(
             "frame.".into(),
             frame_fields(&self.scene, &self.camera, &self.shadows),
@@ -454,6 +449,35 @@ impl Case {
         }
         add("draw.".into(), draw_fields(&self.draw));
         words
+    }
+
+    /// The words the probe writes after [`Case::expected`]'s: the lights and the
+    /// material again, as the fixed values of a pipeline specialized with their blocks
+    /// read them.
+    fn expected_fixed(&self) -> Vec<(String, u32)> {
+        let mut words = Vec::new();
+        let mut add = |prefix: String, fields: Fields| push_named(&mut words, &prefix, fields);
+        for i in 0..MAX_LIGHTS {
+            let shadow = self.shadows.slots.get(i).copied().flatten();
+            add(
+                format!("fixed_light({i})."),
+                light_fields(self.lights.get(i), shadow, self.scene.image.exposure),
+            );
+        }
+        add(
+            "fixed_material().".into(),
+            material_fields(&self.materials[0], self.ambient_light()),
+        );
+        words
+    }
+}
+
+/// Appends each word of `fields`, named after `prefix`, the field and its component.
+fn push_named(words: &mut Vec<(String, u32)>, prefix: &str, fields: Fields) {
+    for (field, value) in fields {
+        for (suffix, word) in value.words() {
+            words.push((format!("{prefix}{field}{suffix}"), word));
+        }
     }
 }
 
@@ -495,11 +519,10 @@ fn assert_sentinels_distinct(case: &Case, expected: &[(String, u32)]) {
 
 struct Probe {
     ring: SubmissionRing,
-    pipeline: ComputePipeline,
     pipeline_layout: PipelineLayout,
     set_layout: DescriptorSetLayout,
     material_layout: DescriptorSetLayout,
-    _cache: PipelineCache,
+    cache: PipelineCache,
     ctx: Arc<Context>,
 }
 
@@ -538,27 +561,19 @@ impl Probe {
         )
         .unwrap();
         let cache = PipelineCache::new(&ctx, &[]).unwrap();
-        let pipeline = ComputePipeline::new(
-            &ctx,
-            &pipeline_layout,
-            shaders::INTERFACE_PROBE_COMP,
-            &[],
-            &cache,
-        )
-        .unwrap();
         Probe {
             ring: SubmissionRing::new(&ctx, 1, timeout).unwrap(),
-            pipeline,
             pipeline_layout,
             set_layout,
             material_layout,
-            _cache: cache,
+            cache,
             ctx,
         }
     }
 
     /// What the probe reads of these values: the words after the count, as many as
-    /// the count says.
+    /// the count says. Its pipeline fixes the frame's lights and the first material,
+    /// with the constants a mesh pipeline would have.
     fn read(
         &mut self,
         frame: &FrameUniforms,
@@ -567,6 +582,19 @@ impl Probe {
         draw: &DrawConstants,
     ) -> Vec<u32> {
         let ctx = &self.ctx;
+        let lights = FixedLights(frame.light_words());
+        let material = FixedMaterial(materials[0].words());
+        let mut constants = vec![(si::SPEC_FIXED_LIGHTS, 1), (si::SPEC_FIXED_MATERIAL, 1)];
+        constants.extend(lights.constants(MAX_LIGHTS));
+        constants.extend(material.constants());
+        let pipeline = ComputePipeline::new(
+            ctx,
+            &self.pipeline_layout,
+            shaders::INTERFACE_PROBE_COMP,
+            &constants,
+            &self.cache,
+        )
+        .unwrap();
         let storage = vk::BufferUsageFlags::STORAGE_BUFFER;
         let frame_buffer = GpuBuffer::with_data(
             ctx,
@@ -637,10 +665,10 @@ impl Probe {
             .unwrap();
         let Probe {
             ring,
-            pipeline,
             pipeline_layout,
             ..
         } = self;
+        let pipeline = &pipeline;
         // The ring holds what the dispatch reads until it has completed, even if a
         // panic below drops these.
         let output = Arc::new(output);
@@ -694,8 +722,9 @@ fn every_field_of_every_shader_visible_struct_reads_back_through_the_glsl() {
 
     let mut failures = Vec::new();
     for case in cases() {
-        let expected = case.expected();
+        let mut expected = case.expected();
         assert_sentinels_distinct(&case, &expected);
+        expected.extend(case.expected_fixed());
 
         // The Rust values, through their real constructors.
         let frame = FrameUniforms::new(&case.scene, &case.camera, &case.lights, &case.shadows);

@@ -10,11 +10,13 @@ use ash::vk;
 
 use super::frames::{FrameOptions, FrameParts, FramePipelines, Frames};
 use super::gpu_scene::{FrameInputs, GpuScene, MATERIAL_BINDINGS, SCENE_BINDINGS};
-use super::gpu_types::{DrawConstants, FrameUniforms};
+use super::gpu_types::{DrawConstants, FrameUniforms, GpuMaterial};
 use super::shadows::{SHADOW_FORMAT, ShadowLayout, ShadowMaps};
 use super::targets::{DEPTH_FORMAT, RenderTargets, color_format};
 use super::textures::GpuTextures;
-use super::variant::{DrawVariant, MeshVariant, SceneVariant, background_pass_id};
+use super::variant::{
+    DrawVariant, FixedLights, FixedMaterial, MeshVariant, SceneVariant, background_pass_id,
+};
 use crate::error::{Error, OutputError, Result, SceneError};
 use crate::image::{Image, PixelFormat, write_atomically};
 use crate::scene::{Background, Light, Scene, Vertex};
@@ -91,7 +93,7 @@ fn pipeline_cache_name(adapter: &AdapterInfo) -> String {
 }
 
 /// What distinguishes one graphics pipeline from another.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
 struct PipelineKey {
     color_format: Option<vk::Format>,
     samples: u32,
@@ -99,13 +101,13 @@ struct PipelineKey {
 }
 
 /// The kinds of pipeline a frame uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
 enum Pass {
     /// The background: a sky, an environment map or a backdrop image (its
     /// `BACKGROUND_*`), where no opaque mesh drew.
     Background(u32),
-    /// Meshes of one variant.
-    Mesh(MeshVariant),
+    /// Meshes of one variant (boxed: with its fixed values it is a kilobyte and more).
+    Mesh(Box<MeshVariant>),
     /// The triangles' edges, drawn over the picture.
     Wireframe(WireframeMethod),
     /// Depth alone, seen from a light, into a shadow map.
@@ -315,8 +317,7 @@ impl Renderer {
             scene,
             (format, samples),
             &options,
-            &lights,
-            &shadow_layout,
+            (&lights, &shadow_layout, &uniforms),
             &gpu_scene,
         )?;
         let parts = FrameParts {
@@ -374,8 +375,7 @@ impl Renderer {
         scene: &Scene,
         target: (PixelFormat, u32),
         options: &FrameOptions,
-        lights: &[Light],
-        shadow_layout: &ShadowLayout,
+        (lights, shadow_layout, uniforms): (&[Light], &ShadowLayout, &FrameUniforms),
         gpu_scene: &GpuScene,
     ) -> Result<(FramePipelines, glam::Vec3)> {
         let (format, samples) = target;
@@ -416,15 +416,38 @@ impl Renderer {
         let background = pipeline(drawn_background, background_key)?;
         let wireframe = pipeline(settings.wireframe && !options.floor, wireframe_key)?;
         let shadow = pipeline(casts_shadows, shadow_key)?;
-        let scene_variant = SceneVariant::new(
-            lights,
-            |j| matches!(shadow_layout.slots.get(j), Some(Some(_))),
-            &settings.background,
-            settings.component,
-            // Per-vertex colours are clamped only for a fixed-point target, as OpenGL
-            // does by default (GL_FIXED_ONLY): a float target keeps the full range.
-            format == PixelFormat::Srgb8,
-        );
+        let scene_variant = SceneVariant {
+            fixed_lights: options
+                .fixed_values
+                .then(|| FixedLights(uniforms.light_words())),
+            ..SceneVariant::new(
+                lights,
+                |j| matches!(shadow_layout.slots.get(j), Some(Some(_))),
+                &settings.background,
+                settings.component,
+                // Per-vertex colours are clamped only for a fixed-point target, as OpenGL
+                // does by default (GL_FIXED_ONLY): a float target keeps the full range.
+                format == PixelFormat::Srgb8,
+            )
+        };
+        // The material each variant draws with, where one alone does: its pipeline
+        // fixes that material's values (more materials keep one pipeline, reading
+        // their blocks).
+        let mut sole_material: HashMap<DrawVariant, Option<u32>> = HashMap::new();
+        for draw in gpu_scene.draws() {
+            let index = draw.constants.material_index;
+            sole_material
+                .entry(draw.variant)
+                .and_modify(|sole| *sole = sole.filter(|&m| m == index))
+                .or_insert(Some(index));
+        }
+        let fixed_material = |variant: &DrawVariant| {
+            let index = (*sole_material.get(variant)?)?;
+            let material = scene.materials.get(index as usize)?;
+            options
+                .fixed_values
+                .then(|| FixedMaterial(GpuMaterial::in_scene(material, scene).words()))
+        };
         let mut meshes: HashMap<DrawVariant, _> = HashMap::new();
         for draw in gpu_scene.draws() {
             if let std::collections::hash_map::Entry::Vacant(entry) = meshes.entry(draw.variant) {
@@ -433,10 +456,11 @@ impl Renderer {
                         cull_back_faces: draw.variant.cull_back_faces,
                     }
                 } else {
-                    Pass::Mesh(MeshVariant {
+                    Pass::Mesh(Box::new(MeshVariant {
                         scene: scene_variant,
                         draw: draw.variant,
-                    })
+                        fixed_material: fixed_material(&draw.variant),
+                    }))
                 };
                 entry.insert(self.pipeline(key(pass))?);
             }
@@ -509,10 +533,10 @@ impl Renderer {
             blend: false,
             specialization: Vec::new(),
         };
-        let desc = match key.pass {
+        let desc = match &key.pass {
             // Drawn after the opaque meshes at the far plane, where the depth is still
             // the cleared 1: only pixels no mesh covers are shaded. It writes no depth.
-            Pass::Background(background) => GraphicsPipelineDesc {
+            &Pass::Background(background) => GraphicsPipelineDesc {
                 vertex_spirv: shaders::SKY_VERT,
                 fragment_spirv: Some(shaders::SKY_FRAG),
                 vertex_layout: None,
@@ -537,7 +561,7 @@ impl Renderer {
                 }
             }
             // Over the picture, where the surface drew: the lines a little in front.
-            Pass::Wireframe(method) => GraphicsPipelineDesc {
+            &Pass::Wireframe(method) => GraphicsPipelineDesc {
                 vertex_spirv: shaders::WIRE_VERT,
                 fragment_spirv: Some(shaders::WIRE_FRAG),
                 vertex_layout: attributes(1),
@@ -552,7 +576,7 @@ impl Renderer {
                 specialization: vec![(0, u32::from(method == WireframeMethod::Barycentric))],
                 ..base
             },
-            Pass::Floor { cull_back_faces } => GraphicsPipelineDesc {
+            &Pass::Floor { cull_back_faces } => GraphicsPipelineDesc {
                 vertex_spirv: shaders::FLOOR_VERT,
                 fragment_spirv: Some(shaders::FLOOR_FRAG),
                 vertex_layout: attributes(2),

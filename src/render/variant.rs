@@ -12,6 +12,44 @@ use crate::scene::{
 };
 use crate::shader_interface as si;
 
+/// The lights' uniform blocks, word by word (`GpuLight`s cast), fixed in a pipeline
+/// as specialization constants: every frame of a prepared scene has the same lights.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+pub struct FixedLights(pub [[u32; si::LIGHT_WORDS as usize]; MAX_LIGHTS]);
+
+/// A material's uniform block, word by word (a `GpuMaterial` cast), fixed in a
+/// pipeline as specialization constants.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+pub struct FixedMaterial(pub [u32; si::MATERIAL_WORDS as usize]);
+
+impl FixedLights {
+    /// The specialization constants that hold the first `count` lights.
+    pub fn constants(&self, count: usize) -> impl Iterator<Item = (u32, u32)> + '_ {
+        let words = self.0[..count.min(MAX_LIGHTS)].iter().flatten().copied();
+        (si::SPEC_LIGHT_WORDS..).zip(words)
+    }
+}
+
+impl FixedMaterial {
+    /// The specialization constants that hold the material.
+    pub fn constants(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
+        (si::SPEC_MATERIAL_WORDS..).zip(self.0.iter().copied())
+    }
+}
+
+// Hundreds of words: a pipeline's debug line says only that they are fixed.
+impl std::fmt::Debug for FixedLights {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("FixedLights(..)")
+    }
+}
+
+impl std::fmt::Debug for FixedMaterial {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("FixedMaterial(..)")
+    }
+}
+
 /// What every mesh of one prepared scene shares: the lights, the environment, the
 /// component shown and the target's colour clamping.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -30,6 +68,8 @@ pub struct SceneVariant {
     pub component: Component,
     /// Whether per-vertex colours are clamped to [0, 1] (an 8-bit target).
     pub clamp_vertex_color: bool,
+    /// The lights' values, where the pipeline fixes them (`FIXED_LIGHTS`).
+    pub fixed_lights: Option<FixedLights>,
 }
 
 impl SceneVariant {
@@ -51,6 +91,7 @@ impl SceneVariant {
             environment: environment_id(background),
             component,
             clamp_vertex_color,
+            fixed_lights: None,
         };
         for (j, light) in lights.iter().enumerate() {
             variant.light_kinds |= light_kind_id(&light.kind) << (si::LIGHT_KIND_BITS * j as u32);
@@ -144,6 +185,10 @@ pub struct MeshVariant {
     pub scene: SceneVariant,
     /// What the draw fixes.
     pub draw: DrawVariant,
+    /// The material's values, where the pipeline fixes them (`FIXED_MATERIAL`): only
+    /// where one material alone draws with this variant in the scene, so that fixing
+    /// them adds no pipeline.
+    pub fixed_material: Option<FixedMaterial>,
 }
 
 impl MeshVariant {
@@ -193,10 +238,19 @@ impl MeshVariant {
         }
     }
 
-    /// The specialization constants of `shaders/include/variant.glsl`.
+    /// The specialization constants of `shaders/include/variant.glsl` and, where values
+    /// are fixed, of `fixed_values.glsl`.
     pub fn specialization(&self) -> Vec<(u32, u32)> {
         let (scene, draw) = (&self.scene, &self.draw);
-        vec![
+        let mut constants = vec![
+            (
+                si::SPEC_FIXED_LIGHTS,
+                u32::from(scene.fixed_lights.is_some()),
+            ),
+            (
+                si::SPEC_FIXED_MATERIAL,
+                u32::from(self.fixed_material.is_some()),
+            ),
             (si::SPEC_USES_UV, u32::from(self.uses_uv())),
             (si::SPEC_USES_TANGENT, u32::from(self.uses_tangent())),
             (
@@ -228,7 +282,15 @@ impl MeshVariant {
                 si::SPEC_CLAMP_VERTEX_COLOR,
                 u32::from(scene.clamp_vertex_color),
             ),
-        ]
+        ];
+        if let Some(lights) = &scene.fixed_lights {
+            // The slots past the lights summed are never read.
+            constants.extend(lights.constants(scene.light_count as usize));
+        }
+        if let Some(material) = &self.fixed_material {
+            constants.extend(material.constants());
+        }
+        constants
     }
 }
 
@@ -340,6 +402,7 @@ mod tests {
                                     metallic_roughness_map: map(5),
                                     cull_back_faces: true,
                                 },
+                                fixed_material: None,
                             };
                             let varyings = variant.varyings();
                             assert!(
