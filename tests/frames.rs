@@ -7,7 +7,7 @@ mod common;
 use common::{TestGpu, gpu, save_failure};
 use glam::{Mat4, Vec3};
 use shadelab::image::{Pixels, PngCompression};
-use shadelab::render::{FrameOptions, Frames, MAX_SPARES};
+use shadelab::render::{FrameOptions, Frames, MAX_SPARES, Picture};
 use shadelab::scene::{
     Background, Brdf, Camera, ImageSettings, Light, LightKind, Material, SceneObject, Shading,
     Shape,
@@ -503,10 +503,31 @@ fn lent_pictures_are_copied_once_the_spares_run_out() {
         lent[..spares].iter().all(|&l| l) && !lent[spares..].iter().any(|&l| l),
         "{pictures:?}"
     );
+    // Every byte read where the picture is held, lent or copied, sums the same (the
+    // benchmark's readback output reads its pictures so).
+    let sums: Vec<u64> = pictures.iter().map(|p| p.word_sum().unwrap()).collect();
     let images: Vec<_> = pictures
         .into_iter()
         .map(|p| p.into_image().unwrap())
         .collect();
+    let copied_sum = Picture::from(images[0].clone()).word_sum().unwrap();
+    let Pixels::Srgb8(bytes) = images[0].pixels() else {
+        panic!("an 8-bit picture");
+    };
+    let expected_sum = bytes
+        .chunks(8)
+        .map(|w| {
+            let mut word = [0u8; 8];
+            word[..w.len()].copy_from_slice(w);
+            u64::from_ne_bytes(word)
+        })
+        .fold(0, u64::wrapping_add);
+    assert_ne!(expected_sum, 0);
+    assert_eq!(copied_sum, expected_sum);
+    assert!(
+        sums.iter().all(|&s| s == copied_sum),
+        "{sums:?} {copied_sum}"
+    );
     // The same camera: every picture, lent or copied, is the same.
     assert!(images.windows(2).all(|w| w[0] == w[1]));
     // The spares were made with the frames: nothing is allocated as pictures are lent,

@@ -106,10 +106,12 @@ pub fn run_scene(
             frames_in_flight: limits.frames_in_flight,
             readback: built.output != Output::None,
             // The PNG files are encoded from the buffers read back into, as
-            // `render --frames` writes them; the readback scene copies each picture out.
+            // `render --frames` writes them; the readback scene reads each picture
+            // there, every byte, and lets it go (one spare buffer is enough).
             lend_pictures: match built.output {
                 Output::Png => EncoderPool::most_held(encoder_threads),
-                _ => 0,
+                Output::Readback => 1,
+                Output::None => 0,
             },
             measure: true,
             floor: pipelines == Pipelines::Floor,
@@ -153,6 +155,9 @@ pub fn run_scene(
         });
         last_retired = now;
         counts = done.counts.or(counts);
+        if let (Output::Readback, Some(picture)) = (built.output, &done.picture) {
+            std::hint::black_box(picture.word_sum()?);
+        }
         if let (Some(pool), Some(dir), Some(picture)) = (&mut encoders, &output_dir, done.picture) {
             pool.save(dir.join(format!("{}.png", done.index)), picture)?;
         }

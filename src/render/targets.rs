@@ -322,6 +322,30 @@ impl Picture {
         matches!(self.0, Kept::Lent(_))
     }
 
+    /// A wrapping sum of the picture's bytes taken as 8-byte native-endian words (a
+    /// shorter tail zero-padded), read where the picture is held (a lent one with any
+    /// padding its buffer's rows have): every byte read, nothing copied. The benchmark's readback output reads each picture so, as the
+    /// wgpu peer's `--readback` does.
+    pub fn word_sum(&self) -> Result<u64> {
+        let bytes: &[u8] = match &self.0 {
+            Kept::Copied(image) => match image.pixels() {
+                Pixels::Srgb8(bytes) => bytes,
+                Pixels::LinearF32(floats) => bytemuck::cast_slice(floats),
+            },
+            Kept::Lent(readback) => {
+                let mapped = readback.buffer.mapped()?;
+                &mapped[..mapped.len().min(readback.bytes() as usize)]
+            }
+        };
+        let words = bytes.chunks_exact(8);
+        let tail = words.remainder();
+        let mut last = [0u8; 8];
+        last[..tail.len()].copy_from_slice(tail);
+        Ok(words
+            .map(|w| u64::from_ne_bytes(w.try_into().unwrap_or_default()))
+            .fold(u64::from_ne_bytes(last), u64::wrapping_add))
+    }
+
     /// The picture as an image (copied out of the buffer where it is lent).
     pub fn into_image(self) -> Result<Image> {
         match self.0 {

@@ -4,7 +4,11 @@
 //! that casts no shadow still pays for the shadow-map taps, and a material without a
 //! texture for the sampling, unless the pipeline knows. Each field becomes a
 //! specialization constant of `shaders/include/variant.glsl` (ids in
-//! [`crate::shader_interface`]), or a piece of fixed-function state.
+//! [`crate::shader_interface`]), or a piece of fixed-function state. The values no
+//! frame of a prepared scene changes — the lights, a material drawn alone with its
+//! variant — are constants too ([`FixedLights`], [`FixedMaterial`],
+//! `shaders/include/fixed_values.glsl`), so the driver folds them instead of loading
+//! them for every fragment.
 
 use crate::scene::{
     Attenuation, Background, Brdf, Component, Light, LightKind, MAX_LIGHTS, Material, Shading,
