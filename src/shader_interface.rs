@@ -1,7 +1,8 @@
 //! The one definition of what the Rust side and the GLSL share: limits, descriptor
 //! bindings, enum ids and specialization-constant ids.
 //!
-//! This file is plain constants on purpose: `build.rs` includes it too (`#[path]`) and
+//! This file is plain constants on purpose (and the text of the one include written
+//! from them, [`fixed_words_glsl`]): `build.rs` includes it too (`#[path]`) and
 //! hands every entry of [`GLSL_DEFINES`] to shaderc as a macro definition, so the
 //! shaders read `MAX_LIGHTS`, `BINDING_FRAME`, `MODEL_PHONG` or `SPEC_LIGHT_KINDS`
 //! from here and nowhere else. The Rust enums take their discriminants from these
