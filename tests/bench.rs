@@ -523,6 +523,28 @@ fn sphere_blinn_is_the_peers_workload() {
     );
     assert_eq!((scene.width, scene.height, scene.msaa), (64, 48, Some(1)));
     assert!(scene.floor.is_some_and(|f| f.frame_ratio > 0.0));
+    assert!(report.settings.cull_clusters && report.settings.fixed_values);
+
+    // With the savings turned off, for comparing: every triangle sent, and the report
+    // says how it was measured.
+    let without = bench(
+        &dir,
+        &[
+            "-b",
+            "sphere-blinn:shading=phong",
+            "--no-floor",
+            "--no-cluster-culling",
+            "--no-fixed-values",
+        ],
+    );
+    assert!(!without.settings.cull_clusters && !without.settings.fixed_values);
+    assert_eq!(without.scenes[0].counts.unwrap().input_primitives, 99_904);
+    let table = without.table();
+    assert!(
+        table.contains("every triangle drawn (--no-cluster-culling)")
+            && table.contains("values read from uniform blocks (--no-fixed-values)"),
+        "{table}"
+    );
 }
 
 /// The peer's README: "At the image centre the phong sphere is (188,120,99) in 8-bit

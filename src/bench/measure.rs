@@ -12,7 +12,7 @@ use crate::resources::Series;
 use crate::sequence::EncoderPool;
 use crate::{PixelFormat, Renderer, RendererOptions, Scene};
 
-/// How long a scene is measured.
+/// How a scene is measured: for how long, and with which of the renderer's savings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Limits {
     /// Measure for this long…
@@ -23,6 +23,11 @@ pub struct Limits {
     pub warmup: u32,
     /// Frames the GPU may have queued at once.
     pub frames_in_flight: usize,
+    /// [`FrameOptions::cull_clusters`]: off, every draw sends its whole mesh.
+    pub cull_clusters: bool,
+    /// [`FrameOptions::fixed_values`]: off, the shaders read the lights and materials
+    /// from their uniform blocks.
+    pub fixed_values: bool,
 }
 
 /// One measured frame.
@@ -115,7 +120,8 @@ pub fn run_scene(
             },
             measure: true,
             floor: pipelines == Pipelines::Floor,
-            ..FrameOptions::default()
+            cull_clusters: limits.cull_clusters,
+            fixed_values: limits.fixed_values,
         },
     )?;
     let renderer = &*renderer;

@@ -326,6 +326,8 @@ pub fn run(
             warmup: options.limits.warmup,
             mesh: options.mesh_name.clone(),
             floor: options.floor,
+            cull_clusters: options.limits.cull_clusters,
+            fixed_values: options.limits.fixed_values,
         },
         startup,
         offscreen_efficiency: offscreen_efficiency(&reports),
@@ -599,6 +601,8 @@ mod tests {
             frames: Some(50),
             warmup: 1,
             frames_in_flight: 3,
+            cull_clusters: true,
+            fixed_values: true,
         };
         let limits = |spec: &str| scene_limits(&spec.parse().unwrap(), run).unwrap();
         assert_eq!(limits("fragment"), run);

@@ -68,6 +68,20 @@ pub struct Settings {
     /// reports written before the floor was).
     #[serde(default)]
     pub floor: bool,
+    /// Whether draws left out the clusters they could (`--no-cluster-culling` turns it
+    /// off; true in reports written before the switch, whose builds culled or had no
+    /// clusters).
+    #[serde(default = "yes")]
+    pub cull_clusters: bool,
+    /// Whether pipelines fixed the lights' and materials' values (`--no-fixed-values`
+    /// turns it off; true in reports written before the switch).
+    #[serde(default = "yes")]
+    pub fixed_values: bool,
+}
+
+/// The default of a setting that older reports do not name.
+fn yes() -> bool {
+    true
 }
 
 /// Time to the first frame.
@@ -217,9 +231,25 @@ impl Report {
             d.name, d.kind, d.driver, d.api_version
         );
         let s = &self.settings;
+        // The savings turned off, for a comparison run, say so.
+        let without = [
+            (
+                !s.cull_clusters,
+                ", every triangle drawn (--no-cluster-culling)",
+            ),
+            (
+                !s.fixed_values,
+                ", values read from uniform blocks (--no-fixed-values)",
+            ),
+        ];
+        let without: String = without
+            .iter()
+            .filter(|(off, _)| *off)
+            .map(|(_, what)| *what)
+            .collect();
         let _ = writeln!(
             out,
-            "{}x{}, {}x MSAA, {} frames in flight, mesh {}\n",
+            "{}x{}, {}x MSAA, {} frames in flight, mesh {}{without}\n",
             s.size.0, s.size.1, s.msaa, s.frames_in_flight, s.mesh
         );
         let id_width = id_width(&self.scenes);
@@ -565,6 +595,8 @@ pub(crate) mod tests {
                 warmup: 3,
                 mesh: "bunny".into(),
                 floor: true,
+                cull_clusters: false,
+                fixed_values: true,
             },
             startup: None,
             scenes: vec![SceneReport {

@@ -94,6 +94,18 @@ pub struct BenchArgs {
     #[arg(long)]
     no_floor: bool,
 
+    /// Draw every triangle of every mesh: no cluster outside the view or facing away is
+    /// left out before the vertex shader, to measure what leaving them out saves.
+    /// Example: --no-cluster-culling
+    #[arg(long)]
+    no_cluster_culling: bool,
+
+    /// Read the lights and materials from their uniform blocks in every fragment
+    /// instead of fixing their values in the pipelines as constants, to measure what
+    /// fixing them saves. Example: --no-fixed-values
+    #[arg(long)]
+    no_fixed_values: bool,
+
     /// Measure the scenes this many times over, 1 to 1000, every scene (and its floor)
     /// once in each round, in turn, so that the machine's drift falls on all alike; each
     /// scene is reported over all its rounds' frames, with the rounds' frame rates (min,
@@ -199,6 +211,8 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
             // The first frame uploads the scene: it never counts.
             warmup: args.warmup.max(1),
             frames_in_flight: args.frames_in_flight as usize,
+            cull_clusters: !args.no_cluster_culling,
+            fixed_values: !args.no_fixed_values,
         },
         sweeps: args.sweeps.clone(),
         validate: args.validate,
