@@ -324,8 +324,9 @@ impl Picture {
 
     /// A wrapping sum of the picture's bytes taken as 8-byte native-endian words (a
     /// shorter tail zero-padded), read where the picture is held (a lent one with any
-    /// padding its buffer's rows have): every byte read, nothing copied. The benchmark's readback output reads each picture so, as the
-    /// wgpu peer's `--readback` does.
+    /// padding its buffer's rows have): every byte read, nothing copied. The
+    /// benchmark's readback output reads each picture so, as the wgpu peer's
+    /// `--readback` does.
     pub fn word_sum(&self) -> Result<u64> {
         let bytes: &[u8] = match &self.0 {
             Kept::Copied(image) => match image.pixels() {
