@@ -1,6 +1,6 @@
 #version 460
 // The wireframe's colour; for barycentric edges, only within a pixel of an edge.
-layout(constant_id = 0) const uint BARYCENTRIC = 0u;
+layout(constant_id = SPEC_BARYCENTRIC) const uint BARYCENTRIC = 0u;
 
 layout(location = 0) noperspective in vec3 in_barycentric;
 layout(location = 0) out vec4 out_color;

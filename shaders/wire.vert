@@ -5,7 +5,7 @@
 // faceted: vertex 3k + i is corner i of triangle k.
 #include "scene.glsl"
 
-layout(constant_id = 0) const uint BARYCENTRIC = 0u;
+layout(constant_id = SPEC_BARYCENTRIC) const uint BARYCENTRIC = 0u;
 
 layout(location = 0) in vec3 in_position;
 layout(location = 0) noperspective out vec3 out_barycentric;

@@ -178,6 +178,9 @@ shader_constants! {
     /// 1: the material's values are the constants from `SPEC_MATERIAL_WORDS` on, not its
     /// uniform block (where one material alone draws with the pipeline).
     SPEC_FIXED_MATERIAL = 23, Int;
+    /// The wireframe pass (shaders/wire.vert and wire.frag): 1 where its edges are found
+    /// from barycentric coordinates on filled triangles, 0 where it draws lines.
+    SPEC_BARYCENTRIC = 24, Int;
     /// Words (32 bits) of one `Light` of scene.glsl (std140): `GpuLight`.
     LIGHT_WORDS = 32, Int;
     /// Words of one `Material` of material.glsl: `GpuMaterial`.
@@ -234,7 +237,8 @@ pub const MESH_VARYING_SETS: &[u32] = {
 };
 
 // The fixed values' constants follow the flags and do not overlap.
-const _: () = assert!(SPEC_FIXED_MATERIAL < SPEC_MATERIAL_WORDS);
+const _: () =
+    assert!(SPEC_FIXED_MATERIAL < SPEC_MATERIAL_WORDS && SPEC_BARYCENTRIC < SPEC_MATERIAL_WORDS);
 const _: () = assert!(SPEC_MATERIAL_WORDS + MATERIAL_WORDS <= SPEC_LIGHT_WORDS);
 // The blocks are handed on in 16-byte rows.
 const _: () = assert!(MATERIAL_WORDS % 4 == 0 && LIGHT_WORDS % 4 == 0);

@@ -9,8 +9,8 @@ use glam::{Mat4, Vec3};
 use shadelab::image::{Pixels, PngCompression};
 use shadelab::render::{FrameOptions, Frames, MAX_SPARES, Picture};
 use shadelab::scene::{
-    Background, Brdf, Camera, ImageSettings, Light, LightKind, Material, SceneObject, Shading,
-    Shape,
+    Background, Brdf, Camera, ImageSettings, Light, LightKind, Material, Param, SceneObject,
+    Shading, Shape,
 };
 use shadelab::{Image, PixelFormat, Scene};
 use std::sync::Arc;
@@ -366,7 +366,11 @@ fn values_fixed_in_the_pipelines_give_the_pictures_the_uniform_blocks_give() {
     // each kind (a spot light casting shadows, an attenuated point light, a directional
     // one), on a sphere whose material is its variant's only one (so its pipeline
     // fixes it) and two floors that share a variant with two materials (so theirs
-    // reads the blocks).
+    // reads the blocks). Per fragment a fixed whole specular exponent below 1024 is
+    // multiplied out by squaring, any other taken by pow: the sphere's, for each model
+    // that has one, goes through one whose bits are all set, one with every other bit
+    // set, 1024 and a fraction per fragment, then the other every-other-bit one and 77
+    // per vertex.
     let mut gpu = gpu();
     let mut scene = orbit_scene();
     scene.image.width = 40;
@@ -414,7 +418,15 @@ fn values_fixed_in_the_pipelines_give_the_pictures_the_uniform_blocks_give() {
         .map(|&brdf| (brdf, Shading::Phong))
         .chain(per_vertex.iter().map(|&brdf| (brdf, Shading::Gouraud)))
         .chain(per_vertex.iter().map(|&brdf| (brdf, Shading::Flat)));
+    let mut sphere_exponents = [1023.0, 341.0, 1024.0, 63.5, 682.0, 77.0].into_iter();
     for (brdf, shading) in pairs {
+        let sphere_exponent = if brdf.params().contains(&Param::Shininess) {
+            sphere_exponents
+                .next()
+                .expect("an exponent for each model that reads one")
+        } else {
+            24.0
+        };
         let material = |shininess: f32, diffuse: Vec3| Material {
             shading,
             shininess,
@@ -425,7 +437,7 @@ fn values_fixed_in_the_pipelines_give_the_pictures_the_uniform_blocks_give() {
             ..Material::new("fixed", brdf)
         };
         scene.materials = vec![
-            material(24.0, Vec3::new(0.7, 0.3, 0.2)),
+            material(sphere_exponent, Vec3::new(0.7, 0.3, 0.2)),
             material(12.0, Vec3::new(0.2, 0.6, 0.3)),
             material(48.0, Vec3::new(0.3, 0.3, 0.8)),
         ];
@@ -468,6 +480,7 @@ fn values_fixed_in_the_pipelines_give_the_pictures_the_uniform_blocks_give() {
         );
         largest = largest.max(difference);
     }
+    assert_eq!(sphere_exponents.next(), None, "every exponent drawn");
     eprintln!("largest difference between fixed values and uniform blocks: {largest} codes");
 }
 

@@ -13,6 +13,7 @@
 #define BRDF_GLSL
 
 #include "material.glsl"
+#include "variant.glsl"
 
 // MODEL_* ids: src/shader_interface.rs, defined for every shader by build.rs.
 
@@ -32,6 +33,39 @@ float power(float x, float p) {
     return p <= 0.0 ? 1.0 : pow(x, p);
 }
 
+// Whole specular exponents below 2^POWER_SQUARINGS are multiplied out where they are fixed.
+const uint POWER_SQUARINGS = 10u;
+
+// power(x, p) for the material's specular exponent p. Where the pipeline fixes the
+// material (FIXED_MATERIAL: p is then a constant of it) and p is a whole number below
+// 2^POWER_SQUARINGS, in the fragment stage, x^p is multiplied out by repeated squaring
+// instead: the bits of p fold away and at most 18 multiplications are left, where
+// llvmpipe evaluates pow as exp2(p·log2 x), two polynomials and a division, the
+// largest single cost of a Blinn-Phong fragment (docs/benchmarks.md). Written without
+// branches and kept out of the vertex stage because the driver inlines a copy for
+// every light slot and model before the constants fold, and each copy costs compile
+// time; a vertex is lit far less often than a fragment.
+float shininess_power(float x, float p) {
+#ifdef FRAGMENT_STAGE
+    bool squared = all(bvec4(FIXED_MATERIAL, p > 0.0, p == floor(p), p < float(1u << POWER_SQUARINGS)));
+    uint exponent = squared ? uint(p) : 0u;
+    float result = (exponent & 1u) != 0u ? x : 1.0;
+    float square = x; // x^(2^k) before the test of bit k
+    square *= square; result *= (exponent & 2u) != 0u ? square : 1.0;
+    square *= square; result *= (exponent & 4u) != 0u ? square : 1.0;
+    square *= square; result *= (exponent & 8u) != 0u ? square : 1.0;
+    square *= square; result *= (exponent & 16u) != 0u ? square : 1.0;
+    square *= square; result *= (exponent & 32u) != 0u ? square : 1.0;
+    square *= square; result *= (exponent & 64u) != 0u ? square : 1.0;
+    square *= square; result *= (exponent & 128u) != 0u ? square : 1.0;
+    square *= square; result *= (exponent & 256u) != 0u ? square : 1.0;
+    square *= square; result *= (exponent & 512u) != 0u ? square : 1.0;
+    return squared ? result : power(x, p);
+#else
+    return power(x, p);
+#endif
+}
+
 // Lambert: f = ρ/π.
 Lobes lambert(Material m, vec3 n, vec3 s) {
     return Lobes(m.diffuse / PI * max(dot(n, s), 0.0), vec3(0.0));
@@ -45,7 +79,7 @@ Lobes phong(Material m, vec3 n, vec3 s, vec3 v) {
         return Lobes(vec3(0.0), vec3(0.0));
     }
     vec3 r = 2.0 * n_dot_s * n - s;
-    return Lobes(m.diffuse * n_dot_s, m.specular * power(max(dot(r, v), 0.0), m.shininess));
+    return Lobes(m.diffuse * n_dot_s, m.specular * shininess_power(max(dot(r, v), 0.0), m.shininess));
 }
 
 // Classic Blinn-Phong: kd·max(n·s,0) + ks·max(n·h,0)^p, the specular term only where
@@ -56,7 +90,7 @@ Lobes blinn_phong(Material m, vec3 n, vec3 s, vec3 v) {
         return Lobes(vec3(0.0), vec3(0.0));
     }
     vec3 h = normalize(s + v);
-    return Lobes(m.diffuse * n_dot_s, m.specular * power(max(dot(n, h), 0.0), m.shininess));
+    return Lobes(m.diffuse * n_dot_s, m.specular * shininess_power(max(dot(n, h), 0.0), m.shininess));
 }
 
 // Energy-normalised Phong: f = kd/π + ks·(p+2)/(2π)·max(r·v,0)^p.
@@ -66,7 +100,7 @@ Lobes phong_normalized(Material m, vec3 n, vec3 s, vec3 v) {
         return Lobes(vec3(0.0), vec3(0.0));
     }
     vec3 r = 2.0 * n_dot_s * n - s;
-    float lobe = (m.shininess + 2.0) / (2.0 * PI) * power(max(dot(r, v), 0.0), m.shininess);
+    float lobe = (m.shininess + 2.0) / (2.0 * PI) * shininess_power(max(dot(r, v), 0.0), m.shininess);
     return Lobes(m.diffuse / PI * n_dot_s, m.specular * lobe * n_dot_s);
 }
 
@@ -77,7 +111,7 @@ Lobes blinn_phong_normalized(Material m, vec3 n, vec3 s, vec3 v) {
         return Lobes(vec3(0.0), vec3(0.0));
     }
     vec3 h = normalize(s + v);
-    float lobe = (m.shininess + 8.0) / (8.0 * PI) * power(max(dot(n, h), 0.0), m.shininess);
+    float lobe = (m.shininess + 8.0) / (8.0 * PI) * shininess_power(max(dot(n, h), 0.0), m.shininess);
     return Lobes(m.diffuse / PI * n_dot_s, m.specular * lobe * n_dot_s);
 }
 

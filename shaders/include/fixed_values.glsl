@@ -10,8 +10,7 @@
 #ifndef FIXED_VALUES_GLSL
 #define FIXED_VALUES_GLSL
 
-layout(constant_id = SPEC_FIXED_LIGHTS) const bool FIXED_LIGHTS = false;
-layout(constant_id = SPEC_FIXED_MATERIAL) const bool FIXED_MATERIAL = false;
+#include "variant.glsl"
 
 // A Material from its block's rows (16 bytes each, as uvec4): the fields at their
 // std140 offsets (material.glsl).

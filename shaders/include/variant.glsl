@@ -34,6 +34,10 @@ layout(constant_id = SPEC_TRANSPARENT) const bool TRANSPARENT = false;
 // What the environment is (BACKGROUND_COLOR, _SKY or _MAP; _BACKDROP in the sky pass).
 layout(constant_id = SPEC_BACKGROUND) const uint BACKGROUND = BACKGROUND_COLOR;
 layout(constant_id = SPEC_CLAMP_VERTEX_COLOR) const bool CLAMP_VERTEX_COLOR = false;
+// Whether the lights (all of them) and the draw's material are fixed in the pipeline,
+// their values constants of it (fixed_values.glsl), rather than read from their blocks.
+layout(constant_id = SPEC_FIXED_LIGHTS) const bool FIXED_LIGHTS = false;
+layout(constant_id = SPEC_FIXED_MATERIAL) const bool FIXED_MATERIAL = false;
 
 // The kind of light j: a constant once the pipeline is built.
 uint light_kind(uint j) {

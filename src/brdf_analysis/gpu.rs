@@ -178,8 +178,8 @@ impl GpuEvaluator {
                 &self.ctx,
                 &self.pipeline_layout,
                 crate::shaders::BRDF_EVAL_COMP,
-                // MODEL, constant_id 0 of variant.glsl.
-                &[(0, brdf.id())],
+                // MODEL of variant.glsl.
+                &[(crate::shader_interface::SPEC_MODEL, brdf.id())],
                 &self.cache,
             )?;
             self.pipelines.insert(brdf, pipeline);

@@ -573,7 +573,10 @@ impl Renderer {
                 depth_test: Some(vk::CompareOp::LESS_OR_EQUAL),
                 depth_write: false,
                 depth_bias: (method == WireframeMethod::Lines).then_some((-1.0, -1.0)),
-                specialization: vec![(0, u32::from(method == WireframeMethod::Barycentric))],
+                specialization: vec![(
+                    si::SPEC_BARYCENTRIC,
+                    u32::from(method == WireframeMethod::Barycentric),
+                )],
                 ..base
             },
             &Pass::Floor { cull_back_faces } => GraphicsPipelineDesc {
