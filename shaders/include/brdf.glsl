@@ -41,10 +41,11 @@ const uint POWER_SQUARINGS = 10u;
 // 2^POWER_SQUARINGS, in the fragment stage, x^p is multiplied out by repeated squaring
 // instead: the bits of p fold away and at most 18 multiplications are left, where
 // llvmpipe evaluates pow as exp2(p·log2 x), two polynomials and a division, the
-// largest single cost of a Blinn-Phong fragment (docs/benchmarks.md). Written without
-// branches and kept out of the vertex stage because the driver inlines a copy for
-// every light slot and model before the constants fold, and each copy costs compile
-// time; a vertex is lit far less often than a fragment.
+// largest single cost of a Blinn-Phong fragment (docs/benchmarks.md). Written out
+// step by step, without branches, and kept out of the vertex stage because the driver
+// inlines a copy for every light slot and model before the constants fold, and each
+// copy costs compile time (a loop over the bits, or an `if` per bit, cost more); a
+// vertex is lit far less often than a fragment.
 float shininess_power(float x, float p) {
 #ifdef FRAGMENT_STAGE
     bool squared = all(bvec4(FIXED_MATERIAL, p > 0.0, p == floor(p), p < float(1u << POWER_SQUARINGS)));

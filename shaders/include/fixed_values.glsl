@@ -6,7 +6,8 @@
 // so a fixed value is a constant the driver folds into the code. On llvmpipe every
 // uniform scalar a fragment shader reads costs a load, a bounds check and a broadcast
 // for each 4×4 block it shades. Without them the same fields come from the blocks:
-// `scene_light` and `draw_material` are what the shaders call.
+// `scene_light` and `draw_material` are what the shaders call. The two flags are
+// declared with the other pipeline choices in variant.glsl (brdf.glsl reads them too).
 #ifndef FIXED_VALUES_GLSL
 #define FIXED_VALUES_GLSL
 
