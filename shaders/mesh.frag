@@ -20,14 +20,15 @@ void main() {
         lit = Shaded(v_vertex_base, SEPARATE_SPECULAR ? v_vertex_specular : vec3(0.0));
     } else {
         // Two-sided lighting: a back face (seen through a hole in an open mesh) is lit
-        // as the surface it is, facing the viewer.
-        vec3 normal = gl_FrontFacing ? v_world_normal : -v_world_normal;
+        // as the surface it is, facing the viewer. Where back faces are culled there
+        // is none, and no choice to pay for in every fragment.
+        vec3 normal = BACK_FACES_CULLED || gl_FrontFacing ? v_world_normal : -v_world_normal;
         vec4 tangent = USES_TANGENT ? v_world_tangent : vec4(0.0);
         Surface surface = make_surface(v_world_position, normal, tangent, uv);
         if (NORMAL_MAP) {
             surface = bend_normal(surface, m.normal_scale);
         }
-        vec3 v = normalize(frame.camera_position - v_world_position);
+        vec3 v = normalize(v_to_eye);
         lit = shade(m, surface, v);
     }
     out_color = compose(m, lit, uv);

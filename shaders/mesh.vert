@@ -33,6 +33,7 @@ void main() {
     }
     if (SHADING == SHADING_PHONG) {
         v_world_position = world.xyz;
+        v_to_eye = frame.camera_position - world.xyz;
         v_world_normal = normal;
         if (USES_TANGENT) {
             v_world_tangent = tangent;

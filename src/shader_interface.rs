@@ -181,6 +181,9 @@ shader_constants! {
     /// The wireframe pass (shaders/wire.vert and wire.frag): 1 where its edges are found
     /// from barycentric coordinates on filled triangles, 0 where it draws lines.
     SPEC_BARYCENTRIC = 24, Int;
+    /// 1: the pipeline culls back faces, so every fragment it shades is of a front face
+    /// (`gl_FrontFacing` is true) and the two-sided normal needs no choice.
+    SPEC_BACK_FACES_CULLED = 25, Int;
     /// Words (32 bits) of one `Light` of scene.glsl (std140): `GpuLight`.
     LIGHT_WORDS = 32, Int;
     /// Words of one `Material` of material.glsl: `GpuMaterial`.
@@ -214,14 +217,20 @@ shader_constants! {
     VARYING_FACE_BASE = 1 << 6, Int;
     /// The face's specular light kept apart (flat shading under an albedo map).
     VARYING_FACE_SPECULAR = 1 << 7, Int;
+    /// World-space vector from the point to the eye, the camera's position less the
+    /// point's (Phong shading). Interpolated it is the vector the fragment would form
+    /// from the interpolated position (both are linear in it), without reading the
+    /// camera's uniform position in every fragment, which llvmpipe loads for every
+    /// block it shades.
+    VARYING_TO_EYE = 1 << 8, Int;
 }
 
 /// Every set of varyings a mesh variant can ask for, one compiled pair of mesh shaders
-/// each: Phong shading's position and normal with or without the texture coordinates
+/// each: Phong shading's position, normal and vector to the eye with or without the texture coordinates
 /// and the tangent; Gouraud's and flat shading's light, with the coordinates, and with
 /// the specular light apart (only under an albedo map, so only with the coordinates).
 pub const MESH_VARYING_SETS: &[u32] = {
-    const PHONG: u32 = VARYING_WORLD_POSITION | VARYING_WORLD_NORMAL;
+    const PHONG: u32 = VARYING_WORLD_POSITION | VARYING_WORLD_NORMAL | VARYING_TO_EYE;
     &[
         PHONG,
         PHONG | VARYING_UV,
@@ -237,8 +246,11 @@ pub const MESH_VARYING_SETS: &[u32] = {
 };
 
 // The fixed values' constants follow the flags and do not overlap.
-const _: () =
-    assert!(SPEC_FIXED_MATERIAL < SPEC_MATERIAL_WORDS && SPEC_BARYCENTRIC < SPEC_MATERIAL_WORDS);
+const _: () = assert!(
+    SPEC_FIXED_MATERIAL < SPEC_MATERIAL_WORDS
+        && SPEC_BARYCENTRIC < SPEC_MATERIAL_WORDS
+        && SPEC_BACK_FACES_CULLED < SPEC_MATERIAL_WORDS
+);
 const _: () = assert!(SPEC_MATERIAL_WORDS + MATERIAL_WORDS <= SPEC_LIGHT_WORDS);
 // The blocks are handed on in 16-byte rows.
 const _: () = assert!(MATERIAL_WORDS % 4 == 0 && LIGHT_WORDS % 4 == 0);

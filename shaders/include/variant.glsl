@@ -34,6 +34,9 @@ layout(constant_id = SPEC_TRANSPARENT) const bool TRANSPARENT = false;
 // What the environment is (BACKGROUND_COLOR, _SKY or _MAP; _BACKDROP in the sky pass).
 layout(constant_id = SPEC_BACKGROUND) const uint BACKGROUND = BACKGROUND_COLOR;
 layout(constant_id = SPEC_CLAMP_VERTEX_COLOR) const bool CLAMP_VERTEX_COLOR = false;
+// Whether the pipeline culls back faces (a closed mesh, single-sided and opaque): every
+// fragment is then of a front face.
+layout(constant_id = SPEC_BACK_FACES_CULLED) const bool BACK_FACES_CULLED = false;
 // Whether the lights (all of them) and the draw's material are fixed in the pipeline,
 // their values constants of it (fixed_values.glsl), rather than read from their blocks.
 layout(constant_id = SPEC_FIXED_LIGHTS) const bool FIXED_LIGHTS = false;

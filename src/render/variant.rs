@@ -232,6 +232,7 @@ impl MeshVariant {
             Shading::Phong => {
                 si::VARYING_WORLD_POSITION
                     | si::VARYING_WORLD_NORMAL
+                    | si::VARYING_TO_EYE
                     | uv
                     | when(self.uses_tangent(), si::VARYING_WORLD_TANGENT)
             }
@@ -286,6 +287,7 @@ impl MeshVariant {
                 si::SPEC_CLAMP_VERTEX_COLOR,
                 u32::from(scene.clamp_vertex_color),
             ),
+            (si::SPEC_BACK_FACES_CULLED, u32::from(draw.cull_back_faces)),
         ];
         if let Some(lights) = &scene.fixed_lights {
             // The slots past the lights summed are never read.
