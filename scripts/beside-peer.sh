@@ -18,7 +18,7 @@
 set -euo pipefail
 
 rounds=${1:-8}
-case $rounds in '' | *[!0-9]*) echo "ROUNDS must be a whole number, got '$rounds'" >&2; exit 2 ;; esac
+case $rounds in '' | *[!0-9]* | 0) echo "ROUNDS must be a whole number from 1, got '$rounds'" >&2; exit 2 ;; esac
 root=$(cd "$(dirname "$0")/.." && pwd)
 size=${SIZE:-1920x1080}
 frames=${FRAMES:-60}
