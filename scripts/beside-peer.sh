@@ -63,20 +63,24 @@ csv_field() {
     ' "$1"
 }
 
+# Runs a command with its output kept; where it fails, shows the output's end and stops.
+quietly() {
+    "$@" > "$scratch/out" 2>&1 || { tail -n 20 "$scratch/out" >&2; echo "failed: $*" >&2; exit 1; }
+}
+
 run_shadelab() { # shading output
     local csv=$scratch/shadelab.csv
-    "$SHADELAB" bench -b "sphere-blinn:shading=$1:output=$2" -s "$size" --frames-in-flight 2 \
-        --frames "$frames" --warmup "$warmup" --csv "$csv" > /dev/null 2>&1
+    quietly "$SHADELAB" bench -b "sphere-blinn:shading=$1:output=$2" -s "$size" \
+        --frames-in-flight 2 --frames "$frames" --warmup "$warmup" --csv "$csv"
     echo "shadelab $1-$2 $(csv_field "$csv" fps) $(csv_field "$csv" floor_frame_ratio)" >> "$log"
 }
 
 run_peer() { # shading output
     local readback=()
     [ "$2" = readback ] && readback=(--readback)
-    local fps
-    fps=$("$PEER" --size "$size" --shading "$1" "${readback[@]}" --frames "$frames" \
-        --warmup "$warmup" 2> /dev/null | sed -n 's/.*"fps":\([0-9.]*\).*/\1/p')
-    echo "peer $1-$2 $fps -" >> "$log"
+    quietly "$PEER" --size "$size" --shading "$1" "${readback[@]}" --frames "$frames" \
+        --warmup "$warmup"
+    echo "peer $1-$2 $(sed -n 's/.*"fps":\([0-9.]*\).*/\1/p' "$scratch/out") -" >> "$log"
 }
 
 for round in $(seq 1 "$rounds"); do

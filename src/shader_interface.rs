@@ -226,9 +226,10 @@ shader_constants! {
 }
 
 /// Every set of varyings a mesh variant can ask for, one compiled pair of mesh shaders
-/// each: Phong shading's position, normal and vector to the eye with or without the texture coordinates
-/// and the tangent; Gouraud's and flat shading's light, with the coordinates, and with
-/// the specular light apart (only under an albedo map, so only with the coordinates).
+/// each: Phong shading's position, normal and vector to the eye with or without the
+/// texture coordinates and the tangent; Gouraud's and flat shading's light, with the
+/// coordinates, and with the specular light apart (only under an albedo map, so only
+/// with the coordinates).
 pub const MESH_VARYING_SETS: &[u32] = {
     const PHONG: u32 = VARYING_WORLD_POSITION | VARYING_WORLD_NORMAL | VARYING_TO_EYE;
     &[

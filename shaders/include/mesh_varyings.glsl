@@ -53,15 +53,15 @@ layout(location = 6) flat VARYING vec3 v_face_base;
 #else
 vec3 v_face_base = vec3(0.0);
 #endif
-#if (VARYINGS & VARYING_TO_EYE) != 0
-layout(location = 8) VARYING vec3 v_to_eye;
-#else
-vec3 v_to_eye = vec3(0.0);
-#endif
 #if (VARYINGS & VARYING_FACE_SPECULAR) != 0
 layout(location = 7) flat VARYING vec3 v_face_specular;
 #else
 vec3 v_face_specular = vec3(0.0);
+#endif
+#if (VARYINGS & VARYING_TO_EYE) != 0
+layout(location = 8) VARYING vec3 v_to_eye;
+#else
+vec3 v_to_eye = vec3(0.0);
 #endif
 
 #undef VARYING
