@@ -63,15 +63,24 @@ fn run() -> Result<(), String> {
             writeln!(
                 generated,
                 "/// SPIR-V of `shaders/{file_name}` for each set of varyings \
-                 (`shader_interface::MESH_VARYING_SETS`), with `VARYINGS` defined as it."
+                 (`shader_interface::MESH_VARYING_SETS`) and bound on the light slots \
+                 (`shader_interface::LIGHT_SLOT_BOUNDS`), with `VARYINGS` and \
+                 `LIGHT_SLOTS` defined as them: (varyings, slots, words)."
             )
             .ok();
-            writeln!(generated, "pub static {const_name}: &[(u32, &[u32])] = &[").ok();
+            writeln!(
+                generated,
+                "pub static {const_name}: &[(u32, u32, &[u32])] = &["
+            )
+            .ok();
             for &varyings in shader_interface::MESH_VARYING_SETS {
-                let words = compile(&compiler, path, *kind, &include_dir, Some(varyings))?;
-                write!(generated, "    ({varyings}, &[").ok();
-                push_words(&mut generated, &words);
-                generated.push_str("]),\n");
+                for &slots in shader_interface::LIGHT_SLOT_BOUNDS {
+                    let variant = Some((varyings, slots));
+                    let words = compile(&compiler, path, *kind, &include_dir, variant)?;
+                    write!(generated, "    ({varyings}, {slots}, &[").ok();
+                    push_words(&mut generated, &words);
+                    generated.push_str("]),\n");
+                }
             }
             generated.push_str("];\n");
         } else {
@@ -120,7 +129,7 @@ fn compile(
     path: &Path,
     kind: shaderc::ShaderKind,
     include_dir: &Path,
-    varyings: Option<u32>,
+    varyings_and_slots: Option<(u32, u32)>,
 ) -> Result<Vec<u32>, String> {
     let source =
         fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
@@ -142,8 +151,9 @@ fn compile(
         };
         options.add_macro_definition(name, Some(&value));
     }
-    if let Some(varyings) = varyings {
+    if let Some((varyings, slots)) = varyings_and_slots {
         options.add_macro_definition("VARYINGS", Some(&varyings.to_string()));
+        options.add_macro_definition("LIGHT_SLOTS", Some(&slots.to_string()));
     }
     options.set_include_callback(|requested, _kind, requester, _depth| {
         if requested == shader_interface::FIXED_WORDS_INCLUDE {
@@ -175,8 +185,10 @@ fn compile(
     let input_name = relative(path);
     let artifact = compiler
         .compile_into_spirv(&source, kind, &input_name, "main", Some(&options))
-        .map_err(|e| match varyings {
-            Some(set) => format!("shader compilation failed (VARYINGS = {set}):\n{e}"),
+        .map_err(|e| match varyings_and_slots {
+            Some((set, slots)) => {
+                format!("shader compilation failed (VARYINGS = {set}, LIGHT_SLOTS = {slots}):\n{e}")
+            }
             None => format!("shader compilation failed:\n{e}"),
         })?;
     drop(options);

@@ -313,5 +313,23 @@ pub fn fixed_words_glsl() -> String {
 }
 
 /// The shaders compiled once per entry of [`MESH_VARYING_SETS`], with `VARYINGS`
-/// defined as that set.
+/// defined as that set, and once per entry of [`LIGHT_SLOT_BOUNDS`] for each.
 pub const VARIED_BY_VARYINGS: &[&str] = &["mesh.vert", "mesh.frag"];
+
+/// How many light slots a compiled pair of mesh shaders holds (`LIGHT_SLOTS`, the macro
+/// build.rs defines besides `VARYINGS`): a pipeline is built from the pair with the
+/// fewest slots that hold its scene's lights ([`light_slots_for`]). A slot past
+/// `LIGHT_COUNT` folds away once the constants are known, but the driver inlines the
+/// lighting — every model — into each slot before it folds anything, so slots a
+/// module does not have are compile time saved (docs/benchmarks.md).
+pub const LIGHT_SLOT_BOUNDS: &[u32] = &[1, 2, 4, MAX_LIGHTS];
+
+/// The fewest light slots of [`LIGHT_SLOT_BOUNDS`] that hold `lights` lights (past
+/// `MAX_LIGHTS`, all of them: no more are drawn).
+pub fn light_slots_for(lights: u32) -> u32 {
+    LIGHT_SLOT_BOUNDS
+        .iter()
+        .copied()
+        .find(|&slots| slots >= lights)
+        .unwrap_or(MAX_LIGHTS)
+}

@@ -193,6 +193,14 @@ void add_light(inout Lobes total, uint j, Material m, Surface surface, vec3 v) {
 
 #define ADD_LIGHT(j) if (j < LIGHT_COUNT) { add_light(total, j, m, surface, v); }
 
+// The light slots this module has: build.rs compiles the mesh shaders with a few bounds
+// (LIGHT_SLOT_BOUNDS in src/shader_interface.rs) and a pipeline takes the one with the
+// fewest slots that hold its lights. Every slot folds away past LIGHT_COUNT, but the
+// driver inlines the model into each slot first, and that costs compile time.
+#ifndef LIGHT_SLOTS
+#define LIGHT_SLOTS MAX_LIGHTS
+#endif
+
 // What the pipeline's COMPONENT shows at `surface` seen along `v` (unit, towards the
 // eye), before texturing: linear radiance scaled by the exposure, or a debug view of
 // the inputs (in `base`). The lights' radiance and the ambient term come scaled by
@@ -243,9 +251,29 @@ Shaded shade(Material m, Surface surface, vec3 v) {
         vec3 refracted = environment(refract(-v, n, 1.0 / eta));
         total.specular = m.specular * ((f * reflected + (1.0 - f) * refracted) * frame.exposure);
     } else {
-        // MAX_LIGHTS (src/shader_interface.rs) slots.
-        ADD_LIGHT(0u) ADD_LIGHT(1u) ADD_LIGHT(2u) ADD_LIGHT(3u)
-        ADD_LIGHT(4u) ADD_LIGHT(5u) ADD_LIGHT(6u) ADD_LIGHT(7u)
+        // LIGHT_SLOTS of the MAX_LIGHTS (src/shader_interface.rs) slots.
+        ADD_LIGHT(0u)
+#if LIGHT_SLOTS > 1
+        ADD_LIGHT(1u)
+#endif
+#if LIGHT_SLOTS > 2
+        ADD_LIGHT(2u)
+#endif
+#if LIGHT_SLOTS > 3
+        ADD_LIGHT(3u)
+#endif
+#if LIGHT_SLOTS > 4
+        ADD_LIGHT(4u)
+#endif
+#if LIGHT_SLOTS > 5
+        ADD_LIGHT(5u)
+#endif
+#if LIGHT_SLOTS > 6
+        ADD_LIGHT(6u)
+#endif
+#if LIGHT_SLOTS > 7
+        ADD_LIGHT(7u)
+#endif
     }
     Shaded shaded;
     switch (COMPONENT) {

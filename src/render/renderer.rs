@@ -546,9 +546,12 @@ impl Renderer {
                 ..base
             },
             Pass::Mesh(variant) => {
-                let (vertex, fragment) = shaders::mesh_modules(variant.varyings()).ok_or(
-                    Error::Internal("a mesh variant asks for varyings no shader pair has"),
-                )?;
+                let (vertex, fragment) =
+                    shaders::mesh_modules(variant.varyings(), variant.light_slots()).ok_or(
+                        Error::Internal(
+                            "a mesh variant asks for varyings or light slots no shader pair has",
+                        ),
+                    )?;
                 GraphicsPipelineDesc {
                     vertex_spirv: vertex,
                     fragment_spirv: Some(fragment),

@@ -243,6 +243,12 @@ impl MeshVariant {
         }
     }
 
+    /// The light slots of the pair of mesh shader modules the variant is built from:
+    /// the fewest of [`si::LIGHT_SLOT_BOUNDS`] that hold its lights.
+    pub fn light_slots(&self) -> u32 {
+        si::light_slots_for(self.scene.light_count)
+    }
+
     /// The specialization constants of `shaders/include/variant.glsl` and, where values
     /// are fixed, of `fixed_values.glsl`.
     pub fn specialization(&self) -> Vec<(u32, u32)> {
@@ -438,7 +444,30 @@ mod tests {
             si::MESH_VARYING_SETS.iter().copied().collect();
         assert_eq!(seen, compiled, "a compiled set no variant asks for");
         for &set in si::MESH_VARYING_SETS {
-            assert!(crate::shaders::mesh_modules(set).is_some());
+            for &slots in si::LIGHT_SLOT_BOUNDS {
+                assert!(crate::shaders::mesh_modules(set, slots).is_some());
+            }
         }
+    }
+
+    /// Every light count finds a pair of modules with a slot for each of its lights,
+    /// and the one with the fewest such slots.
+    #[test]
+    fn every_light_count_finds_the_fewest_slots_that_hold_it() {
+        for lights in 0..=MAX_LIGHTS as u32 + 1 {
+            let slots = si::light_slots_for(lights);
+            assert!(si::LIGHT_SLOT_BOUNDS.contains(&slots), "{lights} lights");
+            assert!(
+                slots >= lights.min(MAX_LIGHTS as u32),
+                "{lights} lights: {slots}"
+            );
+            assert!(
+                si::LIGHT_SLOT_BOUNDS
+                    .iter()
+                    .all(|&fewer| fewer >= slots || fewer < lights),
+                "{lights} lights: {slots} slots, not the fewest"
+            );
+        }
+        assert_eq!(si::LIGHT_SLOT_BOUNDS.last(), Some(&(MAX_LIGHTS as u32)));
     }
 }
