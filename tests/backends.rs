@@ -224,3 +224,45 @@ fn eight_bit_output_agrees_including_clamped_gouraud_vertices() {
         }
     }
 }
+
+/// Every number of lights, from one to `MAX_LIGHTS`, lit per fragment and per vertex,
+/// agrees with the CPU reference: the mesh shaders are compiled for a few bounds on
+/// the light slots (`LIGHT_SLOT_BOUNDS`) and a pipeline takes the fewest that hold its
+/// lights, so each count must find every one of its lights in the module it gets.
+/// Each light added changes the picture, so a slot left out cannot pass unseen.
+#[test]
+fn every_light_count_agrees_with_the_cpu_reference() {
+    let mut gpu = gpu();
+    for shading in [Shading::Phong, Shading::Gouraud] {
+        let mut previous: Option<Image> = None;
+        for count in 1..=shadelab::scene::MAX_LIGHTS {
+            let mut scene = matrix_scene(Brdf::BlinnPhong, shading);
+            scene.image.background = Background::Color(Vec3::ZERO);
+            let lights = (0..count)
+                .map(|j| {
+                    // A ring in front of the sphere, each light its own colour.
+                    let angle = j as f32 * std::f32::consts::TAU / 8.0;
+                    let hue = Vec3::new(
+                        0.5 + 0.5 * angle.cos(),
+                        0.5 + 0.5 * (angle + 2.1).cos(),
+                        0.5 + 0.5 * (angle + 4.2).cos(),
+                    );
+                    let position = Vec3::new(2.5 * angle.cos(), 2.5 * angle.sin(), 2.5);
+                    point_light(position, hue, 0.5, Attenuation::NONE)
+                })
+                .collect();
+            scene.lights = Some(lights);
+            let name = format!("lights-{count}-{shading}");
+            let picture = assert_backends_agree(&mut gpu, &scene, PixelFormat::LinearF32, &name);
+            if let Some(previous) = &previous {
+                let a = agreement(&picture, previous, &interior(&scene));
+                assert!(
+                    a.mean > 1e-3,
+                    "{name}: the last light changes nothing (mean {})",
+                    a.mean
+                );
+            }
+            previous = Some(picture);
+        }
+    }
+}

@@ -198,7 +198,7 @@ void add_light(inout Lobes total, uint j, Material m, Surface surface, vec3 v) {
 // fewest slots that hold its lights. Every slot folds away past LIGHT_COUNT, but the
 // driver inlines the model into each slot first, and that costs compile time.
 #ifndef LIGHT_SLOTS
-#define LIGHT_SLOTS MAX_LIGHTS
+#error "build.rs defines LIGHT_SLOTS for each compiled pair of the mesh shaders"
 #endif
 
 // What the pipeline's COMPONENT shows at `surface` seen along `v` (unit, towards the
