@@ -124,6 +124,90 @@ fn frames_give_the_pictures_single_renders_give(lend_pictures: usize) {
     assert!(pictures[1] != pictures[2]);
 }
 
+#[test]
+fn pictures_drawn_into_host_memory_are_the_pictures_copied_back() {
+    // On a device whose memory is the host's (lavapipe), frames draw their pictures
+    // straight into the host-visible images they are read from; copied back, as on a
+    // GPU, they must be the same pictures, byte for byte: 8-bit and float, with and
+    // without MSAA (resolved into the host image), at a width whose rows a linear
+    // image may pad, lent and copied out, and saved as PNG from where they lie.
+    let mut gpu = gpu();
+    let on_cpu = gpu.renderer().adapter().kind == shadelab::DeviceKind::Cpu;
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("frames-drawn-into");
+    std::fs::create_dir_all(&dir).unwrap();
+    for (format, msaa, width) in [
+        (PixelFormat::Srgb8, 1, 37),
+        (PixelFormat::Srgb8, 4, 40),
+        (PixelFormat::LinearF32, 1, 40),
+        (PixelFormat::LinearF32, 4, 37),
+    ] {
+        let mut scene = orbit_scene();
+        (scene.image.width, scene.image.height, scene.image.msaa) = (width, 23, msaa);
+        let camera = scene.camera.unwrap();
+        let mut run = |draw_into_readback: bool| {
+            let mut frames = gpu
+                .renderer()
+                .prepare(
+                    &scene,
+                    format,
+                    FrameOptions {
+                        frames_in_flight: 2,
+                        readback: true,
+                        draw_into_readback,
+                        lend_pictures: 1,
+                        ..FrameOptions::default()
+                    },
+                )
+                .unwrap();
+            let drawn_into = frames.draws_into_readback();
+            let mut done = Vec::new();
+            for k in 0..4 {
+                done.extend(frames.submit(&camera.orbit(k as f32 / 4.0)).unwrap());
+            }
+            done.extend(frames.finish().unwrap());
+            let mut lent = 0;
+            let mut pictures = Vec::new();
+            for (k, frame) in done.into_iter().enumerate() {
+                let picture = frame.picture.expect("read back");
+                lent += usize::from(picture.is_lent());
+                let image = if k == 0 && format == PixelFormat::Srgb8 {
+                    let path = dir.join(format!("{width}x23-{msaa}-{draw_into_readback}.png"));
+                    picture.save_with(&path, PngCompression::Fast).unwrap();
+                    let decoded = image::open(&path).unwrap().into_rgba8();
+                    let (w, h) = decoded.dimensions();
+                    Image::new(w, h, Pixels::Srgb8(decoded.into_raw())).unwrap()
+                } else {
+                    picture.into_image().unwrap()
+                };
+                pictures.push(image);
+            }
+            assert!(lent > 0, "no picture was lent");
+            (drawn_into, pictures)
+        };
+        let (drawn_into, drawn) = run(true);
+        let (copied_into, copied) = run(false);
+        gpu.assert_clean();
+        assert!(
+            !copied_into,
+            "asked to copy, the frames drew into the readback"
+        );
+        assert_eq!(
+            drawn_into, on_cpu,
+            "{format:?} {msaa}x: frames draw into host memory exactly on a CPU device"
+        );
+        assert_eq!(drawn.len(), 4);
+        for (k, (actual, expected)) in drawn.iter().zip(&copied).enumerate() {
+            assert!(
+                actual == expected,
+                "{format:?} {msaa}x frame {k}: drawn into host memory, not the picture copied back; {}",
+                save_failure(&format!("drawn-into-{k}"), actual, Some(expected))
+            );
+        }
+        // The orbit moves, so the pictures compared are not all one picture.
+        assert!(drawn[0] != drawn[2]);
+    }
+}
+
 /// A square seen head on, filling the whole image, and nothing else: every pixel is
 /// covered exactly once.
 fn full_screen_square(size: u32, shading: Shading) -> Scene {

@@ -28,6 +28,8 @@ pub struct Limits {
     /// [`FrameOptions::fixed_values`]: off, the shaders read the lights and materials
     /// from their uniform blocks.
     pub fixed_values: bool,
+    /// [`FrameOptions::draw_into_readback`]: off, every picture read back is copied.
+    pub draw_into_readback: bool,
 }
 
 /// One measured frame.
@@ -110,6 +112,7 @@ pub fn run_scene(
         FrameOptions {
             frames_in_flight: limits.frames_in_flight,
             readback: built.output != Output::None,
+            draw_into_readback: limits.draw_into_readback,
             // The PNG files are encoded from the buffers read back into, as
             // `render --frames` writes them; the readback scene reads each picture
             // there, every byte, and lets it go (one spare buffer is enough).

@@ -328,6 +328,7 @@ pub fn run(
             floor: options.floor,
             cull_clusters: options.limits.cull_clusters,
             fixed_values: options.limits.fixed_values,
+            draw_into_readback: options.limits.draw_into_readback,
         },
         startup,
         offscreen_efficiency: offscreen_efficiency(&reports),
@@ -603,6 +604,7 @@ mod tests {
             frames_in_flight: 3,
             cull_clusters: true,
             fixed_values: true,
+            draw_into_readback: true,
         };
         let limits = |spec: &str| scene_limits(&spec.parse().unwrap(), run).unwrap();
         assert_eq!(limits("fragment"), run);

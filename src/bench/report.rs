@@ -77,6 +77,11 @@ pub struct Settings {
     /// turns it off; true in reports written before the switch).
     #[serde(default = "yes")]
     pub fixed_values: bool,
+    /// Whether pictures read back were drawn straight into host-visible images where
+    /// the device's memory is the host's (`--no-draw-into-readback` turns it off; false
+    /// in reports written before, whose builds always copied).
+    #[serde(default)]
+    pub draw_into_readback: bool,
 }
 
 /// The default of a setting that older reports do not name.
@@ -240,6 +245,10 @@ impl Report {
             (
                 !s.fixed_values,
                 ", values read from uniform blocks (--no-fixed-values)",
+            ),
+            (
+                !s.draw_into_readback,
+                ", pictures copied back (--no-draw-into-readback)",
             ),
         ];
         let without: String = without
@@ -597,6 +606,7 @@ pub(crate) mod tests {
                 floor: true,
                 cull_clusters: false,
                 fixed_values: true,
+                draw_into_readback: true,
             },
             startup: None,
             scenes: vec![SceneReport {

@@ -106,6 +106,13 @@ pub struct BenchArgs {
     #[arg(long)]
     no_fixed_values: bool,
 
+    /// Copy every picture read back into a buffer after drawing it, as on a GPU, also
+    /// on a device whose memory is the host's (lavapipe), where frames otherwise draw
+    /// their pictures straight into the host-visible images they are read from; to
+    /// measure what drawing there saves. Example: --no-draw-into-readback
+    #[arg(long)]
+    no_draw_into_readback: bool,
+
     /// Measure the scenes this many times over, 1 to 1000, every scene (and its floor)
     /// once in each round, in turn, so that the machine's drift falls on all alike; each
     /// scene is reported over all its rounds' frames, with the rounds' frame rates (min,
@@ -213,6 +220,7 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
             frames_in_flight: args.frames_in_flight as usize,
             cull_clusters: !args.no_cluster_culling,
             fixed_values: !args.no_fixed_values,
+            draw_into_readback: !args.no_draw_into_readback,
         },
         sweeps: args.sweeps.clone(),
         validate: args.validate,

@@ -37,8 +37,15 @@ pub struct FrameOptions {
     /// Frames the GPU may have queued at once; 1 waits for each frame before the next
     /// is recorded.
     pub frames_in_flight: usize,
-    /// Whether each frame's picture is copied back to the host.
+    /// Whether each frame's picture is read back to the host.
     pub readback: bool,
+    /// Whether, on a device whose memory is the host's (a CPU rasterizer such as
+    /// lavapipe), each frame draws its picture straight into the host-visible image
+    /// it is read from, rather than drawing it into the device's own image and
+    /// copying it into a buffer (which such a device does with a memcpy on the
+    /// thread that runs its queue, before it starts on the next frame). The same
+    /// picture either way; off, for comparing the two. A GPU always copies.
+    pub draw_into_readback: bool,
     /// How many pictures read back the caller may hold at once lent in the buffers
     /// they were copied into ([`Picture`], saved from there without a copy), rather
     /// than copied into images: that many spare readback buffers are made with the
@@ -76,6 +83,7 @@ impl Default for FrameOptions {
         FrameOptions {
             frames_in_flight: 2,
             readback: true,
+            draw_into_readback: true,
             lend_pictures: 0,
             measure: false,
             floor: false,
@@ -295,11 +303,18 @@ impl Frames {
     /// the queue (presenting it in a window) sees the last frame submitted before it.
     /// It is left in its colour-attachment state, or in what such a reader leaves it.
     #[cfg_attr(not(feature = "window"), allow(dead_code))]
-    pub(crate) fn picture(&self) -> (&crate::vk::GpuImage, InUse) {
-        (
-            self.resources.targets.picture(),
-            Arc::clone(&self.resources) as InUse,
-        )
+    pub(crate) fn picture(&self) -> Result<(&crate::vk::GpuImage, InUse)> {
+        let picture = self.resources.targets.picture().ok_or(Error::Internal(
+            "the frames draw their pictures into readback images, not one of their own",
+        ))?;
+        Ok((picture, Arc::clone(&self.resources) as InUse))
+    }
+
+    /// Whether each frame draws its picture straight into the host-visible image it
+    /// is read back from ([`FrameOptions::draw_into_readback`], where the device
+    /// allows it) rather than copying it there.
+    pub fn draws_into_readback(&self) -> bool {
+        self.resources.targets.draws_into_readback()
     }
 
     /// Whether frames carry pipeline statistics (the device has them).
@@ -322,9 +337,11 @@ impl Frames {
         let resources = &self.resources;
         resources.gpu_scene.write_uniforms(slot, &self.uniforms)?;
         let frame = &self.slots[slot];
+        let picture = resources.targets.picture_for(frame.readback.as_deref())?;
         let recording = FrameRecording {
             slot,
             frame,
+            picture,
             gpu_scene: &resources.gpu_scene,
             shadows: &resources.shadows,
             textures: &resources.textures,
@@ -475,6 +492,8 @@ fn spare_readbacks(
 struct FrameRecording<'a> {
     slot: usize,
     frame: &'a FrameSlot,
+    /// The image the frame draws (or resolves) its picture into.
+    picture: &'a crate::vk::GpuImage,
     gpu_scene: &'a GpuScene,
     shadows: &'a ShadowMaps,
     textures: &'a GpuTextures,
@@ -553,7 +572,8 @@ impl FrameRecording<'_> {
         rec.bind_descriptor_set(layout, 0, gpu_scene.descriptor_set(self.slot));
         self.record_shadow_maps(rec);
         stamp(1);
-        self.targets.begin(rec, self.clear.extend(1.0).to_array());
+        self.targets
+            .begin(rec, self.clear.extend(1.0).to_array(), self.picture);
         // The opaque meshes first, then the background where none of them drew (its
         // depth test against the far plane), so its pixels are shaded once at most;
         // then what lets it show through. The statistics count the mesh draws alone.
@@ -617,7 +637,7 @@ impl FrameRecording<'_> {
         self.targets.end(rec);
         stamp(2);
         if let Some(readback) = &frame.readback {
-            self.targets.copy(rec, readback);
+            readback.record_read_back(rec, self.picture);
         }
         stamp(3);
     }

@@ -311,7 +311,8 @@ impl Renderer {
             width: settings.width,
             height: settings.height,
         };
-        let targets = RenderTargets::new(&self.ctx, extent, format, samples)?;
+        let read_back = (options.readback, options.draw_into_readback);
+        let targets = RenderTargets::new(&self.ctx, extent, format, samples, read_back)?;
 
         let (pipelines, clear) = self.frame_pipelines(
             scene,

@@ -1,6 +1,8 @@
 //! The offscreen frame: a colour attachment (multisampled when MSAA is on, resolved
-//! into a single-sample image), a depth attachment, and host-visible buffers the
-//! finished picture is copied into and read from (one per frame in flight).
+//! into a single-sample image), a depth attachment, and where the host reads the
+//! finished picture (one per frame in flight): a buffer it is copied into, or, on a
+//! device whose memory is the host's, a linear image it is drawn (or resolved)
+//! straight into.
 
 use std::path::Path;
 use std::sync::Arc;
@@ -8,7 +10,7 @@ use std::sync::Arc;
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::image::{self, Image, PixelFormat, Pixels, PngCompression};
 use crate::vk::adapter::DeviceKind;
 use crate::vk::{ColorTarget, Context, GpuBuffer, GpuImage, ImageState, Recorder};
@@ -69,40 +71,56 @@ pub(crate) fn reserve_host_memory(
 /// The attachments of one frame size and format, drawn into frame after frame.
 pub struct RenderTargets {
     depth: GpuImage,
-    resolve: Option<GpuImage>,
-    color: GpuImage,
+    /// The multisampled colour attachment, with MSAA.
+    multisampled: Option<GpuImage>,
+    /// The single-sample picture, drawn (or resolved) into: unless every frame draws
+    /// into its own readback image instead ([`RenderTargets::readback`]).
+    picture: Option<GpuImage>,
+    extent: vk::Extent2D,
     format: PixelFormat,
+    /// Whether frames draw their pictures into host-readable readback images.
+    host_readable: bool,
 }
 
 impl RenderTargets {
-    /// Targets of `extent` with `samples` per pixel (1 for no MSAA).
+    /// Targets of `extent` with `samples` per pixel (1 for no MSAA). With `read_back`
+    /// each frame's picture is read back (into [`RenderTargets::readback`]'s); with
+    /// `draw_into_host` as well, where the device allows it
+    /// ([`Context::host_readable_attachment`]), every frame draws it straight into its
+    /// readback image, and the targets keep no picture of their own.
     pub fn new(
         ctx: &Arc<Context>,
         extent: vk::Extent2D,
         format: PixelFormat,
         samples: u32,
+        (read_back, draw_into_host): (bool, bool),
     ) -> Result<Self> {
         reserve_host_memory(ctx, extent, format, samples)?;
         let vk_format = color_format(format);
+        let host_readable = read_back
+            && draw_into_host
+            && ctx.host_readable_attachment(vk_format, extent, HOST_READABLE_USAGE);
         let copy_source = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
-        let (color, resolve) = if samples > 1 {
-            let color = GpuImage::attachment(
-                ctx,
-                "colour (multisampled)",
-                vk_format,
-                extent,
-                samples,
-                vk::ImageUsageFlags::COLOR_ATTACHMENT,
-            )?;
-            let resolve =
-                GpuImage::attachment(ctx, "colour (resolved)", vk_format, extent, 1, copy_source)?;
-            (color, Some(resolve))
+        let multisampled = (samples > 1)
+            .then(|| {
+                GpuImage::attachment(
+                    ctx,
+                    "colour (multisampled)",
+                    vk_format,
+                    extent,
+                    samples,
+                    vk::ImageUsageFlags::COLOR_ATTACHMENT,
+                )
+            })
+            .transpose()?;
+        let name = if samples > 1 {
+            "colour (resolved)"
         } else {
-            (
-                GpuImage::attachment(ctx, "colour", vk_format, extent, 1, copy_source)?,
-                None,
-            )
+            "colour"
         };
+        let picture = (!host_readable)
+            .then(|| GpuImage::attachment(ctx, name, vk_format, extent, 1, copy_source))
+            .transpose()?;
         let depth = GpuImage::attachment(
             ctx,
             "depth",
@@ -113,35 +131,64 @@ impl RenderTargets {
         )?;
         Ok(RenderTargets {
             depth,
-            resolve,
-            color,
+            multisampled,
+            picture,
+            extent,
             format,
+            host_readable,
         })
     }
 
-    /// A host-visible buffer one frame's picture can be copied into.
+    /// Where one frame's picture is read back: a host-visible buffer it is copied
+    /// into, or the host-readable image it is drawn into where the targets draw so.
     pub fn readback(&self, ctx: &Arc<Context>) -> Result<Readback> {
-        Readback::new(ctx, self.color.extent(), self.format, ChannelOrder::Rgba)
+        if self.host_readable {
+            Readback::drawn_into(ctx, self.extent, self.format)
+        } else {
+            Readback::new(ctx, self.extent, self.format, ChannelOrder::Rgba)
+        }
     }
 
-    /// The finished picture: the resolved image with MSAA, else the one drawn into.
-    pub fn picture(&self) -> &GpuImage {
-        self.resolve.as_ref().unwrap_or(&self.color)
+    /// Whether each frame draws its picture straight into its readback image.
+    pub fn draws_into_readback(&self) -> bool {
+        self.host_readable
+    }
+
+    /// The finished picture: the resolved image with MSAA, else the one drawn into;
+    /// `None` where each frame draws into its own readback image instead.
+    pub fn picture(&self) -> Option<&GpuImage> {
+        self.picture.as_ref()
+    }
+
+    /// The image a frame reading back into `readback` (if it does) draws its picture
+    /// into: `readback`'s own where it is drawn into, else the targets'.
+    pub fn picture_for<'a>(&'a self, readback: Option<&'a Readback>) -> Result<&'a GpuImage> {
+        readback
+            .and_then(Readback::drawn_into_image)
+            .or(self.picture.as_ref())
+            .ok_or(Error::Internal(
+                "a frame has no picture to draw into: its targets draw into readback images",
+            ))
     }
 
     /// Moves the attachments into their rendering layouts, discarding what the
-    /// previous frame left once it is done with them, and begins rendering, cleared
-    /// to `clear`.
-    pub fn begin(&self, rec: &Recorder<'_>, clear: [f32; 4]) {
-        rec.transition_discarding(&self.color, ImageState::COLOR_ATTACHMENT);
-        if let Some(resolve) = &self.resolve {
-            rec.transition_discarding(resolve, ImageState::COLOR_ATTACHMENT);
+    /// previous frame left once it is done with them, and begins rendering into
+    /// `picture` (from [`RenderTargets::picture_for`]; resolved into it with MSAA),
+    /// cleared to `clear`.
+    pub fn begin(&self, rec: &Recorder<'_>, clear: [f32; 4], picture: &GpuImage) {
+        rec.transition_discarding(picture, ImageState::COLOR_ATTACHMENT);
+        if let Some(multisampled) = &self.multisampled {
+            rec.transition_discarding(multisampled, ImageState::COLOR_ATTACHMENT);
         }
         rec.transition_discarding(&self.depth, ImageState::DEPTH_ATTACHMENT);
+        let (image, resolve) = match &self.multisampled {
+            Some(multisampled) => (multisampled, Some(picture)),
+            None => (picture, None),
+        };
         rec.begin_rendering(
             &ColorTarget {
-                image: &self.color,
-                resolve: self.resolve.as_ref(),
+                image,
+                resolve,
                 clear,
             },
             &self.depth,
@@ -152,13 +199,10 @@ impl RenderTargets {
     pub fn end(&self, rec: &Recorder<'_>) {
         rec.end_rendering();
     }
-
-    /// Copies the (resolved) picture into `readback`, visible to the host once the
-    /// submission completes.
-    pub fn copy(&self, rec: &Recorder<'_>, readback: &Readback) {
-        readback.record_copy(rec, self.picture());
-    }
 }
+
+/// What a host-readable picture image is used for: drawn or resolved into.
+const HOST_READABLE_USAGE: vk::ImageUsageFlags = vk::ImageUsageFlags::COLOR_ATTACHMENT;
 
 /// The order of an 8-bit image's channels in memory.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -169,15 +213,22 @@ pub enum ChannelOrder {
     Bgra,
 }
 
-/// A host-visible buffer holding one frame's picture, rows padded to the device's
-/// preferred pitch.
+/// Where the host reads one frame's picture: a host-visible buffer it is copied into
+/// (rows padded to the device's preferred pitch), or a linear image in host memory it
+/// is drawn into.
 pub struct Readback {
-    buffer: GpuBuffer,
-    /// Texels from one row to the next (≥ width).
-    row_length: u32,
+    storage: Storage,
     extent: vk::Extent2D,
     format: PixelFormat,
     order: ChannelOrder,
+}
+
+enum Storage {
+    /// A buffer the picture is copied into, `row_length` texels from one row's start
+    /// to the next (≥ the width).
+    Buffer { buffer: GpuBuffer, row_length: u32 },
+    /// A host-readable image the picture is drawn into ([`GpuImage::host_readable`]).
+    Image(GpuImage),
 }
 
 impl Readback {
@@ -203,20 +254,57 @@ impl Readback {
             MemoryLocation::GpuToCpu,
         )?;
         Ok(Readback {
-            buffer,
-            row_length: (pitch / texel) as u32,
+            storage: Storage::Buffer {
+                buffer,
+                row_length: (pitch / texel) as u32,
+            },
             extent,
             format,
             order,
         })
     }
 
-    /// Records the copy of `image` (of this buffer's size and format) into the buffer,
-    /// visible to the host once the submission completes; `image` is left in
-    /// TRANSFER_SRC.
-    pub fn record_copy(&self, rec: &Recorder<'_>, image: &GpuImage) {
-        rec.transition(image, ImageState::TRANSFER_SRC);
-        rec.copy_image_to_buffer(image, &self.buffer, self.row_length);
+    /// A host-readable image for a picture of `extent` in `format` (RGBA) to be drawn
+    /// or resolved into, where [`Context::host_readable_attachment`] allows it.
+    fn drawn_into(ctx: &Arc<Context>, extent: vk::Extent2D, format: PixelFormat) -> Result<Self> {
+        let image = GpuImage::host_readable(
+            ctx,
+            "picture (host-readable)",
+            color_format(format),
+            extent,
+            HOST_READABLE_USAGE,
+        )?;
+        Ok(Readback {
+            storage: Storage::Image(image),
+            extent,
+            format,
+            order: ChannelOrder::Rgba,
+        })
+    }
+
+    /// The image a frame draws its picture into, for a readback that is one.
+    fn drawn_into_image(&self) -> Option<&GpuImage> {
+        match &self.storage {
+            Storage::Image(image) => Some(image),
+            Storage::Buffer { .. } => None,
+        }
+    }
+
+    /// Records what makes `picture` (of this readback's size and format, drawn by the
+    /// commands before) readable by the host here once the submission completes: its
+    /// copy into the buffer, leaving it in TRANSFER_SRC; or, where the picture was
+    /// drawn into this readback's own image, only the move into
+    /// [`ImageState::HOST_READ`].
+    pub fn record_read_back(&self, rec: &Recorder<'_>, picture: &GpuImage) {
+        let (buffer, row_length) = match &self.storage {
+            Storage::Buffer { buffer, row_length } => (buffer, *row_length),
+            Storage::Image(image) => {
+                rec.transition(image, ImageState::HOST_READ);
+                return;
+            }
+        };
+        rec.transition(picture, ImageState::TRANSFER_SRC);
+        rec.copy_image_to_buffer(picture, buffer, row_length);
         rec.memory_barrier(
             (
                 vk::PipelineStageFlags2::COPY,
@@ -226,34 +314,55 @@ impl Readback {
         );
     }
 
-    /// The bytes of an 8-bit picture whose rows the buffer holds packed (no padding
-    /// between them) in RGBA order, once the submission that copied it has completed;
-    /// `None` for any other.
+    /// The picture's bytes from its first row's start, through its last texel
+    /// (nothing of the padding after), and the bytes from one row's start to the
+    /// next; once the submission that wrote them has completed.
+    fn rows(&self) -> Result<(&[u8], usize)> {
+        let texel = texel_size(self.format) as usize;
+        let (bytes, pitch) = match &self.storage {
+            Storage::Buffer { buffer, row_length } => {
+                (buffer.mapped()?, *row_length as usize * texel)
+            }
+            Storage::Image(image) => image.host_bytes()?,
+        };
+        let (width, height) = (self.extent.width as usize, self.extent.height as usize);
+        let len = match height {
+            0 => 0,
+            rows => (rows - 1) * pitch + width * texel,
+        };
+        let bytes = bytes
+            .get(..len)
+            .ok_or(Error::Internal("a readback holds less than its picture"))?;
+        Ok((bytes, pitch))
+    }
+
+    /// The bytes of an 8-bit picture whose rows are held packed (no padding between
+    /// them) in RGBA order, once the submission that wrote it has completed; `None`
+    /// for any other.
     fn packed_rgba8(&self) -> Result<Option<&[u8]>> {
-        let packed = self.format == PixelFormat::Srgb8
-            && self.order == ChannelOrder::Rgba
-            && self.row_length == self.extent.width;
-        if !packed {
+        if self.format != PixelFormat::Srgb8 || self.order != ChannelOrder::Rgba {
             return Ok(None);
         }
-        let len = 4 * self.extent.width as usize * self.extent.height as usize;
-        Ok(self.buffer.mapped()?.get(..len))
+        let (bytes, pitch) = self.rows()?;
+        Ok((pitch == 4 * self.extent.width as usize).then_some(bytes))
     }
 
     /// The bytes of one picture in this buffer's size and format.
     pub fn bytes(&self) -> u64 {
-        u64::from(self.row_length)
-            * u64::from(texel_size(self.format))
-            * u64::from(self.extent.height)
+        let texel = u64::from(texel_size(self.format));
+        let pitch = match &self.storage {
+            Storage::Buffer { row_length, .. } => u64::from(*row_length) * texel,
+            Storage::Image(image) => image.host_bytes().map_or(0, |(_, pitch)| pitch as u64),
+        };
+        pitch * u64::from(self.extent.height)
     }
 
-    /// The picture, once the submission that copied it has completed.
+    /// The picture, once the submission that wrote it has completed.
     pub fn read(&self) -> Result<Image> {
         let extent = self.extent;
         let (width, height) = (extent.width as usize, extent.height as usize);
-        let bytes = self.buffer.mapped()?;
+        let (bytes, pitch) = self.rows()?;
         let texel = texel_size(self.format) as usize;
-        let pitch = self.row_length as usize * texel;
         let rows = (0..height).map(|y| &bytes[y * pitch..y * pitch + width * texel]);
         let pixels = match self.format {
             PixelFormat::Srgb8 => {
@@ -333,10 +442,7 @@ impl Picture {
                 Pixels::Srgb8(bytes) => bytes,
                 Pixels::LinearF32(floats) => bytemuck::cast_slice(floats),
             },
-            Kept::Lent(readback) => {
-                let mapped = readback.buffer.mapped()?;
-                &mapped[..mapped.len().min(readback.bytes() as usize)]
-            }
+            Kept::Lent(readback) => readback.rows()?.0,
         };
         let words = bytes.chunks_exact(8);
         let tail = words.remainder();

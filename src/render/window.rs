@@ -163,7 +163,7 @@ impl Presenter {
             .drawn
             .get(index as usize)
             .ok_or(Error::Internal("no semaphore for a swapchain image"))?;
-        let (picture, frame_resources) = frames.picture();
+        let (picture, frame_resources) = frames.picture()?;
         let screenshot = self.screenshots.get(slot).cloned();
         let mut in_use: Vec<InUse> = vec![Arc::clone(&swapchain) as InUse, frame_resources];
         if let Some(buffer) = &screenshot {
@@ -178,7 +178,7 @@ impl Presenter {
             rec.transition_discarding(image, ImageState::TRANSFER_DST);
             rec.blit(picture, image);
             if let Some(buffer) = &screenshot {
-                buffer.record_copy(rec, image);
+                buffer.record_read_back(rec, image);
             }
             rec.transition(image, ImageState::PRESENT);
             Ok(())

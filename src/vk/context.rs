@@ -179,13 +179,70 @@ impl Context {
 
     /// Whether the format's optimally tiled images support all of `features`.
     pub fn format_supports(&self, format: vk::Format, features: vk::FormatFeatureFlags) -> bool {
+        self.format_properties(format)
+            .optimal_tiling_features
+            .contains(features)
+    }
+
+    /// What the device can do with `format`, by tiling.
+    fn format_properties(&self, format: vk::Format) -> vk::FormatProperties {
+        // SAFETY: a query on this instance's physical device.
+        unsafe {
+            self.instance
+                .raw()
+                .get_physical_device_format_properties(self.adapter.handle, format)
+        }
+    }
+
+    /// The limits of a 2D image of `format` with `tiling` and `usage`; `None` where the
+    /// device has no such image.
+    fn image_format_properties(
+        &self,
+        format: vk::Format,
+        tiling: vk::ImageTiling,
+        usage: vk::ImageUsageFlags,
+    ) -> Option<vk::ImageFormatProperties> {
         // SAFETY: a query on this instance's physical device.
         let properties = unsafe {
             self.instance
                 .raw()
-                .get_physical_device_format_properties(self.adapter.handle, format)
+                .get_physical_device_image_format_properties(
+                    self.adapter.handle,
+                    format,
+                    vk::ImageType::TYPE_2D,
+                    tiling,
+                    usage,
+                    vk::ImageCreateFlags::empty(),
+                )
         };
-        properties.optimal_tiling_features.contains(features)
+        properties.ok()
+    }
+
+    /// Whether a picture of `format` and `extent` is best drawn straight into host
+    /// memory ([`GpuImage::host_readable`](super::GpuImage::host_readable)) with `usage`
+    /// (colour attachment and more): on a device whose memory is the host's own (a CPU
+    /// rasterizer such as lavapipe), where copying a finished picture into a readback
+    /// buffer is a memcpy on the one thread that runs the queue, and where linear
+    /// images take the format as a colour attachment at that size. A GPU draws into
+    /// its own tiled memory faster than into linear host memory, so it never does.
+    pub fn host_readable_attachment(
+        &self,
+        format: vk::Format,
+        extent: vk::Extent2D,
+        usage: vk::ImageUsageFlags,
+    ) -> bool {
+        if self.adapter.kind != super::adapter::DeviceKind::Cpu {
+            return false;
+        }
+        let attachment = self
+            .format_properties(format)
+            .linear_tiling_features
+            .contains(vk::FormatFeatureFlags::COLOR_ATTACHMENT);
+        let properties = self.image_format_properties(format, vk::ImageTiling::LINEAR, usage);
+        attachment
+            && properties.is_some_and(|p| {
+                p.max_extent.width >= extent.width && p.max_extent.height >= extent.height
+            })
     }
 
     /// The sample counts an optimally tiled 2D image of `format` with `usage` supports
@@ -195,19 +252,7 @@ impl Context {
         format: vk::Format,
         usage: vk::ImageUsageFlags,
     ) -> vk::SampleCountFlags {
-        // SAFETY: a query on this instance's physical device.
-        let properties = unsafe {
-            self.instance
-                .raw()
-                .get_physical_device_image_format_properties(
-                    self.adapter.handle,
-                    format,
-                    vk::ImageType::TYPE_2D,
-                    vk::ImageTiling::OPTIMAL,
-                    usage,
-                    vk::ImageCreateFlags::empty(),
-                )
-        };
+        let properties = self.image_format_properties(format, vk::ImageTiling::OPTIMAL, usage);
         let limits = &self.adapter.limits;
         let framebuffer = if usage.contains(vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT) {
             limits.depth_sample_counts

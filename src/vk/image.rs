@@ -9,7 +9,7 @@ use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 
 use super::VkResultExt;
 use super::context::Context;
-use super::error::Result;
+use super::error::{Error, Result};
 
 /// What to create.
 #[derive(Debug, Clone, Copy)]
@@ -37,6 +37,9 @@ pub struct GpuImage {
     image: vk::Image,
     /// False for a swapchain's image, which the swapchain destroys.
     owned: bool,
+    /// Where a linear image in host-visible memory keeps its texels (see
+    /// [`GpuImage::host_readable`]); `None` for an optimally tiled one.
+    host_layout: Option<vk::SubresourceLayout>,
     desc: ImageDesc,
     aspect: vk::ImageAspectFlags,
     ctx: Arc<Context>,
@@ -45,6 +48,38 @@ pub struct GpuImage {
 impl GpuImage {
     /// Creates the image `desc` describes, in device-local memory.
     pub fn new(ctx: &Arc<Context>, name: &str, desc: ImageDesc) -> Result<Self> {
+        Self::create(ctx, name, desc, vk::ImageTiling::OPTIMAL)
+    }
+
+    /// A single-sample, single-level colour image with linear tiling in host-visible
+    /// memory, which the host can read once commands have left it in
+    /// [`ImageState::HOST_READ`] ([`GpuImage::host_bytes`]): a picture drawn where it is
+    /// read, with no copy. Only for a device and format
+    /// [`Context::host_readable_attachment`] allows.
+    pub fn host_readable(
+        ctx: &Arc<Context>,
+        name: &str,
+        format: vk::Format,
+        extent: vk::Extent2D,
+        usage: vk::ImageUsageFlags,
+    ) -> Result<Self> {
+        let desc = ImageDesc {
+            format,
+            extent,
+            mip_levels: 1,
+            samples: 1,
+            usage,
+        };
+        Self::create(ctx, name, desc, vk::ImageTiling::LINEAR)
+    }
+
+    fn create(
+        ctx: &Arc<Context>,
+        name: &str,
+        desc: ImageDesc,
+        tiling: vk::ImageTiling,
+    ) -> Result<Self> {
+        let linear = tiling == vk::ImageTiling::LINEAR;
         let aspect = if is_depth_format(desc.format) {
             vk::ImageAspectFlags::DEPTH
         } else {
@@ -62,7 +97,7 @@ impl GpuImage {
             .mip_levels(desc.mip_levels)
             .array_layers(1)
             .samples(vk::SampleCountFlags::from_raw(desc.samples))
-            .tiling(vk::ImageTiling::OPTIMAL)
+            .tiling(tiling)
             .usage(desc.usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
@@ -73,8 +108,12 @@ impl GpuImage {
         let allocation = ctx.allocate(&AllocationCreateDesc {
             name,
             requirements,
-            location: MemoryLocation::GpuOnly,
-            linear: false,
+            location: if linear {
+                MemoryLocation::GpuToCpu
+            } else {
+                MemoryLocation::GpuOnly
+            },
+            linear,
             allocation_scheme: AllocationScheme::GpuAllocatorManaged,
         });
         let allocation = match allocation {
@@ -85,12 +124,22 @@ impl GpuImage {
                 return Err(e);
             }
         };
+        let host_layout = linear.then(|| {
+            let subresource = vk::ImageSubresource {
+                aspect_mask: aspect,
+                mip_level: 0,
+                array_layer: 0,
+            };
+            // SAFETY: `image` is a live linear image of this device with that subresource.
+            unsafe { device.get_image_subresource_layout(image, subresource) }
+        });
         let mut result = GpuImage {
             state: Mutex::new(ImageState::UNDEFINED),
             view: vk::ImageView::null(),
             allocation: None,
             image,
             owned: true,
+            host_layout,
             desc,
             aspect,
             ctx: Arc::clone(ctx),
@@ -118,6 +167,7 @@ impl GpuImage {
             allocation: None,
             image,
             owned: false,
+            host_layout: None,
             desc,
             aspect: vk::ImageAspectFlags::COLOR,
             ctx: Arc::clone(ctx),
@@ -144,6 +194,27 @@ impl GpuImage {
                 usage,
             },
         )
+    }
+
+    /// The texels of a [`GpuImage::host_readable`] image, from its first row's start,
+    /// and the bytes from one row's start to the next: what the commands submitted
+    /// before left there, once they have completed with the image in
+    /// [`ImageState::HOST_READ`] (host-visible memory from gpu-allocator is coherent, so
+    /// nothing needs invalidating).
+    pub fn host_bytes(&self) -> Result<(&[u8], usize)> {
+        let not_host = || Error::Internal("reading an image that is not in host memory");
+        let layout = self.host_layout.ok_or_else(not_host)?;
+        let mapped = self
+            .allocation
+            .as_ref()
+            .and_then(|a| a.mapped_slice())
+            .ok_or_else(not_host)?;
+        let (offset, size) = (layout.offset as usize, layout.size as usize);
+        let bytes = offset
+            .checked_add(size)
+            .and_then(|end| mapped.get(offset..end))
+            .ok_or(Error::Internal("an image's layout lies outside its memory"))?;
+        Ok((bytes, layout.row_pitch as usize))
     }
 
     /// The subresource range covering the whole image.
@@ -339,6 +410,13 @@ impl ImageState {
         layout: vk::ImageLayout::PRESENT_SRC_KHR,
         stages: vk::PipelineStageFlags2::NONE,
         access: vk::AccessFlags2::NONE,
+    };
+    /// Read by the host once the submission has completed (a linear image in host
+    /// memory, [`GpuImage::host_readable`]).
+    pub const HOST_READ: Self = ImageState {
+        layout: vk::ImageLayout::GENERAL,
+        stages: vk::PipelineStageFlags2::HOST,
+        access: vk::AccessFlags2::HOST_READ,
     };
     /// Sampled by vertex and fragment shaders (textures, shadow maps).
     pub const SHADER_READ: Self = ImageState {
