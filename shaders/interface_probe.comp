@@ -10,8 +10,9 @@
 //   every field of objects[i], i < PROBE_OBJECTS;
 //   every field of the draw's `material` (its uniform block in set SET_MATERIAL);
 //   every field of the push constants `draw` (DrawConstants);
-//   every field of each of the MAX_LIGHTS fixed lights and of the fixed material
-//   (fixed_values.glsl), which the test specializes with the same blocks' words.
+//   every field of each of the MAX_LIGHTS fixed lights, of the fixed material and of
+//   the fixed environment (fixed_values.glsl), which the test specializes with the
+//   same blocks' words.
 // words[0] is the number of words that follow, so a field added on one side only
 // shows as a count the test does not expect.
 #version 460
@@ -88,6 +89,15 @@ void put(Material m) {
     put(m._pad3);
 }
 
+void put(Environment e) {
+    put(e.exposure);
+    put(e.background_color);
+    put(e.sky_zenith);
+    put(e.sky_horizon);
+    put(e.sky_ground);
+    put(e.environment_intensity);
+}
+
 void main() {
     put(frame.view_proj);
     put(frame.inverse_view_proj);
@@ -118,12 +128,13 @@ void main() {
     put(draw.material_index);
     put(draw.shadow_light);
 
-    // The same lights and material as a pipeline that fixes them sees them: the
-    // test specializes the probe with the blocks' words.
+    // The same lights, material and environment as a pipeline that fixes them sees
+    // them: the test specializes the probe with the blocks' words.
     for (uint i = 0u; i < MAX_LIGHTS; ++i) {
         put(fixed_light(i));
     }
     put(fixed_material());
+    put(fixed_environment());
 
     probe.words[0] = written;
 }

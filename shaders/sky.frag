@@ -16,5 +16,5 @@ void main() {
     } else {
         color = environment(in_ray);
     }
-    out_color = vec4(color * frame.exposure, 1.0);
+    out_color = vec4(color * scene_exposure(), 1.0);
 }

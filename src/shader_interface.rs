@@ -184,13 +184,23 @@ shader_constants! {
     /// 1: the pipeline culls back faces, so every fragment it shades is of a front face
     /// (`gl_FrontFacing` is true) and the two-sided normal needs no choice.
     SPEC_BACK_FACES_CULLED = 25, Int;
+    /// 1: the environment's values and the exposure (`Environment` of
+    /// fixed_values.glsl) are the constants from `SPEC_ENVIRONMENT_WORDS` on, not the
+    /// frame's uniform block (no frame of a prepared scene changes them).
+    SPEC_FIXED_ENVIRONMENT = 26, Int;
     /// Words (32 bits) of one `Light` of scene.glsl (std140): `GpuLight`.
     LIGHT_WORDS = 32, Int;
     /// Words of one `Material` of material.glsl: `GpuMaterial`.
     MATERIAL_WORDS = 28, Int;
+    /// Words of the fixed environment (`FrameUniforms::environment_words`): the
+    /// exposure, the background colour, the sky's zenith, horizon and ground, the
+    /// environment map's intensity.
+    ENVIRONMENT_WORDS = 14, Int;
     /// The first of the `MATERIAL_WORDS` constants holding a fixed material's block,
     /// word by word in memory order.
     SPEC_MATERIAL_WORDS = 64, Int;
+    /// The first of the `ENVIRONMENT_WORDS` constants holding the fixed environment.
+    SPEC_ENVIRONMENT_WORDS = 96, Int;
     /// The first of the `MAX_LIGHTS × LIGHT_WORDS` constants holding the fixed lights'
     /// blocks: light j's word k is constant `SPEC_LIGHT_WORDS + LIGHT_WORDS·j + k`.
     SPEC_LIGHT_WORDS = 128, Int;
@@ -251,8 +261,10 @@ const _: () = assert!(
     SPEC_FIXED_MATERIAL < SPEC_MATERIAL_WORDS
         && SPEC_BARYCENTRIC < SPEC_MATERIAL_WORDS
         && SPEC_BACK_FACES_CULLED < SPEC_MATERIAL_WORDS
+        && SPEC_FIXED_ENVIRONMENT < SPEC_MATERIAL_WORDS
 );
-const _: () = assert!(SPEC_MATERIAL_WORDS + MATERIAL_WORDS <= SPEC_LIGHT_WORDS);
+const _: () = assert!(SPEC_MATERIAL_WORDS + MATERIAL_WORDS <= SPEC_ENVIRONMENT_WORDS);
+const _: () = assert!(SPEC_ENVIRONMENT_WORDS + ENVIRONMENT_WORDS <= SPEC_LIGHT_WORDS);
 // The blocks are handed on in 16-byte rows.
 const _: () = assert!(MATERIAL_WORDS % 4 == 0 && LIGHT_WORDS % 4 == 0);
 
@@ -260,7 +272,9 @@ const _: () = assert!(MATERIAL_WORDS % 4 == 0 && LIGHT_WORDS % 4 == 0);
 /// specialization constants (one per word; GLSL has no array of them), and
 /// `fixed_light(j)` and `fixed_material()`, which hand their blocks' 16-byte rows (as
 /// `uvec4`) to `light_from_rows` and `material_from_rows` of
-/// shaders/include/fixed_values.glsl, where the fields are laid out.
+/// shaders/include/fixed_values.glsl, where the fields are laid out, and
+/// `fixed_environment()`, which hands the environment's words to
+/// `environment_from_words` there.
 pub const FIXED_WORDS_INCLUDE: &str = "fixed_words.glsl";
 
 /// The text of [`FIXED_WORDS_INCLUDE`].
@@ -277,6 +291,11 @@ pub fn fixed_words_glsl() -> String {
         }
     };
     declare("FIXED_MATERIAL_WORD", SPEC_MATERIAL_WORDS, MATERIAL_WORDS);
+    declare(
+        "FIXED_ENVIRONMENT_WORD",
+        SPEC_ENVIRONMENT_WORDS,
+        ENVIRONMENT_WORDS,
+    );
     declare(
         "FIXED_LIGHT_WORD",
         SPEC_LIGHT_WORDS,
@@ -297,6 +316,13 @@ pub fn fixed_words_glsl() -> String {
     text.push_str(&format!(
         "Material fixed_material() {{\n    return material_from_rows(\n        {});\n}}\n",
         rows("FIXED_MATERIAL_WORD", 0, MATERIAL_WORDS / 4)
+    ));
+    let environment: Vec<String> = (0..ENVIRONMENT_WORDS)
+        .map(|i| format!("FIXED_ENVIRONMENT_WORD_{i}"))
+        .collect();
+    text.push_str(&format!(
+        "Environment fixed_environment() {{\n    return environment_from_words(uint[{ENVIRONMENT_WORDS}](\n        {}));\n}}\n",
+        environment.join(", ")
     ));
     text.push_str("Light fixed_light(uint j) {\n    switch (j) {\n");
     for j in 0..MAX_LIGHTS {

@@ -494,6 +494,14 @@ fn values_fixed_in_the_pipelines_give_the_pictures_the_uniform_blocks_give() {
         ..floor
     });
     scene.objects[1].material = 1;
+    // A sky seen behind the floors and in the mirror and the glass, and an exposure
+    // that scales what they show: the environment is fixed too.
+    scene.image.background = Background::Sky(shadelab::scene::Sky {
+        zenith: Vec3::new(0.1, 0.25, 0.7),
+        horizon: Vec3::new(0.8, 0.75, 0.6),
+        ground: Vec3::new(0.25, 0.2, 0.1),
+    });
+    scene.image.exposure = 1.3;
     let camera = scene.camera.unwrap();
     let mut largest = 0u8;
     let per_vertex = [Brdf::BlinnPhong, Brdf::CookTorrance];
@@ -551,9 +559,15 @@ fn values_fixed_in_the_pipelines_give_the_pictures_the_uniform_blocks_give() {
         let (fixed, fixed_built) = pictures.pop().unwrap();
         let (read, read_built) = pictures.pop().unwrap();
         // The sphere's variant and the floors' (back faces culled on the one, not
-        // on the other), as many as without fixing (which also built the shadow
-        // pass's, the first time): fixing values adds no pipeline.
-        assert_eq!(fixed_built, 2, "{brdf:?}, {shading:?}: pipelines built");
+        // on the other), and the sky's once (it fixes the environment), as many as
+        // without fixing (which also built the shadow pass's, the first time):
+        // fixing values adds no pipeline.
+        let sky_built = usize::from(brdf == Brdf::ALL[0] && shading == Shading::Phong);
+        assert_eq!(
+            fixed_built,
+            2 + sky_built,
+            "{brdf:?}, {shading:?}: pipelines built"
+        );
         assert!(read_built >= fixed_built, "{brdf:?}, {shading:?}");
         let difference = largest_code_difference(&fixed, &read);
         // Folding constants may round a product once differently: at most a code.

@@ -19,16 +19,19 @@ vec2 equirect_uv(vec3 d) {
 // elevation only: with y the up component of the unit direction,
 // horizon + (zenith − horizon)·y above the horizon, horizon + (ground − horizon)·(−y) below.
 // Which one is the pipeline's BACKGROUND.
+// (The end the sky blends towards is chosen first and blended once, by |y|: the same
+// arithmetic as either blend, on the same values, for half the work where both sides
+// of the choice are computed.)
 vec3 environment(vec3 direction) {
+    Environment env = scene_environment();
     if (BACKGROUND == BACKGROUND_COLOR) {
-        return frame.background_color;
+        return env.background_color;
     }
     if (BACKGROUND == BACKGROUND_MAP) {
-        return textureLod(environment_map, equirect_uv(direction), 0.0).rgb * frame.environment_intensity;
+        return textureLod(environment_map, equirect_uv(direction), 0.0).rgb * env.environment_intensity;
     }
     float y = normalize(direction).y;
-    return y >= 0.0 ? mix(frame.sky_horizon, frame.sky_zenith, y)
-                    : mix(frame.sky_horizon, frame.sky_ground, -y);
+    return mix(env.sky_horizon, y >= 0.0 ? env.sky_zenith : env.sky_ground, abs(y));
 }
 
 #endif

@@ -1,6 +1,7 @@
 // The values that every frame of a prepared scene shares, fixed in the pipeline: the
-// lights (all of them, FIXED_LIGHTS) and the draw's material (FIXED_MATERIAL, where
-// one material alone draws with the pipeline). They are specialization constants, one
+// lights (all of them, FIXED_LIGHTS), the draw's material (FIXED_MATERIAL, where
+// one material alone draws with the pipeline) and the environment with the exposure
+// (FIXED_ENVIRONMENT). They are specialization constants, one
 // per 32-bit word of the uniform block they would otherwise be read from, in memory
 // order (the words are `GpuLight` and `GpuMaterial` of src/render/gpu_types.rs, cast),
 // so a fixed value is a constant the driver folds into the code. On llvmpipe every
@@ -40,9 +41,32 @@ Light light_from_rows(uvec4 r0, uvec4 r1, uvec4 r2, uvec4 r3, uvec4 r4, uvec4 r5
                       uintBitsToFloat(r6), uintBitsToFloat(r7)));
 }
 
+// The fields of the frame's block that no frame of a prepared scene changes: what the
+// background and mirrors see, and the exposure that scales what is stored.
+struct Environment {
+    float exposure;
+    vec3 background_color;       // BACKGROUND_COLOR
+    vec3 sky_zenith;             // BACKGROUND_SKY
+    vec3 sky_horizon;
+    vec3 sky_ground;
+    float environment_intensity; // BACKGROUND_MAP
+};
+
+// An Environment from its words, in the order FrameUniforms::environment_words
+// (src/render/gpu_types.rs) gives them.
+Environment environment_from_words(uint w[ENVIRONMENT_WORDS]) {
+    return Environment(uintBitsToFloat(w[0]),
+                       uintBitsToFloat(uvec3(w[1], w[2], w[3])),
+                       uintBitsToFloat(uvec3(w[4], w[5], w[6])),
+                       uintBitsToFloat(uvec3(w[7], w[8], w[9])),
+                       uintBitsToFloat(uvec3(w[10], w[11], w[12])),
+                       uintBitsToFloat(w[13]));
+}
+
 // The constants, and fixed_material() and fixed_light(j) (j a literal at every call in
 // the mesh shaders, so all of it folds to constants), which hand the words to the two
-// functions above: written by build.rs from src/shader_interface.rs.
+// functions above, and fixed_environment(): written by build.rs from
+// src/shader_interface.rs.
 #include "fixed_words.glsl"
 
 // Light j of the scene, fixed or from the frame's block.
@@ -51,6 +75,20 @@ Light scene_light(uint j) {
         return fixed_light(j);
     }
     return frame.lights[j];
+}
+
+// The environment and exposure, fixed or from the frame's block.
+Environment scene_environment() {
+    if (FIXED_ENVIRONMENT) {
+        return fixed_environment();
+    }
+    return Environment(frame.exposure, frame.background_color, frame.sky_zenith,
+                       frame.sky_horizon, frame.sky_ground, frame.environment_intensity);
+}
+
+// What linear radiance is scaled by before it is stored.
+float scene_exposure() {
+    return scene_environment().exposure;
 }
 
 // The draw's material, fixed or from its block.

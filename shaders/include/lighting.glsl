@@ -240,7 +240,7 @@ Shaded shade(Material m, Surface surface, vec3 v) {
     Lobes total = Lobes(vec3(0.0), vec3(0.0));
     if (MODEL == MODEL_MIRROR) {
         // The environment is not exposed on the host: scaled here.
-        total.specular = m.specular * (environment(reflect(-v, n)) * frame.exposure);
+        total.specular = m.specular * (environment(reflect(-v, n)) * scene_exposure());
     } else if (MODEL == MODEL_GLASS) {
         // Snell's law at the front face (the object is treated as solid glass of
         // unbounded depth: the exit is not traced), weighted by the Fresnel equation.
@@ -249,7 +249,7 @@ Shaded shade(Material m, Surface surface, vec3 v) {
         float f = fresnel_dielectric(vec3(f0), max(dot(n, v), 0.0)).x;
         vec3 reflected = environment(reflect(-v, n));
         vec3 refracted = environment(refract(-v, n, 1.0 / eta));
-        total.specular = m.specular * ((f * reflected + (1.0 - f) * refracted) * frame.exposure);
+        total.specular = m.specular * ((f * reflected + (1.0 - f) * refracted) * scene_exposure());
     } else {
         // LIGHT_SLOTS of the MAX_LIGHTS (src/shader_interface.rs) slots.
         ADD_LIGHT(0u)
@@ -298,8 +298,8 @@ vec4 compose_texture(Material m, Shaded lit, vec2 uv) {
     }
     vec4 t = sample_map(diffuse_map, uv);
     switch (BLEND) {
-        case TEXTURE_BLEND_REPLACE: return vec4(t.rgb * frame.exposure, t.a);
-        case TEXTURE_BLEND_DECAL: return vec4(mix(cm, t.rgb * frame.exposure, t.a), opacity);
+        case TEXTURE_BLEND_REPLACE: return vec4(t.rgb * scene_exposure(), t.a);
+        case TEXTURE_BLEND_DECAL: return vec4(mix(cm, t.rgb * scene_exposure(), t.a), opacity);
         case TEXTURE_BLEND_ALBEDO: return vec4(lit.base * t.rgb + lit.specular, opacity * t.a);
         // The colour went into the model (shade): only its alpha is left.
         case TEXTURE_BLEND_BASE_COLOR: return vec4(cm, opacity * t.a);
@@ -316,7 +316,7 @@ vec4 compose(Material m, Shaded lit, vec2 uv) {
         if (EMISSIVE_MAP) {
             emitted *= sample_map(emissive_map, uv).rgb;
         }
-        c.rgb += emitted * frame.exposure;
+        c.rgb += emitted * scene_exposure();
     }
     return c;
 }

@@ -41,6 +41,8 @@ layout(constant_id = SPEC_BACK_FACES_CULLED) const bool BACK_FACES_CULLED = fals
 // their values constants of it (fixed_values.glsl), rather than read from their blocks.
 layout(constant_id = SPEC_FIXED_LIGHTS) const bool FIXED_LIGHTS = false;
 layout(constant_id = SPEC_FIXED_MATERIAL) const bool FIXED_MATERIAL = false;
+// Whether the environment and the exposure are fixed too (fixed_values.glsl).
+layout(constant_id = SPEC_FIXED_ENVIRONMENT) const bool FIXED_ENVIRONMENT = false;
 
 // The kind of light j: a constant once the pipeline is built.
 uint light_kind(uint j) {

@@ -131,6 +131,33 @@ impl FrameUniforms {
         bytemuck::cast(self.lights)
     }
 
+    /// The fields no frame of a prepared scene changes — the exposure, the background
+    /// colour, the sky's zenith, horizon and ground, the environment map's intensity —
+    /// as words, in the order `environment_from_words` of
+    /// shaders/include/fixed_values.glsl reads them (`SPEC_ENVIRONMENT_WORDS`).
+    pub fn environment_words(&self) -> [u32; si::ENVIRONMENT_WORDS as usize] {
+        let ([b0, b1, b2], [z0, z1, z2]) = (self.background_color, self.sky_zenith);
+        let ([h0, h1, h2], [g0, g1, g2]) = (self.sky_horizon, self.sky_ground);
+        // As many values as words, or this does not compile.
+        [
+            self.exposure,
+            b0,
+            b1,
+            b2,
+            z0,
+            z1,
+            z2,
+            h0,
+            h1,
+            h2,
+            g0,
+            g1,
+            g2,
+            self.environment_intensity,
+        ]
+        .map(f32::to_bits)
+    }
+
     /// The camera's view and projection, as the shaders have it.
     pub fn view_projection(&self) -> Mat4 {
         Mat4::from_cols_array(&self.view_proj)

@@ -15,7 +15,7 @@ use std::sync::Arc;
 
 use crate::render::gpu_types::{DrawConstants, FrameUniforms, GpuLight, GpuMaterial, GpuObject};
 use crate::render::shadows::{ShadowLayout, ShadowSlot};
-use crate::render::variant::{FixedLights, FixedMaterial};
+use crate::render::variant::{FixedEnvironment, FixedLights, FixedMaterial};
 use crate::scene::{
     AlphaMode, Attenuation, Background, Brdf, Camera, ColorSpace, EnvironmentMap, ImageSettings,
     Light, LightKind, MAX_LIGHTS, Material, NormalMap, OcclusionMap, Sky, Texture, TextureMap,
@@ -451,9 +451,9 @@ impl Case {
         words
     }
 
-    /// The words the probe writes after [`Case::expected`]'s: the lights and the
-    /// material again, as the fixed values of a pipeline specialized with their blocks
-    /// read them.
+    /// The words the probe writes after [`Case::expected`]'s: the lights, the
+    /// material and the environment again, as the fixed values of a pipeline
+    /// specialized with their blocks read them.
     fn expected_fixed(&self) -> Vec<(String, u32)> {
         let mut words = Vec::new();
         let mut add = |prefix: String, fields: Fields| push_named(&mut words, &prefix, fields);
@@ -468,6 +468,24 @@ impl Case {
             "fixed_material().".into(),
             material_fields(&self.materials[0], self.ambient_light()),
         );
+        // The frame's fields that Environment of fixed_values.glsl holds, in its order.
+        let frame = frame_fields(&self.scene, &self.camera, &self.shadows);
+        let environment = [
+            "exposure",
+            "background_color",
+            "sky_zenith",
+            "sky_horizon",
+            "sky_ground",
+            "environment_intensity",
+        ]
+        .map(|name| {
+            frame
+                .iter()
+                .find(|(field, _)| *field == name)
+                .cloned()
+                .unwrap_or_else(|| panic!("FrameUniforms has no field {name}"))
+        });
+        add("fixed_environment().".into(), environment.to_vec());
         words
     }
 }
@@ -584,9 +602,11 @@ impl Probe {
         let ctx = &self.ctx;
         let lights = FixedLights(frame.light_words());
         let material = FixedMaterial(materials[0].words());
+        let environment = FixedEnvironment(frame.environment_words());
         let mut constants = vec![(si::SPEC_FIXED_LIGHTS, 1), (si::SPEC_FIXED_MATERIAL, 1)];
         constants.extend(lights.constants(MAX_LIGHTS));
         constants.extend(material.constants());
+        constants.extend(environment.constants());
         let pipeline = ComputePipeline::new(
             ctx,
             &self.pipeline_layout,

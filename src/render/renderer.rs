@@ -15,7 +15,8 @@ use super::shadows::{SHADOW_FORMAT, ShadowLayout, ShadowMaps};
 use super::targets::{DEPTH_FORMAT, RenderTargets, color_format};
 use super::textures::GpuTextures;
 use super::variant::{
-    DrawVariant, FixedLights, FixedMaterial, MeshVariant, SceneVariant, background_pass_id,
+    DrawVariant, FixedEnvironment, FixedLights, FixedMaterial, MeshVariant, SceneVariant,
+    background_pass_id,
 };
 use crate::error::{Error, OutputError, Result, SceneError};
 use crate::image::{Image, PixelFormat, write_atomically};
@@ -104,8 +105,9 @@ struct PipelineKey {
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 enum Pass {
     /// The background: a sky, an environment map or a backdrop image (its
-    /// `BACKGROUND_*`), where no opaque mesh drew.
-    Background(u32),
+    /// `BACKGROUND_*`), where no opaque mesh drew; with the environment fixed in the
+    /// pipeline or read from the frame's block.
+    Background(u32, Option<FixedEnvironment>),
     /// Meshes of one variant (boxed: with its fixed values it is a kilobyte and more).
     Mesh(Box<MeshVariant>),
     /// The triangles' edges, drawn over the picture.
@@ -407,10 +409,13 @@ impl Renderer {
         };
         let casts_shadows = !options.floor && shadow_layout.slots.iter().any(Option::is_some);
         let wireframe_key = key(Pass::Wireframe(self.wireframe));
-        let background_key = key(Pass::Background(background_pass_id(
-            &settings.background,
-            settings.backdrop.is_some(),
-        )));
+        let fixed_environment = options
+            .fixed_values
+            .then(|| FixedEnvironment(uniforms.environment_words()));
+        let background_key = key(Pass::Background(
+            background_pass_id(&settings.background, settings.backdrop.is_some()),
+            fixed_environment,
+        ));
         let mut pipeline = |wanted: bool, key: PipelineKey| -> Result<_> {
             wanted.then(|| self.pipeline(key)).transpose()
         };
@@ -421,6 +426,7 @@ impl Renderer {
             fixed_lights: options
                 .fixed_values
                 .then(|| FixedLights(uniforms.light_words())),
+            fixed_environment,
             ..SceneVariant::new(
                 lights,
                 |j| matches!(shadow_layout.slots.get(j), Some(Some(_))),
@@ -537,13 +543,15 @@ impl Renderer {
         let desc = match &key.pass {
             // Drawn after the opaque meshes at the far plane, where the depth is still
             // the cleared 1: only pixels no mesh covers are shaded. It writes no depth.
-            &Pass::Background(background) => GraphicsPipelineDesc {
+            Pass::Background(background, environment) => GraphicsPipelineDesc {
                 vertex_spirv: shaders::SKY_VERT,
                 fragment_spirv: Some(shaders::SKY_FRAG),
                 vertex_layout: None,
                 depth_test: Some(vk::CompareOp::LESS_OR_EQUAL),
                 depth_write: false,
-                specialization: vec![(si::SPEC_BACKGROUND, background)],
+                specialization: std::iter::once((si::SPEC_BACKGROUND, *background))
+                    .chain(environment.iter().flat_map(FixedEnvironment::constants))
+                    .collect(),
                 ..base
             },
             Pass::Mesh(variant) => {

@@ -6,7 +6,8 @@
 //! specialization constant of `shaders/include/variant.glsl` (ids in
 //! [`crate::shader_interface`]), or a piece of fixed-function state. The values no
 //! frame of a prepared scene changes — the lights, a material drawn alone with its
-//! variant — are constants too ([`FixedLights`], [`FixedMaterial`],
+//! variant, the environment and the exposure — are constants too ([`FixedLights`],
+//! [`FixedMaterial`], [`FixedEnvironment`],
 //! `shaders/include/fixed_values.glsl`), so the driver folds them instead of loading
 //! them for every fragment.
 
@@ -25,6 +26,20 @@ pub struct FixedLights(pub [[u32; si::LIGHT_WORDS as usize]; MAX_LIGHTS]);
 /// pipeline as specialization constants.
 #[derive(Clone, Copy, PartialEq, Eq, Hash)]
 pub struct FixedMaterial(pub [u32; si::MATERIAL_WORDS as usize]);
+
+/// The environment and the exposure (`FrameUniforms::environment_words`), fixed in a
+/// pipeline as specialization constants: every frame of a prepared scene sees the same
+/// background and stores through the same exposure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct FixedEnvironment(pub [u32; si::ENVIRONMENT_WORDS as usize]);
+
+impl FixedEnvironment {
+    /// The specialization constants that hold it, with the flag that says they do.
+    pub fn constants(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
+        let words = (si::SPEC_ENVIRONMENT_WORDS..).zip(self.0.iter().copied());
+        std::iter::once((si::SPEC_FIXED_ENVIRONMENT, 1)).chain(words)
+    }
+}
 
 impl FixedLights {
     /// The specialization constants that hold the first `count` lights.
@@ -74,6 +89,9 @@ pub struct SceneVariant {
     pub clamp_vertex_color: bool,
     /// The lights' values, where the pipeline fixes them (`FIXED_LIGHTS`).
     pub fixed_lights: Option<FixedLights>,
+    /// The environment's values and the exposure, where the pipeline fixes them
+    /// (`FIXED_ENVIRONMENT`).
+    pub fixed_environment: Option<FixedEnvironment>,
 }
 
 impl SceneVariant {
@@ -96,6 +114,7 @@ impl SceneVariant {
             component,
             clamp_vertex_color,
             fixed_lights: None,
+            fixed_environment: None,
         };
         for (j, light) in lights.iter().enumerate() {
             variant.light_kinds |= light_kind_id(&light.kind) << (si::LIGHT_KIND_BITS * j as u32);
@@ -301,6 +320,9 @@ impl MeshVariant {
         }
         if let Some(material) = &self.fixed_material {
             constants.extend(material.constants());
+        }
+        if let Some(environment) = &scene.fixed_environment {
+            constants.extend(environment.constants());
         }
         constants
     }
