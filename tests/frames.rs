@@ -135,8 +135,11 @@ fn pictures_drawn_into_host_memory_are_the_pictures_copied_back() {
     let on_cpu = gpu.renderer().adapter().kind == shadelab::DeviceKind::Cpu;
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("frames-drawn-into");
     std::fs::create_dir_all(&dir).unwrap();
+    // 8-bit at 48 wide has packed rows (192 bytes, lavapipe's row alignment), which a
+    // PNG is encoded from in place; at 37 its rows are padded, and copied out first.
     for (format, msaa, width) in [
         (PixelFormat::Srgb8, 1, 37),
+        (PixelFormat::Srgb8, 1, 48),
         (PixelFormat::Srgb8, 4, 40),
         (PixelFormat::LinearF32, 1, 40),
         (PixelFormat::LinearF32, 4, 37),
@@ -195,7 +198,7 @@ fn pictures_drawn_into_host_memory_are_the_pictures_copied_back() {
             drawn_into, on_cpu,
             "{format:?} {msaa}x: frames draw into host memory exactly on a CPU device"
         );
-        assert_eq!(drawn.len(), 4);
+        assert_eq!((drawn.len(), copied.len()), (4, 4));
         for (k, (actual, expected)) in drawn.iter().zip(&copied).enumerate() {
             assert!(
                 actual == expected,
@@ -559,9 +562,9 @@ fn values_fixed_in_the_pipelines_give_the_pictures_the_uniform_blocks_give() {
         let (fixed, fixed_built) = pictures.pop().unwrap();
         let (read, read_built) = pictures.pop().unwrap();
         // The sphere's variant and the floors' (back faces culled on the one, not
-        // on the other), and the sky's once (it fixes the environment), as many as
-        // without fixing (which also built the shadow pass's, the first time):
-        // fixing values adds no pipeline.
+        // on the other), and the sky's the first time (its pipeline fixes the
+        // environment, so it is not the one read from the block): within a scene,
+        // fixing values adds no pipeline to those it draws.
         let sky_built = usize::from(brdf == Brdf::ALL[0] && shading == Shading::Phong);
         assert_eq!(
             fixed_built,

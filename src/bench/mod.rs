@@ -328,7 +328,7 @@ pub fn run(
             floor: options.floor,
             cull_clusters: options.limits.cull_clusters,
             fixed_values: options.limits.fixed_values,
-            draw_into_readback: options.limits.draw_into_readback,
+            draw_into_readback: Some(options.limits.draw_into_readback),
         },
         startup,
         offscreen_efficiency: offscreen_efficiency(&reports),

@@ -77,11 +77,11 @@ pub struct Settings {
     /// turns it off; true in reports written before the switch).
     #[serde(default = "yes")]
     pub fixed_values: bool,
-    /// Whether pictures read back were drawn straight into host-visible images where
-    /// the device's memory is the host's (`--no-draw-into-readback` turns it off; false
-    /// in reports written before, whose builds always copied).
-    #[serde(default)]
-    pub draw_into_readback: bool,
+    /// Whether pictures read back were to be drawn straight into host-visible images
+    /// where the device's memory is the host's (`--no-draw-into-readback` turns it
+    /// off; a GPU copies either way); absent from reports written before the switch.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub draw_into_readback: Option<bool>,
 }
 
 /// The default of a setting that older reports do not name.
@@ -247,7 +247,7 @@ impl Report {
                 ", values read from uniform blocks (--no-fixed-values)",
             ),
             (
-                !s.draw_into_readback,
+                s.draw_into_readback == Some(false),
                 ", pictures copied back (--no-draw-into-readback)",
             ),
         ];
@@ -606,7 +606,7 @@ pub(crate) mod tests {
                 floor: true,
                 cull_clusters: false,
                 fixed_values: true,
-                draw_into_readback: true,
+                draw_into_readback: Some(true),
             },
             startup: None,
             scenes: vec![SceneReport {

@@ -47,8 +47,9 @@ pub struct FrameOptions {
     /// picture either way; off, for comparing the two. A GPU always copies.
     pub draw_into_readback: bool,
     /// How many pictures read back the caller may hold at once lent in the buffers
-    /// they were copied into ([`Picture`], saved from there without a copy), rather
-    /// than copied into images: that many spare readback buffers are made with the
+    /// they were copied into, or the host images they were drawn into ([`Picture`],
+    /// saved from there without a copy), rather than copied into images: that many
+    /// spare readbacks are made with the
     /// frames, for a slot to draw into while its own is lent, so the device memory
     /// stays what it is from the start. A picture with no spare free is copied. Fewer
     /// spares are made where they would be more than [`MAX_SPARES`], take more than
@@ -108,7 +109,9 @@ pub struct PassTimes {
     pub shadows: Duration,
     /// The background, the meshes, the wireframe and the MSAA resolve.
     pub main: Duration,
-    /// Copying the picture into the readback buffer (zero without readback).
+    /// Making the picture readable by the host: its copy into the readback buffer, or,
+    /// where it is drawn into its readback image, only the barrier that hands it over
+    /// (zero without readback).
     pub readback: Duration,
 }
 
@@ -166,7 +169,7 @@ pub(crate) struct FramePipelines {
 }
 
 /// Timestamps per frame: before everything, after the shadow maps, after the main
-/// pass, after the copy.
+/// pass, after the readback (the copy, or the hand-over of a picture drawn in place).
 const TIMESTAMPS: u32 = 4;
 
 /// What one frame in flight owns on the GPU: handed to the ring with each of its
@@ -304,9 +307,14 @@ impl Frames {
     /// It is left in its colour-attachment state, or in what such a reader leaves it.
     #[cfg_attr(not(feature = "window"), allow(dead_code))]
     pub(crate) fn picture(&self) -> Result<(&crate::vk::GpuImage, InUse)> {
-        let picture = self.resources.targets.picture().ok_or(Error::Internal(
-            "the frames draw their pictures into readback images, not one of their own",
-        ))?;
+        let picture = self.resources.targets.picture().ok_or_else(|| {
+            Error::InvalidSetting(
+                "these frames draw each picture into the host image it is read back from, \
+                 so there is no one picture to present: prepare frames to be shown with \
+                 `readback: false` (or `draw_into_readback: false`)"
+                    .into(),
+            )
+        })?;
         Ok((picture, Arc::clone(&self.resources) as InUse))
     }
 

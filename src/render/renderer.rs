@@ -426,7 +426,6 @@ impl Renderer {
             fixed_lights: options
                 .fixed_values
                 .then(|| FixedLights(uniforms.light_words())),
-            fixed_environment,
             ..SceneVariant::new(
                 lights,
                 |j| matches!(shadow_layout.slots.get(j), Some(Some(_))),
@@ -464,7 +463,11 @@ impl Renderer {
                     }
                 } else {
                     Pass::Mesh(Box::new(MeshVariant {
-                        scene: scene_variant,
+                        scene: SceneVariant {
+                            fixed_environment: fixed_environment
+                                .filter(|_| draw.variant.reads_environment()),
+                            ..scene_variant
+                        },
                         draw: draw.variant,
                         fixed_material: fixed_material(&draw.variant),
                     }))

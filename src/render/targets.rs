@@ -299,6 +299,11 @@ impl Readback {
         let (buffer, row_length) = match &self.storage {
             Storage::Buffer { buffer, row_length } => (buffer, *row_length),
             Storage::Image(image) => {
+                debug_assert_eq!(
+                    image.handle(),
+                    picture.handle(),
+                    "a readback drawn into reads back only its own image"
+                );
                 rec.transition(image, ImageState::HOST_READ);
                 return;
             }
@@ -347,14 +352,12 @@ impl Readback {
         Ok((pitch == 4 * self.extent.width as usize).then_some(bytes))
     }
 
-    /// The bytes of one picture in this buffer's size and format.
+    /// The bytes of memory one picture takes here, padding included.
     pub fn bytes(&self) -> u64 {
-        let texel = u64::from(texel_size(self.format));
-        let pitch = match &self.storage {
-            Storage::Buffer { row_length, .. } => u64::from(*row_length) * texel,
-            Storage::Image(image) => image.host_bytes().map_or(0, |(_, pitch)| pitch as u64),
-        };
-        pitch * u64::from(self.extent.height)
+        match &self.storage {
+            Storage::Buffer { buffer, .. } => buffer.size(),
+            Storage::Image(image) => image.host_size(),
+        }
     }
 
     /// The picture, once the submission that wrote it has completed.
@@ -431,26 +434,41 @@ impl Picture {
         matches!(self.0, Kept::Lent(_))
     }
 
-    /// A wrapping sum of the picture's bytes taken as 8-byte native-endian words (a
-    /// shorter tail zero-padded), read where the picture is held (a lent one with any
-    /// padding its buffer's rows have): every byte read, nothing copied. The
-    /// benchmark's readback output reads each picture so, as the wgpu peer's
-    /// `--readback` does.
+    /// A wrapping sum of the picture's bytes taken row by row as 8-byte native-endian
+    /// words (a shorter tail of each row zero-padded), read where the picture is held
+    /// (a lent one in its mapped rows, skipping the padding between them): every byte
+    /// of the picture read, nothing copied. The benchmark's readback output reads each
+    /// picture so, as the wgpu peer's `--readback` does. Where rows are 8-byte
+    /// multiples it is the sum over the packed picture.
     pub fn word_sum(&self) -> Result<u64> {
-        let bytes: &[u8] = match &self.0 {
-            Kept::Copied(image) => match image.pixels() {
-                Pixels::Srgb8(bytes) => bytes,
-                Pixels::LinearF32(floats) => bytemuck::cast_slice(floats),
-            },
-            Kept::Lent(readback) => readback.rows()?.0,
+        let (bytes, pitch, row) = match &self.0 {
+            Kept::Copied(image) => {
+                let bytes: &[u8] = match image.pixels() {
+                    Pixels::Srgb8(bytes) => bytes,
+                    Pixels::LinearF32(floats) => bytemuck::cast_slice(floats),
+                };
+                let row = bytes.len() / image.height().max(1) as usize;
+                (bytes, row, row)
+            }
+            Kept::Lent(readback) => {
+                let (bytes, pitch) = readback.rows()?;
+                let texel = texel_size(readback.format) as usize;
+                (bytes, pitch, readback.extent.width as usize * texel)
+            }
         };
-        let words = bytes.chunks_exact(8);
-        let tail = words.remainder();
-        let mut last = [0u8; 8];
-        last[..tail.len()].copy_from_slice(tail);
-        Ok(words
-            .map(|w| u64::from_ne_bytes(w.try_into().unwrap_or_default()))
-            .fold(u64::from_ne_bytes(last), u64::wrapping_add))
+        let sum_row = |row: &[u8]| {
+            let words = row.chunks_exact(8);
+            let tail = words.remainder();
+            let mut last = [0u8; 8];
+            last[..tail.len()].copy_from_slice(tail);
+            words
+                .map(|w| u64::from_ne_bytes(w.try_into().unwrap_or_default()))
+                .fold(u64::from_ne_bytes(last), u64::wrapping_add)
+        };
+        Ok((0..bytes.len().div_ceil(pitch.max(1)))
+            .filter_map(|y| bytes.get(y * pitch..y * pitch + row))
+            .map(sum_row)
+            .fold(0, u64::wrapping_add))
     }
 
     /// The picture as an image (copied out of the buffer where it is lent).

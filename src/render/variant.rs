@@ -158,6 +158,19 @@ pub struct DrawVariant {
 }
 
 impl DrawVariant {
+    /// Whether its shaders read the environment or the exposure
+    /// (`scene_environment()` of fixed_values.glsl): a mirror or glass sees the
+    /// environment and scales it by the exposure, a diffuse map laid on unlit
+    /// (replace, decal) and emitted light are scaled by it. Only such a variant's
+    /// pipeline fixes them, so scenes that differ in their background alone share the
+    /// others.
+    pub fn reads_environment(&self) -> bool {
+        matches!(self.brdf, Brdf::Mirror | Brdf::Glass)
+            || (self.diffuse_map
+                && matches!(self.blend, TextureBlend::Replace | TextureBlend::Decal))
+            || self.emissive
+    }
+
     /// The variant a draw with `material` under a transform whose 3×3 part has
     /// determinant `determinant` needs, of a mesh that `closed` says (when asked) is
     /// closed and faces outwards

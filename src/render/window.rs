@@ -132,7 +132,9 @@ impl Presenter {
     }
 
     /// Copies the last frame `frames` drew into the window, whose drawable area is now
-    /// `size` pixels, and presents it. Call it after each [`Frames::submit`].
+    /// `size` pixels, and presents it. Call it after each [`Frames::submit`]. Frames
+    /// shown so are prepared without readback (on a CPU device, frames that read back
+    /// draw each picture into its own readback image, and there is none to show).
     pub fn present(&mut self, frames: &Frames, size: (u32, u32)) -> Result<Shown> {
         if size.0 == 0 || size.1 == 0 {
             return Ok(Shown::Skipped);

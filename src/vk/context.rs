@@ -223,7 +223,7 @@ impl Context {
     /// (colour attachment and more): on a device whose memory is the host's own (a CPU
     /// rasterizer such as lavapipe), where copying a finished picture into a readback
     /// buffer is a memcpy on the one thread that runs the queue, and where linear
-    /// images take the format as a colour attachment at that size. A GPU draws into
+    /// images take the format as a colour attachment, blended into, at that size. A GPU draws into
     /// its own tiled memory faster than into linear host memory, so it never does.
     pub fn host_readable_attachment(
         &self,
@@ -234,10 +234,14 @@ impl Context {
         if self.adapter.kind != super::adapter::DeviceKind::Cpu {
             return false;
         }
+        // Drawn into with blending too (transparent meshes, without MSAA).
         let attachment = self
             .format_properties(format)
             .linear_tiling_features
-            .contains(vk::FormatFeatureFlags::COLOR_ATTACHMENT);
+            .contains(
+                vk::FormatFeatureFlags::COLOR_ATTACHMENT
+                    | vk::FormatFeatureFlags::COLOR_ATTACHMENT_BLEND,
+            );
         let properties = self.image_format_properties(format, vk::ImageTiling::LINEAR, usage);
         attachment
             && properties.is_some_and(|p| {

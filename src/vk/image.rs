@@ -217,6 +217,12 @@ impl GpuImage {
         Ok((bytes, layout.row_pitch as usize))
     }
 
+    /// The bytes a [`GpuImage::host_readable`] image's texels take in its memory,
+    /// padding included (0 for an optimally tiled one).
+    pub fn host_size(&self) -> u64 {
+        self.host_layout.map_or(0, |layout| layout.size)
+    }
+
     /// The subresource range covering the whole image.
     pub fn full_range(&self) -> vk::ImageSubresourceRange {
         self.range(0, self.desc.mip_levels)
