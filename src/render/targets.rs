@@ -73,13 +73,11 @@ pub struct RenderTargets {
     depth: GpuImage,
     /// The multisampled colour attachment, with MSAA.
     multisampled: Option<GpuImage>,
-    /// The single-sample picture, drawn (or resolved) into: unless every frame draws
-    /// into its own readback image instead ([`RenderTargets::readback`]).
+    /// The single-sample picture, drawn (or resolved) into: `None` where every frame
+    /// draws into its own host-readable readback image instead
+    /// ([`RenderTargets::readback`]).
     picture: Option<GpuImage>,
-    extent: vk::Extent2D,
     format: PixelFormat,
-    /// Whether frames draw their pictures into host-readable readback images.
-    host_readable: bool,
 }
 
 impl RenderTargets {
@@ -133,25 +131,24 @@ impl RenderTargets {
             depth,
             multisampled,
             picture,
-            extent,
             format,
-            host_readable,
         })
     }
 
     /// Where one frame's picture is read back: a host-visible buffer it is copied
     /// into, or the host-readable image it is drawn into where the targets draw so.
     pub fn readback(&self, ctx: &Arc<Context>) -> Result<Readback> {
-        if self.host_readable {
-            Readback::drawn_into(ctx, self.extent, self.format)
+        let extent = self.depth.extent();
+        if self.draws_into_readback() {
+            Readback::drawn_into(ctx, extent, self.format)
         } else {
-            Readback::new(ctx, self.extent, self.format, ChannelOrder::Rgba)
+            Readback::new(ctx, extent, self.format, ChannelOrder::Rgba)
         }
     }
 
     /// Whether each frame draws its picture straight into its readback image.
     pub fn draws_into_readback(&self) -> bool {
-        self.host_readable
+        self.picture.is_none()
     }
 
     /// The finished picture: the resolved image with MSAA, else the one drawn into;
