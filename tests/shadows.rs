@@ -10,7 +10,7 @@ use common::{gpu, save_failure};
 use glam::{Mat4, Vec3};
 use shadelab::scene::{
     Attenuation, Background, Brdf, Camera, ImageSettings, Light, LightKind, Material, SceneObject,
-    Shape,
+    Shading, Shape,
 };
 use shadelab::{PixelFormat, Scene};
 
@@ -133,10 +133,14 @@ fn check(
             shadowed > 150 && lit > 1000,
             "{name}: {shadowed} pixels in the shadow, {lit} lit"
         );
-        // The CPU reference draws the same picture, but along the shadow's outline,
-        // where the two shadow maps (rasterised each its own way) may put a texel on
-        // either side of the edge.
+        // The CPU reference draws the same picture. Along the shadow's outline, where
+        // the two shadow maps (rasterised each its own way) may put a texel on either
+        // side of the edge, a few pixels may differ; the rest must agree there too, so
+        // that the filter's weights are the reference's (16 texels weighed as the
+        // nine bilinear taps weigh them: a column's weights swapped moves 10-20% of
+        // the outline by more than 0.01).
         let reference = shadelab::reference::render(&scene, PixelFormat::LinearF32).unwrap();
+        let (mut outline, mut outline_apart) = (0, 0);
         for y in 0..SIZE {
             for x in 0..SIZE {
                 let on_outline = floor_point(&scene, x, y).is_some_and(|p| inside(p).is_none());
@@ -146,8 +150,16 @@ fn check(
                     "{name}, shadows {shadows}: backends differ by {difference} at ({x}, {y}); {}",
                     save_failure(&format!("{name}-backends"), &image, Some(&reference))
                 );
+                outline += usize::from(on_outline);
+                outline_apart += usize::from(on_outline && difference > 1e-2);
             }
         }
+        assert!(
+            outline > 40 && outline_apart <= (outline / 50).max(1),
+            "{name}, shadows {shadows}: {outline_apart} of {outline} pixels of the outline \
+             differ by more than 0.01 between the backends; {}",
+            save_failure(&format!("{name}-outline"), &image, Some(&reference))
+        );
     }
 }
 
@@ -272,4 +284,70 @@ fn two_lights_each_cast_their_own_shadow() {
         differing, 0,
         "pixels where the backends differ inside the shadows"
     );
+}
+
+#[test]
+fn slanted_lights_shadow_the_floor_as_the_reference_does() {
+    // Lights at an angle to the map's texel grid, per fragment and per vertex (the
+    // vertex stage filters the same maps): the backends agree on every pixel but a
+    // few along the outlines, where the two maps may each put a texel on the other
+    // side of an edge. Fully lit floor and shadow alike, so a filter whose weights sum
+    // to more or less than one, anywhere, fails.
+    let slanted = LightKind::Directional {
+        direction: Vec3::new(0.6, -1.0, -0.3),
+    };
+    let spot = LightKind::Spot {
+        position: Vec3::new(-2.0, 3.0, 1.0),
+        direction: Vec3::new(0.55, -1.0, -0.3),
+        cutoff_degrees: 50.0,
+        exponent: 2.0,
+    };
+    let mut gpu = gpu();
+    for (name, light) in [("slanted", slanted), ("spot", spot)] {
+        for shading in [Shading::Phong, Shading::Gouraud] {
+            let mut scene = scene(light, true);
+            scene.materials[0].shading = shading;
+            // Enough floor triangles for Gouraud to follow the shadow at all.
+            scene.objects[0].mesh = Arc::new(
+                Shape::Plane {
+                    size: 6.0,
+                    segments: 48,
+                }
+                .mesh(),
+            );
+            let image = gpu.render(&scene, PixelFormat::LinearF32);
+            let reference = shadelab::reference::render(&scene, PixelFormat::LinearF32).unwrap();
+            let (mut apart, mut floor, mut shadowed) = (0, 0, 0);
+            for y in 0..SIZE {
+                for x in 0..SIZE {
+                    let Some(p) = floor_point(&scene, x, y) else {
+                        continue;
+                    };
+                    let (got, want) = (image.linear(x, y)[0], reference.linear(x, y)[0]);
+                    floor += 1;
+                    apart += usize::from((got - want).abs() > 1e-2);
+                    shadowed += usize::from(want < floor_radiance(true, 0.0) + 1e-3);
+                    assert!(
+                        (got - want).abs() < 0.2,
+                        "{name}, {shading:?}: {got} against the reference's {want} at {p}; {}",
+                        save_failure(
+                            &format!("shadow-{name}-{shading:?}"),
+                            &image,
+                            Some(&reference)
+                        )
+                    );
+                }
+            }
+            assert!(
+                floor > 4000 && shadowed > 150 && apart * 50 <= floor,
+                "{name}, {shading:?}: {apart} of {floor} floor pixels differ by more than 0.01 \
+                 ({shadowed} in full shadow); {}",
+                save_failure(
+                    &format!("shadow-{name}-{shading:?}"),
+                    &image,
+                    Some(&reference)
+                )
+            );
+        }
+    }
 }

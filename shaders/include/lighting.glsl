@@ -89,33 +89,45 @@ Surface bend_normal(Surface s, float scale) {
     return Surface(s.position, n, t, handedness * cross(n, t), s.uv);
 }
 
-// A depth comparison filtered bilinearly, as a LINEAR comparison sampler does: the
-// four texels around `uv` of the map in atlas tile `tile` each compared (lit where
-// `reference` <= the stored depth), the results blended by the position between
-// their centres; clamped at the tile's edges. Done by hand with texelFetch rather
-// than with a comparison sampler: the same code in the vertex and fragment stages
-// and exact weights, as the CPU reference's.
-float shadow_compare(int tile, vec2 uv, float reference) {
+// Percentage-closer filtering of the map in atlas tile `tile` around `uv`: 3×3 taps
+// one texel apart, each a depth comparison filtered bilinearly as a LINEAR comparison
+// sampler does (the four texels around the tap each compared, lit where `reference`
+// <= the stored depth, and blended by the tap's position between their centres),
+// averaged; texels clamped at the tile's edges. The nine taps cover the 4×4 texels
+// around `uv` alone, and every tap shares the fraction t of the texel grid, so the
+// tap one texel over weights its four texels (1 − t, t) one texel over: summed over
+// the taps, the four columns weigh 1 − t.x, 1, 1 and t.x, and the rows likewise. So
+// each of the 16 texels is fetched and compared once, where each tap on its own
+// fetched four (36), with the same weights. Done by hand with texelFetch rather than
+// with a comparison sampler: the same code in the vertex and fragment stages and
+// exact weights, as the CPU reference's.
+float shadow_filter(int tile, vec2 uv, float reference) {
     int size = int(frame.shadow_map_size);
     int columns = int(frame.shadow_atlas_columns);
     ivec2 origin = ivec2(tile % columns, tile / columns) * size;
     vec2 at = uv * frame.shadow_map_size - 0.5;
     vec2 corner = floor(at);
     vec2 t = at - corner;
-    float lit[4];
-    for (int i = 0; i < 4; ++i) {
-        ivec2 texel = clamp(ivec2(corner) + ivec2(i & 1, i >> 1), ivec2(0), ivec2(size - 1));
-        lit[i] = reference <= texelFetch(shadow_atlas, origin + texel, 0).r ? 1.0 : 0.0;
+    ivec2 first = ivec2(corner) - 1;
+    float lit = 0.0;
+    for (int j = 0; j < 4; ++j) {
+        float row = 0.0;
+        for (int i = 0; i < 4; ++i) {
+            ivec2 texel = clamp(first + ivec2(i, j), ivec2(0), ivec2(size - 1));
+            float across = i == 0 ? 1.0 - t.x : (i == 3 ? t.x : 1.0);
+            row += reference <= texelFetch(shadow_atlas, origin + texel, 0).r ? across : 0.0;
+        }
+        lit += (j == 0 ? 1.0 - t.y : (j == 3 ? t.y : 1.0)) * row;
     }
-    return mix(mix(lit[0], lit[1], t.x), mix(lit[2], lit[3], t.x), t.y);
+    return lit / 9.0;
 }
 
 // The fraction of `light` that reaches `p` (normal `n`, light direction `s`) past
-// the shadow casters, from its shadow map: 3×3 percentage-closer taps, each itself
-// the bilinear blend of four depth comparisons (LESS_OR_EQUAL). The point is moved
-// off the surface towards the light by 1.5 shadow-map texels (a normal offset), and
-// compared 1e-4 of the depth range nearer, so a surface does not shadow itself. Seen
-// from the light, outside the map is lit. `lit_fraction` in src/reference/mod.rs is the same.
+// the shadow casters, from its shadow map, filtered by `shadow_filter`. The point is
+// moved off the surface towards the light by 1.5 shadow-map texels (a normal offset),
+// and compared 1e-4 of the depth range nearer, so a surface does not shadow itself.
+// Seen from the light, outside the map is lit. `lit_fraction` in src/reference/mod.rs
+// is the same.
 float shadow_factor(Light light, vec3 p, vec3 n, vec3 s) {
     mat4 m = light.shadow_matrix;
     vec4 clip = m * vec4(p, 1.0);
@@ -128,15 +140,7 @@ float shadow_factor(Light light, vec3 p, vec3 n, vec3 s) {
     if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0))) || ndc.z < 0.0 || ndc.z > 1.0) {
         return 1.0;
     }
-    float reference = ndc.z - 1e-4;
-    float lit = 0.0;
-    for (int y = -1; y <= 1; ++y) {
-        for (int x = -1; x <= 1; ++x) {
-            vec2 tap = uv + vec2(x, y) / frame.shadow_map_size;
-            lit += shadow_compare(light.shadow_tile, tap, reference);
-        }
-    }
-    return lit / 9.0;
+    return shadow_filter(light.shadow_tile, uv, ndc.z - 1e-4);
 }
 
 // Direction towards `light` (of kind `kind`, `attenuated` or not) from `p`, and the

@@ -51,7 +51,7 @@ layout(set = 0, binding = BINDING_OBJECTS, std430) readonly buffer Objects {
 layout(set = 0, binding = BINDING_ENVIRONMENT_MAP) uniform sampler2D environment_map;   // equirectangular
 layout(set = 0, binding = BINDING_BACKDROP) uniform sampler2D backdrop;
 // The shadow maps, a tile per shadow-casting light, read texel by texel: the
-// comparisons and their filtering are done in shadow_compare (lighting.glsl).
+// comparisons and their filtering are done in shadow_filter (lighting.glsl).
 layout(set = 0, binding = BINDING_SHADOW_ATLAS) uniform sampler2D shadow_atlas;
 
 // The draw's material: its parameters, and its maps (a 1×1 white image where it has

@@ -305,29 +305,25 @@ impl ShadowMap {
         if uv.x < 0.0 || uv.y < 0.0 || uv.x > 1.0 || uv.y > 1.0 || ndc.z < 0.0 || ndc.z > 1.0 {
             return 1.0;
         }
-        let reference = ndc.z - 1e-4;
-        let mut lit = 0.0;
-        for y in -1..=1 {
-            for x in -1..=1 {
-                lit += self.compare(uv + Vec2::new(x as f32, y as f32) / size, reference);
-            }
-        }
-        lit / 9.0
+        self.filter(uv, ndc.z - 1e-4)
     }
 
-    /// A linear-filtered depth comparison: the four texels around `uv` each compared
-    /// (reference ≤ stored depth: lit), the results blended bilinearly; clamped at the
-    /// edges.
-    fn compare(&self, uv: Vec2, reference: f32) -> f32 {
+    /// Percentage-closer filtering around `uv`, as `shadow_filter` in
+    /// shaders/include/lighting.glsl: 3 × 3 taps one texel apart, each the bilinear
+    /// blend of the four texels around it each compared (reference ≤ stored depth:
+    /// lit), averaged. The taps cover the 4 × 4 texels around `uv`, whose columns
+    /// their blends weigh 1 − tx, 1, 1, tx in all and whose rows 1 − ty, 1, 1, ty;
+    /// clamped at the edges.
+    fn filter(&self, uv: Vec2, reference: f32) -> f32 {
         let size = self.size as f32;
         let (x, y) = (uv.x * size - 0.5, uv.y * size - 0.5);
         let (x0, y0) = (x.floor(), y.floor());
         let (tx, ty) = (x - x0, y - y0);
-        let at = |x: i64, y: i64| {
-            let (x, y) = (
-                x.clamp(0, i64::from(self.size) - 1),
-                y.clamp(0, i64::from(self.size) - 1),
-            );
+        let across = [1.0 - tx, 1.0, 1.0, tx];
+        let down = [1.0 - ty, 1.0, 1.0, ty];
+        let last = i64::from(self.size) - 1;
+        let lit = |x: i64, y: i64| {
+            let (x, y) = (x.clamp(0, last), y.clamp(0, last));
             if reference <= self.depth[(y as u32 * self.size + x as u32) as usize] {
                 1.0
             } else {
@@ -335,9 +331,15 @@ impl ShadowMap {
             }
         };
         let (x0, y0) = (x0 as i64, y0 as i64);
-        let top = at(x0, y0) * (1.0 - tx) + at(x0 + 1, y0) * tx;
-        let bottom = at(x0, y0 + 1) * (1.0 - tx) + at(x0 + 1, y0 + 1) * tx;
-        top * (1.0 - ty) + bottom * ty
+        let lit: f32 = (0..4)
+            .map(|j| {
+                let row: f32 = (0..4)
+                    .map(|i| across[i] * lit(x0 - 1 + i as i64, y0 - 1 + j as i64))
+                    .sum();
+                down[j] * row
+            })
+            .sum();
+        lit / 9.0
     }
 }
 
@@ -832,5 +834,67 @@ fn incidence(light: &Light, p: Vec3) -> (Vec3, f32) {
             };
             (s, light.attenuation.at(d) * spot)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The 3 × 3 percentage-closer taps as the lecture's filter defines them: each the
+    /// bilinear blend of the four comparisons around it, averaged.
+    fn nine_taps(map: &ShadowMap, uv: Vec2, reference: f32) -> f32 {
+        let size = map.size as f32;
+        let last = i64::from(map.size) - 1;
+        let lit = |x: i64, y: i64| {
+            let (x, y) = (x.clamp(0, last), y.clamp(0, last));
+            let stored = map.depth[(y as u32 * map.size + x as u32) as usize];
+            if reference <= stored { 1.0 } else { 0.0 }
+        };
+        let mut sum = 0.0;
+        for dy in -1..=1 {
+            for dx in -1..=1 {
+                let tap = uv + Vec2::new(dx as f32, dy as f32) / size;
+                let (x, y) = (tap.x * size - 0.5, tap.y * size - 0.5);
+                let (x0, y0) = (x.floor(), y.floor());
+                let (tx, ty) = (x - x0, y - y0);
+                let (x0, y0) = (x0 as i64, y0 as i64);
+                let top = lit(x0, y0) * (1.0 - tx) + lit(x0 + 1, y0) * tx;
+                let bottom = lit(x0, y0 + 1) * (1.0 - tx) + lit(x0 + 1, y0 + 1) * tx;
+                sum += top * (1.0 - ty) + bottom * ty;
+            }
+        }
+        sum / 9.0
+    }
+
+    #[test]
+    fn the_filter_weighs_the_sixteen_texels_as_the_nine_taps_do() {
+        // A map of scattered depths, read at points all over it and past its edges
+        // (clamped), at references between its depths.
+        let size = 8;
+        let mut state = 0x2545_f491_u32;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            (state >> 8) as f32 / (1u32 << 24) as f32
+        };
+        let map = ShadowMap {
+            size,
+            depth: (0..size * size).map(|_| next()).collect(),
+            matrix: Mat4::IDENTITY,
+        };
+        let mut partly_lit = 0;
+        for _ in 0..20_000 {
+            let uv = Vec2::new(next(), next()) * 1.2 - 0.1;
+            let reference = next();
+            let (filtered, tapped) = (map.filter(uv, reference), nine_taps(&map, uv, reference));
+            assert!(
+                (filtered - tapped).abs() < 1e-5,
+                "at {uv}, reference {reference}: {filtered} against the taps' {tapped}"
+            );
+            partly_lit += usize::from(filtered > 0.01 && filtered < 0.99);
+        }
+        assert!(partly_lit > 10_000, "only {partly_lit} points partly lit");
     }
 }

@@ -100,7 +100,7 @@ impl ShadowMaps {
             },
         )?;
         // The shaders read depths with texelFetch and compare and filter them
-        // themselves (shadow_compare in lighting.glsl): the sampler only has to exist.
+        // themselves (shadow_filter in lighting.glsl): the sampler only has to exist.
         let sampler = Sampler::new(
             ctx,
             &SamplerDesc {
