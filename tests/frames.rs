@@ -50,13 +50,42 @@ fn orbit_scene() -> Scene {
 #[test]
 fn frames_in_flight_give_the_pictures_single_renders_give() {
     // Copied out, and lent in their readback buffers while every one is still held
-    // (the frames drawing into spare buffers meanwhile).
-    for lend_pictures in [0, 7] {
-        frames_give_the_pictures_single_renders_give(lend_pictures);
+    // (the frames drawing into spare buffers meanwhile); the shadow maps drawn by the
+    // first frame alone and read by the six after it, and drawn by every frame.
+    for (lend_pictures, reuse_shadow_maps) in [(0, true), (7, true), (0, false)] {
+        frames_give_the_pictures_single_renders_give(lend_pictures, reuse_shadow_maps);
     }
 }
 
-fn frames_give_the_pictures_single_renders_give(lend_pictures: usize) {
+#[test]
+fn the_orbit_scene_shows_its_shadow() {
+    // What the frames test checks of the shadow maps is only there if the shadow is.
+    let scene = orbit_scene();
+    let mut unshadowed = scene.clone();
+    for light in unshadowed.lights.iter_mut().flatten() {
+        light.shadows = false;
+    }
+    let mut gpu = gpu();
+    let shadowed = gpu.render(&scene, PixelFormat::Srgb8);
+    let lit = gpu.render(&unshadowed, PixelFormat::Srgb8);
+    gpu.assert_clean();
+    let (Pixels::Srgb8(a), Pixels::Srgb8(b)) = (shadowed.pixels(), lit.pixels()) else {
+        panic!("8-bit pictures");
+    };
+    let darker = a
+        .chunks_exact(4)
+        .zip(b.chunks_exact(4))
+        .filter(|(s, l)| s[..3].iter().zip(&l[..3]).all(|(s, l)| s < l))
+        .count();
+    assert!(
+        darker * 50 > a.len() / 4,
+        "only {darker} of {} pixels darker in the shadow; {}",
+        a.len() / 4,
+        save_failure("orbit-shadow", &shadowed, Some(&lit))
+    );
+}
+
+fn frames_give_the_pictures_single_renders_give(lend_pictures: usize, reuse_shadow_maps: bool) {
     let scene = orbit_scene();
     let camera = scene.camera.unwrap();
     let mut gpu = gpu();
@@ -69,6 +98,7 @@ fn frames_give_the_pictures_single_renders_give(lend_pictures: usize) {
             readback: true,
             lend_pictures,
             measure: true,
+            reuse_shadow_maps,
             ..FrameOptions::default()
         },
     );
@@ -115,8 +145,12 @@ fn frames_give_the_pictures_single_renders_give(lend_pictures: usize) {
         };
         assert!(
             actual == expected,
-            "frame {k} differs from its single render; {}",
-            save_failure(&format!("frame-{k}"), &actual, Some(&expected))
+            "frame {k} (shadow maps reused: {reuse_shadow_maps}) differs from its single render; {}",
+            save_failure(
+                &format!("frame-{k}-{lend_pictures}-{reuse_shadow_maps}"),
+                &actual,
+                Some(&expected)
+            )
         );
         pictures.push(actual);
     }

@@ -30,6 +30,8 @@ pub struct Limits {
     pub fixed_values: bool,
     /// [`FrameOptions::draw_into_readback`]: off, every picture read back is copied.
     pub draw_into_readback: bool,
+    /// [`FrameOptions::reuse_shadow_maps`]: off, every frame draws its shadow maps.
+    pub reuse_shadow_maps: bool,
 }
 
 /// One measured frame.
@@ -113,6 +115,7 @@ pub fn run_scene(
             frames_in_flight: limits.frames_in_flight,
             readback: built.output != Output::None,
             draw_into_readback: limits.draw_into_readback,
+            reuse_shadow_maps: limits.reuse_shadow_maps,
             // The PNG files are encoded from the buffers read back into, as
             // `render --frames` writes them; the readback scene reads each picture
             // there, every byte, and lets it go (one spare buffer is enough).

@@ -329,6 +329,7 @@ pub fn run(
             cull_clusters: options.limits.cull_clusters,
             fixed_values: options.limits.fixed_values,
             draw_into_readback: Some(options.limits.draw_into_readback),
+            reuse_shadow_maps: Some(options.limits.reuse_shadow_maps),
         },
         startup,
         offscreen_efficiency: offscreen_efficiency(&reports),
@@ -605,6 +606,7 @@ mod tests {
             cull_clusters: true,
             fixed_values: true,
             draw_into_readback: true,
+            reuse_shadow_maps: true,
         };
         let limits = |spec: &str| scene_limits(&spec.parse().unwrap(), run).unwrap();
         assert_eq!(limits("fragment"), run);

@@ -82,6 +82,11 @@ pub struct Settings {
     /// off; a GPU copies either way); absent from reports written before the switch.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub draw_into_readback: Option<bool>,
+    /// Whether the shadow maps were drawn once and reused by every later frame
+    /// (`--no-shadow-map-reuse` draws them in every frame); absent from reports written
+    /// before the switch, whose frames each drew them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reuse_shadow_maps: Option<bool>,
 }
 
 /// The default of a setting that older reports do not name.
@@ -249,6 +254,10 @@ impl Report {
             (
                 s.draw_into_readback == Some(false),
                 ", pictures copied back (--no-draw-into-readback)",
+            ),
+            (
+                s.reuse_shadow_maps == Some(false),
+                ", shadow maps drawn every frame (--no-shadow-map-reuse)",
             ),
         ];
         let without: String = without
@@ -607,6 +616,7 @@ pub(crate) mod tests {
                 cull_clusters: false,
                 fixed_values: true,
                 draw_into_readback: Some(true),
+                reuse_shadow_maps: Some(true),
             },
             startup: None,
             scenes: vec![SceneReport {

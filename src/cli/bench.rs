@@ -113,6 +113,13 @@ pub struct BenchArgs {
     #[arg(long)]
     no_draw_into_readback: bool,
 
+    /// Draw the shadow maps again in every frame, as a scene whose lights or meshes
+    /// moved would have to, instead of drawing them once in the first frame and reading
+    /// them in every frame after it; to measure what drawing them costs.
+    /// Example: --no-shadow-map-reuse
+    #[arg(long)]
+    no_shadow_map_reuse: bool,
+
     /// Measure the scenes this many times over, 1 to 1000, every scene (and its floor)
     /// once in each round, in turn, so that the machine's drift falls on all alike; each
     /// scene is reported over all its rounds' frames, with the rounds' frame rates (min,
@@ -221,6 +228,7 @@ pub fn bench(args: &BenchArgs, mut renderer_options: RendererOptions) -> Result<
             cull_clusters: !args.no_cluster_culling,
             fixed_values: !args.no_fixed_values,
             draw_into_readback: !args.no_draw_into_readback,
+            reuse_shadow_maps: !args.no_shadow_map_reuse,
         },
         sweeps: args.sweeps.clone(),
         validate: args.validate,

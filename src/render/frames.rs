@@ -2,7 +2,9 @@
 //! and pipelines on the GPU — then drawn frame after frame from any camera, with up to
 //! `frames_in_flight` submissions queued at once. The CPU records and submits frame
 //! k + 1 (and reads back frame k − 1) while the GPU draws frame k; a frame slot is
-//! reused only once its previous frame has completed.
+//! reused only once its previous frame has completed. The first frame also uploads
+//! the scene and draws its shadow maps, which every later frame reads as they are
+//! ([`FrameOptions::reuse_shadow_maps`]).
 //!
 //! Each frame can measure itself: GPU timestamps around its passes (shadow maps, the
 //! main pass with its resolve, the copy back) and pipeline statistics over the mesh
@@ -77,6 +79,12 @@ pub struct FrameOptions {
     /// fragment shader shades). Off, the shaders read them from their uniform blocks,
     /// for comparing the two.
     pub fixed_values: bool,
+    /// Whether the shadow maps are drawn once, by the first frame, and read by every
+    /// frame after it. A prepared scene's lights and meshes never move (each frame moves
+    /// only the camera), so its shadow maps are the same in every frame; off, each
+    /// frame draws them again, as a scene whose lights or meshes moved would have to,
+    /// for measuring what that costs.
+    pub reuse_shadow_maps: bool,
 }
 
 impl Default for FrameOptions {
@@ -90,6 +98,7 @@ impl Default for FrameOptions {
             floor: false,
             cull_clusters: true,
             fixed_values: true,
+            reuse_shadow_maps: true,
         }
     }
 }
@@ -206,7 +215,10 @@ pub struct Frames {
     aspect: f32,
     clear: Vec3,
     cull_clusters: bool,
-    uploaded: bool,
+    reuse_shadow_maps: bool,
+    /// Whether a frame has been submitted: the first one uploads the scene and draws the
+    /// shadow maps the others may reuse.
+    started: bool,
     next: u64,
     /// Nanoseconds per timestamp tick, and the mask of its valid bits.
     tick_nanos: f64,
@@ -285,7 +297,8 @@ impl Frames {
             aspect: parts.aspect,
             clear: parts.clear,
             cull_clusters: options.cull_clusters,
-            uploaded: false,
+            reuse_shadow_maps: options.reuse_shadow_maps,
+            started: false,
             next: 0,
         })
     }
@@ -359,14 +372,15 @@ impl Frames {
             eye: camera.position,
             view_projection: self.uniforms.view_projection(),
             cull_clusters: self.cull_clusters,
-            upload: !self.uploaded,
+            upload: !self.started,
+            draw_shadow_maps: !self.started || !self.reuse_shadow_maps,
         };
         let in_use: Vec<InUse> = vec![Arc::clone(resources) as InUse, Arc::clone(frame) as InUse];
         self.ring.submit(slot, in_use, |rec| {
             recording.record(rec);
             Ok(())
         })?;
-        self.uploaded = true;
+        self.started = true;
         self.submitted[slot] = Some((index, started.elapsed()));
         self.next += 1;
         Ok(previous)
@@ -515,13 +529,18 @@ struct FrameRecording<'a> {
     cull_clusters: bool,
     /// Whether this is the first frame, which also uploads the meshes and textures.
     upload: bool,
+    /// Whether the frame draws the shadow maps: the first frame does, and each frame
+    /// after it unless they are reused ([`FrameOptions::reuse_shadow_maps`]).
+    draw_shadow_maps: bool,
 }
 
 impl FrameRecording<'_> {
     /// Records the depth passes, one per shadow-casting light into its tile of the
     /// atlas, with the depth-only shadow pipeline, and leaves the maps ready to be
     /// read. Without a shadow-casting light (no shadow pipeline) the atlas is only
-    /// cleared.
+    /// cleared. Frames that reuse the maps record none of it: the first frame's barrier
+    /// into `SHADER_READ` orders its writes before every later submission's reads on
+    /// the queue, and the atlas stays in that layout.
     fn record_shadow_maps(&self, rec: &Recorder<'_>) {
         let (shadows, scene, pipelines) = (self.shadows, self.gpu_scene, self.pipelines);
         // The previous frame's lighting may still be reading the maps.
@@ -555,9 +574,10 @@ impl FrameRecording<'_> {
         rec.transition(shadows.atlas(), ImageState::SHADER_READ);
     }
 
-    /// Records one frame: uploads (first frame only), shadow maps, the background, the
-    /// meshes (opaque, then transparent back to front), the wireframe, the resolve, and
-    /// the copy back; with timestamps between the passes and statistics over the meshes.
+    /// Records one frame: uploads and shadow maps (the first frame only, unless the maps
+    /// are drawn every frame), the background, the meshes (opaque, then transparent
+    /// back to front), the wireframe, the resolve, and the copy back; with timestamps
+    /// between the passes and statistics over the meshes.
     fn record(&self, rec: &Recorder<'_>) {
         let (frame, pipelines, gpu_scene) = (self.frame, self.pipelines, self.gpu_scene);
         let stamp = |query: u32| {
@@ -578,7 +598,9 @@ impl FrameRecording<'_> {
         stamp(0);
         let layout = &pipelines.layout;
         rec.bind_descriptor_set(layout, 0, gpu_scene.descriptor_set(self.slot));
-        self.record_shadow_maps(rec);
+        if self.draw_shadow_maps {
+            self.record_shadow_maps(rec);
+        }
         stamp(1);
         self.targets
             .begin(rec, self.clear.extend(1.0).to_array(), self.picture);
