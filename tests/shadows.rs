@@ -317,6 +317,13 @@ fn slanted_lights_shadow_the_floor_as_the_reference_does() {
             );
             let image = gpu.render(&scene, PixelFormat::LinearF32);
             let reference = shadelab::reference::render(&scene, PixelFormat::LinearF32).unwrap();
+            // Where the light does not reach, darker than without shadows.
+            let mut unshadowed = scene.clone();
+            for light in unshadowed.lights.iter_mut().flatten() {
+                light.shadows = false;
+            }
+            let unshadowed =
+                shadelab::reference::render(&unshadowed, PixelFormat::LinearF32).unwrap();
             let (mut apart, mut floor, mut shadowed) = (0, 0, 0);
             for y in 0..SIZE {
                 for x in 0..SIZE {
@@ -326,7 +333,7 @@ fn slanted_lights_shadow_the_floor_as_the_reference_does() {
                     let (got, want) = (image.linear(x, y)[0], reference.linear(x, y)[0]);
                     floor += 1;
                     apart += usize::from((got - want).abs() > 1e-2);
-                    shadowed += usize::from(want < floor_radiance(true, 0.0) + 1e-3);
+                    shadowed += usize::from(want < unshadowed.linear(x, y)[0] - 0.05);
                     assert!(
                         (got - want).abs() < 0.2,
                         "{name}, {shading:?}: {got} against the reference's {want} at {p}; {}",
@@ -341,7 +348,7 @@ fn slanted_lights_shadow_the_floor_as_the_reference_does() {
             assert!(
                 floor > 4000 && shadowed > 150 && apart * 50 <= floor,
                 "{name}, {shading:?}: {apart} of {floor} floor pixels differ by more than 0.01 \
-                 ({shadowed} in full shadow); {}",
+                 ({shadowed} in the shadow); {}",
                 save_failure(
                     &format!("shadow-{name}-{shading:?}"),
                     &image,

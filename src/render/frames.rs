@@ -114,7 +114,9 @@ pub const MAX_SPARES: usize = 64;
 /// GPU time of each pass of one frame, from timestamps.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PassTimes {
-    /// Rendering the shadow maps (zero without shadow-casting lights).
+    /// Rendering the shadow maps: only the first frame draws them, unless
+    /// [`FrameOptions::reuse_shadow_maps`] is off, so later frames' are the cost of two
+    /// timestamps (as are frames without shadow-casting lights).
     pub shadows: Duration,
     /// The background, the meshes, the wireframe and the MSAA resolve.
     pub main: Duration,
@@ -218,7 +220,7 @@ pub struct Frames {
     reuse_shadow_maps: bool,
     /// Whether a frame has been submitted: the first one uploads the scene and draws the
     /// shadow maps the others may reuse.
-    started: bool,
+    first_frame_submitted: bool,
     next: u64,
     /// Nanoseconds per timestamp tick, and the mask of its valid bits.
     tick_nanos: f64,
@@ -298,7 +300,7 @@ impl Frames {
             clear: parts.clear,
             cull_clusters: options.cull_clusters,
             reuse_shadow_maps: options.reuse_shadow_maps,
-            started: false,
+            first_frame_submitted: false,
             next: 0,
         })
     }
@@ -372,15 +374,18 @@ impl Frames {
             eye: camera.position,
             view_projection: self.uniforms.view_projection(),
             cull_clusters: self.cull_clusters,
-            upload: !self.started,
-            draw_shadow_maps: !self.started || !self.reuse_shadow_maps,
+            upload: !self.first_frame_submitted,
+            draw_shadow_maps: !self.first_frame_submitted || !self.reuse_shadow_maps,
         };
         let in_use: Vec<InUse> = vec![Arc::clone(resources) as InUse, Arc::clone(frame) as InUse];
         self.ring.submit(slot, in_use, |rec| {
             recording.record(rec);
             Ok(())
         })?;
-        self.started = true;
+        // Only once the submission went in: where it failed, the next frame uploads and
+        // draws the maps again (each image's recorded state then claims more than ran,
+        // but both are drawn anew from UNDEFINED, `transition_discarding`).
+        self.first_frame_submitted = true;
         self.submitted[slot] = Some((index, started.elapsed()));
         self.next += 1;
         Ok(previous)
