@@ -322,7 +322,7 @@ impl ShadowMap {
         let across = [1.0 - tx, 1.0, 1.0, tx];
         let down = [1.0 - ty, 1.0, 1.0, ty];
         let last = i64::from(self.size) - 1;
-        let lit = |x: i64, y: i64| {
+        let compared = |x: i64, y: i64| {
             let (x, y) = (x.clamp(0, last), y.clamp(0, last));
             if reference <= self.depth[(y as u32 * self.size + x as u32) as usize] {
                 1.0
@@ -334,7 +334,7 @@ impl ShadowMap {
         let lit: f32 = (0..4)
             .map(|j| {
                 let row: f32 = (0..4)
-                    .map(|i| across[i] * lit(x0 - 1 + i as i64, y0 - 1 + j as i64))
+                    .map(|i| across[i] * compared(x0 - 1 + i as i64, y0 - 1 + j as i64))
                     .sum();
                 down[j] * row
             })

@@ -51,9 +51,8 @@ pub struct FrameOptions {
     /// How many pictures read back the caller may hold at once lent in the buffers
     /// they were copied into, or the host images they were drawn into ([`Picture`],
     /// saved from there without a copy), rather than copied into images: that many
-    /// spare readbacks are made with the
-    /// frames, for a slot to draw into while its own is lent, so the device memory
-    /// stays what it is from the start. A picture with no spare free is copied. Fewer
+    /// spare readbacks are made with the frames, for a slot to draw into while its own
+    /// is lent, so the device memory stays what it is from the start. A picture with no spare free is copied. Fewer
     /// spares are made where they would be more than [`MAX_SPARES`], take more than
     /// [`MAX_LENT_BYTES`] or the memory is not there; 0 lends none.
     pub lend_pictures: usize,

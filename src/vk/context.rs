@@ -223,8 +223,9 @@ impl Context {
     /// (colour attachment and more): on a device whose memory is the host's own (a CPU
     /// rasterizer such as lavapipe), where copying a finished picture into a readback
     /// buffer is a memcpy on the one thread that runs the queue, and where linear
-    /// images take the format as a colour attachment, blended into, at that size. A GPU draws into
-    /// its own tiled memory faster than into linear host memory, so it never does.
+    /// images take the format as a colour attachment, blended into, at that size. A GPU
+    /// draws into its own tiled memory faster than into linear host memory, so it never
+    /// does.
     pub fn host_readable_attachment(
         &self,
         format: vk::Format,
